@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.20)
+project(pebbledem VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PEBBLEDEM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PEBBLEDEM_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+option(PEBBLEDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PEBBLEDEM_NATIVE "Tune for the build machine's CPU (-march=native)" OFF)
+
+set(PEBBLEDEM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(PEBBLEDEM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(PEBBLEDEM_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(OpenMP REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+
+# The physics library: every folder of src/ except cli/, one purpose per file.
+file(GLOB_RECURSE PEBBLEDEM_LIB_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/src/common/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/physics/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/crushtest/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/stats/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/dem/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/scenario/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/analysis/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/io/*.cpp)
+add_library(pebbledem_lib STATIC ${PEBBLEDEM_LIB_SOURCES})
+target_include_directories(pebbledem_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_compile_options(pebbledem_lib PRIVATE ${PEBBLEDEM_WARNINGS})
+target_compile_definitions(pebbledem_lib PUBLIC PEBBLEDEM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(pebbledem_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
+
+# The single executable: each src/cli/*.cpp registers one subcommand with the registry.
+file(GLOB PEBBLEDEM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(pebbledem ${PEBBLEDEM_CLI_SOURCES})
+target_compile_options(pebbledem PRIVATE ${PEBBLEDEM_WARNINGS})
+target_link_libraries(pebbledem PRIVATE pebbledem_lib CLI11::CLI11)
+
+if(PEBBLEDEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PEBBLEDEM_BUILD_BENCH AND EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

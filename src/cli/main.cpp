@@ -1,0 +1,50 @@
+// pebbledem: one executable, one subcommand per src/cli/<name>.cpp.
+#include <algorithm>
+#include <exception>
+#include <iostream>
+#include <map>
+
+#include "cli/command_registry.h"
+#include "common/error.h"
+
+namespace pebbledem::cli {
+std::vector<CommandSpec>& command_registry() {
+  static std::vector<CommandSpec> registry;
+  return registry;
+}
+}  // namespace pebbledem::cli
+
+int main(int argc, char** argv) {
+  using namespace pebbledem;
+  CLI::App app{"pebbledem: DEM of ceramic breeder pebble beds with a per-pebble Young's modulus"};
+  app.set_version_flag("--version", std::string("pebbledem ") + PEBBLEDEM_VERSION);
+  app.require_subcommand(1);
+
+  auto& registry = cli::command_registry();
+  std::sort(registry.begin(), registry.end(), [](const auto& a, const auto& b) { return a.order < b.order; });
+  std::map<CLI::App*, std::function<int()>> actions;
+  for (auto& spec : registry) {
+    CLI::App* command = app.add_subcommand(spec.name, spec.description);
+    actions[command] = spec.setup(*command);
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (auto& [command, action] : actions)
+      if (command->parsed()) return action();
+  } catch (const InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const SimulationError& e) {
+    std::cerr << "error: simulation stopped: " << e.what() << "\n";
+    return 3;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 1;
+}
