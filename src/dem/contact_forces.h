@@ -1,0 +1,33 @@
+#pragma once
+// The force loops: evaluate every candidate contact (pebble-pebble and pebble-wall) with the
+// Hertz-Mindlin evaluator, store per-contact results, then gather them per pebble in a fixed order.
+#include <vector>
+
+#include "dem/contact_list.h"
+#include "dem/particles.h"
+#include "dem/walls.h"
+#include "physics/hertz_mindlin.h"
+
+namespace pebbledem::dem {
+
+struct ForceSettings {
+  double friction = 0.2;
+  double damping_factor = 0.0;  // physics::damping_factor(e)
+  bool limit_force = false;
+  double rolling_friction = 0.0;
+  double gravity_z = -9.81;  // [m/s2]
+};
+
+// Pebble-pebble contacts: updates history and per-pair results.
+void compute_pair_forces(const ParticleStore& store, const ForceSettings& settings, double dt, PairContacts& pairs);
+
+// Pebble-wall contacts: updates history and per-contact results, and sums each wall's load in a
+// fixed order into `loads` (one per wall).
+void compute_wall_forces(const ParticleStore& store, const std::vector<PlaneWall>& walls, const ForceSettings& settings,
+                         double dt, WallContacts& contacts, std::vector<WallLoad>& loads);
+
+// F and T of every owned pebble: gravity plus its contacts, summed in gather order.
+void gather_forces(ParticleStore& store, const PairContacts& pairs, const WallContacts& walls,
+                   const ForceSettings& settings);
+
+}  // namespace pebbledem::dem

@@ -1,0 +1,42 @@
+#pragma once
+// Candidate contacts from the Verlet list, with their history and last forces, in flat arrays.
+// Pebble-pebble pairs form a half list: each physical pair once, `first` an owned pebble, `second`
+// an owned pebble or a ghost image whose owner has a larger index. Forces are computed per pair,
+// stored, then summed per pebble through `gather` in a fixed order: parallel, no atomics, and the
+// same result for any number of threads. The stored forces also feed statistics and crushing.
+#include <cstdint>
+#include <vector>
+
+namespace pebbledem::dem {
+
+struct PairContacts {
+  std::vector<std::uint32_t> first, second;  // owned index, extended index
+  std::vector<double> shear_x, shear_y, shear_z;  // tangential spring xi [m], 0 when not touching
+  // Results of the last force evaluation, on `first` (the opposite acts on second's owner):
+  std::vector<double> force_x, force_y, force_z;  // total contact force [N]
+  std::vector<double> normal_force;               // signed normal part [N], 0 when not touching
+  std::vector<double> arm_x, arm_y, arm_z;        // n x F_t: the torque on a pebble is -r (n x F_t)
+  std::vector<double> roll_x, roll_y, roll_z;     // rolling torque on first (empty when disabled)
+
+  // Per owned pebble p, its pairs in a fixed order: gather_index[gather_start[p] .. [p+1]), each
+  // entry 2*pair + (1 if p is the pair's second's owner).
+  std::vector<std::uint32_t> gather_start, gather_index;
+
+  std::size_t size() const { return first.size(); }
+  void resize(std::size_t n, bool rolling);
+};
+
+struct WallContacts {
+  std::vector<std::uint32_t> pebble, wall;
+  std::vector<double> shear_x, shear_y, shear_z;
+  std::vector<double> force_x, force_y, force_z;  // on the pebble [N]
+  std::vector<double> normal_force;
+  std::vector<double> arm_x, arm_y, arm_z;
+  std::vector<double> roll_x, roll_y, roll_z;
+  std::vector<std::uint32_t> gather_start, gather_index;  // per pebble, entry = contact index
+
+  std::size_t size() const { return pebble.size(); }
+  void resize(std::size_t n, bool rolling);
+};
+
+}  // namespace pebbledem::dem

@@ -1,0 +1,236 @@
+#include "dem/neighbor_search.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pebbledem::dem {
+namespace {
+
+// Builds CSR offsets `start` (size n+1) from per-entry keys.
+void csr_offsets(const std::vector<std::uint32_t>& keys, std::size_t n, std::vector<std::uint32_t>& start) {
+  start.assign(n + 1, 0);
+  for (auto k : keys) ++start[k + 1];
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+}
+
+}  // namespace
+
+HistorySnapshot take_history_snapshot(const ParticleStore& store, const PairContacts& pairs,
+                                      const WallContacts& wall_contacts) {
+  HistorySnapshot h;
+  // Ids are stable but need not be dense (crushed pebbles may have been removed).
+  std::size_t n_ids = 0;
+  for (auto id : store.id) n_ids = std::max<std::size_t>(n_ids, id + 1u);
+  std::vector<std::uint32_t> keys, order;
+  // Pairs that touch (non-zero spring) are the only history worth keeping.
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    if (pairs.shear_x[k] != 0.0 || pairs.shear_y[k] != 0.0 || pairs.shear_z[k] != 0.0) order.push_back(static_cast<std::uint32_t>(k));
+  keys.reserve(order.size());
+  for (auto k : order) keys.push_back(store.id[pairs.first[k]]);
+  csr_offsets(keys, n_ids, h.pair_start);
+  std::vector<std::uint32_t> fill(h.pair_start.begin(), h.pair_start.end() - 1);
+  h.pair_other.resize(order.size());
+  h.pair_sx.resize(order.size()), h.pair_sy.resize(order.size()), h.pair_sz.resize(order.size());
+  for (std::size_t e = 0; e < order.size(); ++e) {
+    const auto k = order[e];
+    const auto slot = fill[keys[e]]++;
+    h.pair_other[slot] = store.id[store.owner[pairs.second[k]]];
+    h.pair_sx[slot] = pairs.shear_x[k], h.pair_sy[slot] = pairs.shear_y[k], h.pair_sz[slot] = pairs.shear_z[k];
+  }
+
+  order.clear(), keys.clear();
+  for (std::size_t k = 0; k < wall_contacts.size(); ++k)
+    if (wall_contacts.shear_x[k] != 0.0 || wall_contacts.shear_y[k] != 0.0 || wall_contacts.shear_z[k] != 0.0)
+      order.push_back(static_cast<std::uint32_t>(k));
+  for (auto k : order) keys.push_back(store.id[wall_contacts.pebble[k]]);
+  csr_offsets(keys, n_ids, h.wall_start);
+  fill.assign(h.wall_start.begin(), h.wall_start.end() - 1);
+  h.wall_index.resize(order.size());
+  h.wall_sx.resize(order.size()), h.wall_sy.resize(order.size()), h.wall_sz.resize(order.size());
+  for (std::size_t e = 0; e < order.size(); ++e) {
+    const auto k = order[e];
+    const auto slot = fill[keys[e]]++;
+    h.wall_index[slot] = wall_contacts.wall[k];
+    h.wall_sx[slot] = wall_contacts.shear_x[k], h.wall_sy[slot] = wall_contacts.shear_y[k];
+    h.wall_sz[slot] = wall_contacts.shear_z[k];
+  }
+  return h;
+}
+
+void NeighborSearch::bin(const ParticleStore& s, double cell_size) {
+  const std::size_t n = s.extended_size();
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (std::size_t i = 0; i < n; ++i) {
+    lo[0] = std::min(lo[0], s.x[i]), hi[0] = std::max(hi[0], s.x[i]);
+    lo[1] = std::min(lo[1], s.y[i]), hi[1] = std::max(hi[1], s.y[i]);
+    lo[2] = std::min(lo[2], s.z[i]), hi[2] = std::max(hi[2], s.z[i]);
+  }
+  // Bound the grid's memory whatever the spread of the pebbles (a pebble flying off must not
+  // allocate a huge grid): at most ~2 cells per pebble, cells grown if needed.
+  const double max_cells = 2.0 * static_cast<double>(n) + 64.0;
+  for (;;) {
+    double total = 1.0;
+    for (int a = 0; a < 3; ++a) total *= std::floor((hi[a] - lo[a]) / cell_size) + 1.0;
+    if (total <= max_cells) break;
+    cell_size *= 1.25;
+  }
+  inverse_cell_ = 1.0 / cell_size;
+  for (int a = 0; a < 3; ++a) {
+    origin_[a] = lo[a];
+    cells_[a] = static_cast<int>(std::floor((hi[a] - lo[a]) * inverse_cell_)) + 1;
+  }
+  const std::size_t total = static_cast<std::size_t>(cells_[0]) * cells_[1] * cells_[2];
+  cell_of_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto cx = static_cast<std::size_t>((s.x[i] - origin_[0]) * inverse_cell_);
+    const auto cy = static_cast<std::size_t>((s.y[i] - origin_[1]) * inverse_cell_);
+    const auto cz = static_cast<std::size_t>((s.z[i] - origin_[2]) * inverse_cell_);
+    cell_of_[i] = static_cast<std::uint32_t>((cz * cells_[1] + cy) * cells_[0] + cx);
+  }
+  csr_offsets(cell_of_, total, cell_start_);
+  cell_items_.resize(n);
+  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) cell_items_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContacts& pairs) {
+  const std::size_t n = s.size();
+  const int threads = omp_get_max_threads();
+  thread_first_.resize(static_cast<std::size_t>(threads));
+  thread_second_.resize(static_cast<std::size_t>(threads));
+  int used_threads = 1;
+#pragma omp parallel num_threads(threads)
+  {
+    // Contiguous blocks of pebbles per thread, concatenated in thread order: the list is ordered
+    // by first pebble, then by a fixed cell scan, whatever the thread count.
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+    used_threads = nt;
+    const std::size_t begin = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+    const std::size_t end = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
+    auto& out_first = thread_first_[static_cast<std::size_t>(t)];
+    auto& out_second = thread_second_[static_cast<std::size_t>(t)];
+    out_first.clear(), out_second.clear();
+    for (std::size_t p = begin; p < end; ++p) {
+      const std::uint32_t c = cell_of_[p];
+      const int cx = static_cast<int>(c % static_cast<std::uint32_t>(cells_[0]));
+      const int cy = static_cast<int>((c / static_cast<std::uint32_t>(cells_[0])) % static_cast<std::uint32_t>(cells_[1]));
+      const int cz = static_cast<int>(c / static_cast<std::uint32_t>(cells_[0] * cells_[1]));
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int z = cz + dz;
+        if (z < 0 || z >= cells_[2]) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int y = cy + dy;
+          if (y < 0 || y >= cells_[1]) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int x = cx + dx;
+            if (x < 0 || x >= cells_[0]) continue;
+            const std::size_t cell = (static_cast<std::size_t>(z) * cells_[1] + y) * cells_[0] + x;
+            for (std::uint32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) {
+              const std::uint32_t q = cell_items_[e];
+              if (s.owner[q] <= p) continue;  // each physical pair once; no self images
+              const double ddx = s.x[p] - s.x[q], ddy = s.y[p] - s.y[q], ddz = s.z[p] - s.z[q];
+              const double reach = s.radius[p] + s.radius[q] + skin;
+              if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) {
+                out_first.push_back(static_cast<std::uint32_t>(p));
+                out_second.push_back(q);
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+  std::size_t total = 0;
+  for (int t = 0; t < used_threads; ++t) total += thread_first_[static_cast<std::size_t>(t)].size();
+  pairs.resize(total, rolling_);
+  std::size_t at = 0;
+  for (int t = 0; t < used_threads; ++t) {
+    const auto& f = thread_first_[static_cast<std::size_t>(t)];
+    const auto& g = thread_second_[static_cast<std::size_t>(t)];
+    std::copy(f.begin(), f.end(), pairs.first.begin() + static_cast<std::ptrdiff_t>(at));
+    std::copy(g.begin(), g.end(), pairs.second.begin() + static_cast<std::ptrdiff_t>(at));
+    at += f.size();
+  }
+  // Per-pebble gather lists, filled in pair order (deterministic).
+  std::vector<std::uint32_t> count(n + 1, 0);
+  for (std::size_t k = 0; k < total; ++k) {
+    ++count[pairs.first[k] + 1];
+    ++count[s.owner[pairs.second[k]] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) count[i + 1] += count[i];
+  pairs.gather_start = count;
+  pairs.gather_index.resize(2 * total);
+  for (std::size_t k = 0; k < total; ++k) {
+    pairs.gather_index[count[pairs.first[k]]++] = static_cast<std::uint32_t>(2 * k);
+    pairs.gather_index[count[s.owner[pairs.second[k]]]++] = static_cast<std::uint32_t>(2 * k + 1);
+  }
+}
+
+void NeighborSearch::build_wall_contacts(const ParticleStore& s, const std::vector<PlaneWall>& walls, double skin,
+                                         WallContacts& wc) {
+  const std::size_t n = s.size();
+  std::vector<std::uint32_t> pebble, wall;
+  for (std::size_t p = 0; p < n; ++p)
+    for (std::size_t w = 0; w < walls.size(); ++w)
+      if (walls[w].active && walls[w].distance(s.x[p], s.y[p], s.z[p]) < s.radius[p] + skin) {
+        pebble.push_back(static_cast<std::uint32_t>(p));
+        wall.push_back(static_cast<std::uint32_t>(w));
+      }
+  wc.resize(pebble.size(), rolling_);
+  wc.pebble = std::move(pebble);
+  wc.wall = std::move(wall);
+  csr_offsets(wc.pebble, n, wc.gather_start);
+  wc.gather_index.resize(wc.size());
+  for (std::uint32_t k = 0; k < wc.size(); ++k) wc.gather_index[k] = k;  // already grouped by pebble
+}
+
+void NeighborSearch::build(const ParticleStore& s, const std::vector<PlaneWall>& walls, double skin, bool rolling,
+                           const HistorySnapshot& history, PairContacts& pairs, WallContacts& wall_contacts) {
+  double max_radius = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) max_radius = std::max(max_radius, s.radius[i]);
+  rolling_ = rolling;
+  bin(s, 2.0 * max_radius + skin);
+  build_pairs(s, skin, pairs);
+  build_wall_contacts(s, walls, skin, wall_contacts);
+
+  // Restore history: look the pair up under its first pebble's id, or flipped under the other's.
+  if (!history.pair_start.empty()) {
+    const std::size_t n_ids = history.pair_start.size() - 1;
+    const auto count = static_cast<std::ptrdiff_t>(pairs.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t kk = 0; kk < count; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      const std::uint32_t a = s.id[pairs.first[k]], b = s.id[s.owner[pairs.second[k]]];
+      if (a >= n_ids || b >= n_ids) continue;
+      for (std::uint32_t e = history.pair_start[a]; e < history.pair_start[a + 1]; ++e)
+        if (history.pair_other[e] == b) {
+          pairs.shear_x[k] = history.pair_sx[e], pairs.shear_y[k] = history.pair_sy[e], pairs.shear_z[k] = history.pair_sz[e];
+          goto next_pair;
+        }
+      for (std::uint32_t e = history.pair_start[b]; e < history.pair_start[b + 1]; ++e)
+        if (history.pair_other[e] == a) {
+          pairs.shear_x[k] = -history.pair_sx[e], pairs.shear_y[k] = -history.pair_sy[e], pairs.shear_z[k] = -history.pair_sz[e];
+          break;
+        }
+    next_pair:;
+    }
+  }
+  if (!history.wall_start.empty()) {
+    const std::size_t n_ids = history.wall_start.size() - 1;
+    for (std::size_t k = 0; k < wall_contacts.size(); ++k) {
+      const std::uint32_t a = s.id[wall_contacts.pebble[k]];
+      if (a >= n_ids) continue;
+      for (std::uint32_t e = history.wall_start[a]; e < history.wall_start[a + 1]; ++e)
+        if (history.wall_index[e] == wall_contacts.wall[k]) {
+          wall_contacts.shear_x[k] = history.wall_sx[e], wall_contacts.shear_y[k] = history.wall_sy[e];
+          wall_contacts.shear_z[k] = history.wall_sz[e];
+          break;
+        }
+    }
+  }
+}
+
+}  // namespace pebbledem::dem

@@ -1,0 +1,51 @@
+#pragma once
+// Cell list plus Verlet list with skin. The build is linear in the number of pebbles: pebbles are
+// binned into cells of at least the largest cutoff, and each owned pebble scans the 27 cells
+// around it. Contact history is carried across rebuilds by matching the pebbles' stable ids.
+#include <cstdint>
+#include <vector>
+
+#include "dem/contact_list.h"
+#include "dem/particles.h"
+#include "dem/walls.h"
+
+namespace pebbledem::dem {
+
+// Tangential history of touching contacts, keyed by stable ids, taken before a rebuild.
+struct HistorySnapshot {
+  // Pair entries grouped by the first id through a CSR over ids.
+  std::vector<std::uint32_t> pair_start;  // size n_ids + 1
+  std::vector<std::uint32_t> pair_other;
+  std::vector<double> pair_sx, pair_sy, pair_sz;
+  // Wall entries, same grouping.
+  std::vector<std::uint32_t> wall_start;
+  std::vector<std::uint32_t> wall_index;
+  std::vector<double> wall_sx, wall_sy, wall_sz;
+};
+
+HistorySnapshot take_history_snapshot(const ParticleStore& store, const PairContacts& pairs,
+                                      const WallContacts& wall_contacts);
+
+class NeighborSearch {
+ public:
+  // Rebuilds both candidate lists for the current positions (ghosts included) with Verlet skin
+  // `skin`, then restores the tangential history of contacts present in `history`.
+  void build(const ParticleStore& store, const std::vector<PlaneWall>& walls, double skin, bool rolling,
+             const HistorySnapshot& history, PairContacts& pairs, WallContacts& wall_contacts);
+
+ private:
+  void bin(const ParticleStore& store, double cell_size);
+  void build_pairs(const ParticleStore& store, double skin, PairContacts& pairs);
+  void build_wall_contacts(const ParticleStore& store, const std::vector<PlaneWall>& walls, double skin,
+                           WallContacts& wall_contacts);
+
+  // Cell grid over the bounding box of owned and ghost pebbles.
+  double origin_[3] = {0, 0, 0};
+  double inverse_cell_ = 1.0;
+  bool rolling_ = false;
+  int cells_[3] = {1, 1, 1};
+  std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;
+  std::vector<std::vector<std::uint32_t>> thread_first_, thread_second_;
+};
+
+}  // namespace pebbledem::dem

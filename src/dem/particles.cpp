@@ -1,0 +1,89 @@
+#include "dem/particles.h"
+
+#include <cassert>
+#include <numbers>
+
+namespace pebbledem::dem {
+
+std::size_t ParticleStore::add(const Vec3& p, double radius_m, double density_kg_m3, double E_Pa, double nu,
+                               double crush_energy_J) {
+  assert(extended_size() == size() && "add pebbles before ghosts are created");
+  const std::size_t i = size();
+  x.push_back(p.x), y.push_back(p.y), z.push_back(p.z);
+  vx.push_back(0), vy.push_back(0), vz.push_back(0);
+  wx.push_back(0), wy.push_back(0), wz.push_back(0);
+  radius.push_back(radius_m);
+  elastic_compliance.push_back(0), shear_compliance.push_back(0), mass.push_back(0);
+  owner.push_back(static_cast<std::uint32_t>(i));
+  id.push_back(static_cast<std::uint32_t>(i));
+  fx.push_back(0), fy.push_back(0), fz.push_back(0);
+  tx.push_back(0), ty.push_back(0), tz.push_back(0);
+  density.push_back(density_kg_m3);
+  youngs_modulus.push_back(E_Pa);
+  poisson_ratio.push_back(nu);
+  crush_energy.push_back(crush_energy_J);
+  inv_mass.push_back(0), inv_inertia.push_back(0);
+  refresh_derived(i);
+  return i;
+}
+
+void ParticleStore::refresh_derived(std::size_t i) {
+  const double r = radius[i];
+  const double m = density[i] * (4.0 / 3.0) * std::numbers::pi * r * r * r;
+  const double E = youngs_modulus[i], nu = poisson_ratio[i];
+  mass[i] = m;
+  inv_mass[i] = 1.0 / m;
+  inv_inertia[i] = 1.0 / (0.4 * m * r * r);
+  elastic_compliance[i] = (1.0 - nu * nu) / E;
+  shear_compliance[i] = 2.0 * (2.0 - nu) * (1.0 + nu) / E;
+}
+
+void ParticleStore::clear_ghosts() {
+  const std::size_t n = size();
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &elastic_compliance, &shear_compliance, &mass})
+    v->resize(n);
+  owner.resize(n);
+}
+
+void ParticleStore::add_ghost(std::size_t of, const Vec3& shift) {
+  x.push_back(x[of] + shift.x), y.push_back(y[of] + shift.y), z.push_back(z[of] + shift.z);
+  vx.push_back(vx[of]), vy.push_back(vy[of]), vz.push_back(vz[of]);
+  wx.push_back(wx[of]), wy.push_back(wy[of]), wz.push_back(wz[of]);
+  radius.push_back(radius[of]);
+  elastic_compliance.push_back(elastic_compliance[of]);
+  shear_compliance.push_back(shear_compliance[of]);
+  mass.push_back(mass[of]);
+  owner.push_back(owner[of]);
+}
+
+namespace {
+template <typename T>
+void apply_order(std::vector<T>& v, const std::vector<std::uint32_t>& order, std::vector<T>& scratch) {
+  scratch.resize(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = v[order[k]];
+  v.swap(scratch);
+}
+}  // namespace
+
+void ParticleStore::permute(const std::vector<std::uint32_t>& order) {
+  assert(extended_size() == size());
+  std::vector<double> scratch;
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &elastic_compliance, &shear_compliance, &mass,
+                  &fx, &fy, &fz, &tx, &ty, &tz, &density, &youngs_modulus, &poisson_ratio, &crush_energy, &inv_mass,
+                  &inv_inertia})
+    apply_order(*v, order, scratch);
+  std::vector<std::uint32_t> scratch_u;
+  apply_order(id, order, scratch_u);
+  for (std::size_t k = 0; k < owner.size(); ++k) owner[k] = static_cast<std::uint32_t>(k);
+}
+
+void ParticleStore::reserve(std::size_t n) {
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &elastic_compliance, &shear_compliance, &mass,
+                  &fx, &fy, &fz, &tx, &ty, &tz, &density, &youngs_modulus, &poisson_ratio, &crush_energy, &inv_mass,
+                  &inv_inertia})
+    v->reserve(n);
+  owner.reserve(n);
+  id.reserve(n);
+}
+
+}  // namespace pebbledem::dem

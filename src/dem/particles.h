@@ -1,0 +1,61 @@
+#pragma once
+// Particle state as a structure of arrays. Every pebble carries its own radius, density, Young's
+// modulus, Poisson ratio and crush strain energy, so pair properties are mixed per contact and a
+// modulus per pebble costs the same as one modulus for all (no table of types).
+//
+// The arrays hold `size()` owned pebbles first, then ghost images (periodic copies, and in a later
+// MPI build halo copies from neighbouring ranks) up to `extended_size()`. Ghosts carry the owner's
+// index in `owner` and are refreshed from it every step.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace pebbledem::dem {
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+};
+
+struct ParticleStore {
+  // --- per pebble, owned and ghosts ---
+  std::vector<double> x, y, z;     // position [m]
+  std::vector<double> vx, vy, vz;  // velocity [m/s]
+  std::vector<double> wx, wy, wz;  // angular velocity [rad/s]
+  std::vector<double> radius;      // [m]
+  // Material mixing terms, precomputed per pebble so that a contact needs two adds and a divide:
+  // 1/E* = elastic_compliance_i + elastic_compliance_j, with (1 - nu^2)/E;
+  // 1/G* = shear_compliance_i + shear_compliance_j, with 2 (2 - nu)(1 + nu)/E.
+  std::vector<double> elastic_compliance;  // [1/Pa]
+  std::vector<double> shear_compliance;    // [1/Pa]
+  std::vector<double> mass;                // [kg]
+  std::vector<std::uint32_t> owner;        // index of the owned pebble this entry images (itself if owned)
+
+  // --- per owned pebble only ---
+  std::vector<std::uint32_t> id;  // stable id (input order), survives re-sorting
+  std::vector<double> fx, fy, fz;  // force [N]
+  std::vector<double> tx, ty, tz;  // torque [N m]
+  std::vector<double> density;         // [kg/m3]
+  std::vector<double> youngs_modulus;  // [Pa]
+  std::vector<double> poisson_ratio;
+  std::vector<double> crush_energy;    // lab strain energy at crush W [J] (0 if not assigned)
+  std::vector<double> inv_mass;        // [1/kg]
+  std::vector<double> inv_inertia;     // 1/(2/5 m r^2) [1/(kg m2)]
+
+  std::size_t size() const { return id.size(); }
+  std::size_t extended_size() const { return x.size(); }
+
+  // Appends an owned pebble (before any ghosts exist) and derives mass, inertia and compliances.
+  std::size_t add(const Vec3& position, double radius_m, double density_kg_m3, double E_Pa, double nu,
+                  double crush_energy_J = 0.0);
+  // Recomputes the derived per-pebble terms of pebble i after its E, nu, radius or density changed.
+  void refresh_derived(std::size_t i);
+  // Drops all ghosts (extended arrays shrink back to size()).
+  void clear_ghosts();
+  // Appends a ghost image of owned pebble `of` shifted by `shift`.
+  void add_ghost(std::size_t of, const Vec3& shift);
+  // Reorders owned pebbles by `order` (new position k holds old order[k]); requires no ghosts.
+  void permute(const std::vector<std::uint32_t>& order);
+  void reserve(std::size_t n);
+};
+
+}  // namespace pebbledem::dem

@@ -1,0 +1,71 @@
+#include "dem/periodic_images.h"
+
+#include <cmath>
+#include <string>
+
+#include "common/error.h"
+
+namespace pebbledem::dem {
+
+void wrap_into_box(ParticleStore& store, const Domain& domain) {
+  std::vector<double>* coordinate[3] = {&store.x, &store.y, &store.z};
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!domain.periodic[axis]) continue;
+    const double lo = domain.lo[axis], length = domain.length(axis);
+    auto& c = *coordinate[axis];
+    for (std::size_t i = 0; i < store.size(); ++i) {
+      if (c[i] < lo || c[i] >= lo + length) {
+        c[i] -= std::floor((c[i] - lo) / length) * length;
+        if (c[i] >= lo + length) c[i] -= length;  // rounding at the upper face
+      }
+    }
+  }
+}
+
+std::vector<ImageOffset> build_periodic_ghosts(ParticleStore& store, const Domain& domain, double cutoff) {
+  store.clear_ghosts();
+  std::vector<ImageOffset> offsets;
+  std::vector<double>* coordinate[3] = {&store.x, &store.y, &store.z};
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!domain.periodic[axis]) continue;
+    const double length = domain.length(axis);
+    if (!(length > 2.0 * cutoff))
+      throw SimulationError("periodic length " + std::to_string(length) + " m along axis " + std::to_string(axis) +
+                            " is not above twice the neighbour cutoff " + std::to_string(cutoff) + " m");
+    // Scan owned pebbles and the ghosts made for earlier axes, so edges and corners get images.
+    const std::size_t scan_end = store.extended_size();
+    for (std::size_t i = 0; i < scan_end; ++i) {
+      const double c = (*coordinate[axis])[i];
+      int direction = 0;
+      if (c < domain.lo[axis] + cutoff) direction = +1;
+      else if (c >= domain.hi[axis] - cutoff) direction = -1;
+      if (direction == 0) continue;
+      ImageOffset offset = i < store.size() ? ImageOffset{0, 0, 0} : offsets[i - store.size()];
+      offset[axis] = static_cast<std::int8_t>(offset[axis] + direction);
+      Vec3 shift{0, 0, 0};
+      (axis == 0 ? shift.x : axis == 1 ? shift.y : shift.z) = direction * length;
+      store.add_ghost(i, shift);
+      offsets.push_back(offset);
+    }
+  }
+  return offsets;
+}
+
+void refresh_ghosts(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets) {
+  const std::size_t n = store.size();
+  const double lx = domain.length(0), ly = domain.length(1), lz = domain.length(2);
+  const auto count = static_cast<std::ptrdiff_t>(offsets.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < count; ++k) {
+    const std::size_t g = n + static_cast<std::size_t>(k);
+    const std::size_t o = store.owner[g];
+    const auto& off = offsets[static_cast<std::size_t>(k)];
+    store.x[g] = store.x[o] + off[0] * lx;
+    store.y[g] = store.y[o] + off[1] * ly;
+    store.z[g] = store.z[o] + off[2] * lz;
+    store.vx[g] = store.vx[o], store.vy[g] = store.vy[o], store.vz[g] = store.vz[o];
+    store.wx[g] = store.wx[o], store.wy[g] = store.wy[o], store.wz[g] = store.wz[o];
+  }
+}
+
+}  // namespace pebbledem::dem

@@ -1,0 +1,27 @@
+#pragma once
+// Periodic boundaries through ghost images: pebbles within the cutoff of a periodic face get an
+// image on the other side, so contacts across the boundary are computed by the same code as
+// interior ones. The same ghost mechanism carries MPI halo copies in a decomposed run.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "dem/domain.h"
+#include "dem/particles.h"
+
+namespace pebbledem::dem {
+
+using ImageOffset = std::array<std::int8_t, 3>;  // ghost = owner + offset * box length, per axis
+
+// Moves owned pebbles that left a periodic axis back into [lo, hi).
+void wrap_into_box(ParticleStore& store, const Domain& domain);
+
+// Drops old ghosts and creates images of every pebble within `cutoff` of a periodic face (images
+// of images near edges and corners too). Returns each ghost's offset, ghost k at size() + k.
+// Throws SimulationError if a periodic length is not above 2 * cutoff (a pair would see two images).
+std::vector<ImageOffset> build_periodic_ghosts(ParticleStore& store, const Domain& domain, double cutoff);
+
+// Refreshes ghost positions and velocities from their owners (every step between rebuilds).
+void refresh_ghosts(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets);
+
+}  // namespace pebbledem::dem

@@ -1,0 +1,142 @@
+#include "dem/simulation.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace pebbledem::dem {
+
+Simulation::Simulation(ParticleStore particles, Domain domain, std::vector<PlaneWall> walls, SimulationSettings settings)
+    : particles_(std::move(particles)), domain_(domain), walls_(std::move(walls)), settings_(settings) {
+  compute_forces();  // forces at t = 0 for the first half kick
+}
+
+int Simulation::wall_index(const std::string& name) const {
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    if (walls_[w].name == name) return static_cast<int>(w);
+  return -1;
+}
+
+bool Simulation::needs_rebuild() const {
+  if (force_rebuild_) return true;
+  const double skin = settings_.skin_m;
+  double wall_moved = 0;
+  for (std::size_t w = 0; w < walls_.size(); ++w) wall_moved = std::max(wall_moved, std::fabs(walls_[w].offset - wall_offset0_[w]));
+  double box_changed = 0;
+  for (int a = 0; a < 3; ++a)
+    if (domain_.periodic[a]) box_changed += std::fabs(domain_.length(a) - length0_[a]);
+  const double moved = std::sqrt(max_displacement2_);
+  // A pair closes by at most twice the largest displacement plus any box change; a pebble and a
+  // wall by the displacement plus the wall's travel.
+  return 2.0 * moved + box_changed >= skin || moved + wall_moved >= skin;
+}
+
+void Simulation::rebuild_neighbors() {
+  const double start = omp_get_wtime();
+  HistorySnapshot history = take_history_snapshot(particles_, pairs_, wall_contacts_);
+  particles_.clear_ghosts();
+  wrap_into_box(particles_, domain_);
+  if (settings_.sort_every_rebuilds > 0 && rebuilds_ % settings_.sort_every_rebuilds == 0) {
+    // Spatial sort: pebbles close in space close in memory, so the force loops hit the cache.
+    const std::size_t n = particles_.size();
+    const double cell = 2.0 * settings_.skin_m + 2.0 * *std::max_element(particles_.radius.begin(), particles_.radius.end());
+    std::vector<std::uint64_t> key(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto cx = static_cast<std::uint64_t>((particles_.x[i] - domain_.lo[0]) / cell + 1e6);
+      const auto cy = static_cast<std::uint64_t>((particles_.y[i] - domain_.lo[1]) / cell + 1e6);
+      const auto cz = static_cast<std::uint64_t>((particles_.z[i] - domain_.lo[2]) / cell + 1e6);
+      key[i] = ((cz << 42) | (cy << 21) | cx);
+    }
+    std::vector<std::uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+    particles_.permute(order);
+  }
+  double cutoff = 0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) cutoff = std::max(cutoff, 2.0 * particles_.radius[i]);
+  ghost_offsets_ = build_periodic_ghosts(particles_, domain_, cutoff + settings_.skin_m);
+  search_.build(particles_, walls_, settings_.skin_m, settings_.forces.rolling_friction > 0.0, history, pairs_,
+                wall_contacts_);
+  x0_ = std::vector<double>(particles_.x.begin(), particles_.x.begin() + static_cast<std::ptrdiff_t>(particles_.size()));
+  y0_ = std::vector<double>(particles_.y.begin(), particles_.y.begin() + static_cast<std::ptrdiff_t>(particles_.size()));
+  z0_ = std::vector<double>(particles_.z.begin(), particles_.z.begin() + static_cast<std::ptrdiff_t>(particles_.size()));
+  wall_offset0_.resize(walls_.size());
+  for (std::size_t w = 0; w < walls_.size(); ++w) wall_offset0_[w] = walls_[w].offset;
+  for (int a = 0; a < 3; ++a) length0_[a] = domain_.length(a);
+  max_displacement2_ = 0;
+  force_rebuild_ = false;
+  ++rebuilds_;
+  times_.neighbor_s += omp_get_wtime() - start;
+}
+
+void Simulation::compute_forces() {
+  if (needs_rebuild()) {
+    rebuild_neighbors();
+  } else {
+    const double start = omp_get_wtime();
+    refresh_ghosts(particles_, domain_, ghost_offsets_);
+    times_.neighbor_s += omp_get_wtime() - start;
+  }
+  const double start = omp_get_wtime();
+  const double dt = settings_.timestep_s;
+  compute_pair_forces(particles_, settings_.forces, dt, pairs_);
+  compute_wall_forces(particles_, walls_, settings_.forces, dt, wall_contacts_, wall_loads_);
+  gather_forces(particles_, pairs_, wall_contacts_, settings_.forces);
+  times_.forces_s += omp_get_wtime() - start;
+}
+
+void Simulation::step() {
+  const double dt = settings_.timestep_s;
+  const double half = 0.5 * dt;
+  ParticleStore& s = particles_;
+  const auto n = static_cast<std::ptrdiff_t>(s.size());
+  double start = omp_get_wtime();
+  double max_d2 = max_displacement2_;
+#pragma omp parallel for schedule(static) reduction(max : max_d2)
+  for (std::ptrdiff_t pp = 0; pp < n; ++pp) {
+    const auto p = static_cast<std::size_t>(pp);
+    const double im = s.inv_mass[p], ii = s.inv_inertia[p];
+    s.vx[p] += half * s.fx[p] * im, s.vy[p] += half * s.fy[p] * im, s.vz[p] += half * s.fz[p] * im;
+    s.wx[p] += half * s.tx[p] * ii, s.wy[p] += half * s.ty[p] * ii, s.wz[p] += half * s.tz[p] * ii;
+    s.x[p] += dt * s.vx[p], s.y[p] += dt * s.vy[p], s.z[p] += dt * s.vz[p];
+    const double dx = s.x[p] - x0_[p], dy = s.y[p] - y0_[p], dz = s.z[p] - z0_[p];
+    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+  }
+  max_displacement2_ = max_d2;
+  for (auto& w : walls_) w.offset += w.velocity * dt;
+  times_.integration_s += omp_get_wtime() - start;
+
+  compute_forces();
+
+  start = omp_get_wtime();
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t pp = 0; pp < n; ++pp) {
+    const auto p = static_cast<std::size_t>(pp);
+    const double im = s.inv_mass[p], ii = s.inv_inertia[p];
+    s.vx[p] += half * s.fx[p] * im, s.vy[p] += half * s.fy[p] * im, s.vz[p] += half * s.fz[p] * im;
+    s.wx[p] += half * s.tx[p] * ii, s.wy[p] += half * s.ty[p] * ii, s.wz[p] += half * s.tz[p] * ii;
+  }
+  times_.integration_s += omp_get_wtime() - start;
+  time_ += dt;
+  ++steps_;
+}
+
+void Simulation::rescale_periodic_axis(int axis, double new_length) {
+  const double centre = 0.5 * (domain_.lo[axis] + domain_.hi[axis]);
+  const double factor = new_length / domain_.length(axis);
+  std::vector<double>& c = axis == 0 ? particles_.x : axis == 1 ? particles_.y : particles_.z;
+  std::vector<double>& c0 = axis == 0 ? x0_ : axis == 1 ? y0_ : z0_;
+  double max_d2 = max_displacement2_;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    c[i] = centre + (c[i] - centre) * factor;
+    const double d = c[i] - c0[i];
+    max_d2 = std::max(max_d2, d * d);
+  }
+  max_displacement2_ = max_d2;
+  domain_.lo[axis] = centre - 0.5 * new_length;
+  domain_.hi[axis] = centre + 0.5 * new_length;
+}
+
+}  // namespace pebbledem::dem

@@ -1,0 +1,89 @@
+#pragma once
+// The time loop: velocity Verlet for translation and rotation (as LIGGGHTS nve/sphere), a Verlet
+// list rebuilt when the largest displacement could have closed the skin, periodic ghosts refreshed
+// every step, and per-contact forces gathered in a fixed order. Knows nothing of files or configs.
+#include <cstdint>
+#include <vector>
+
+#include "dem/contact_forces.h"
+#include "dem/contact_list.h"
+#include "dem/domain.h"
+#include "dem/neighbor_search.h"
+#include "dem/particles.h"
+#include "dem/periodic_images.h"
+#include "dem/walls.h"
+
+namespace pebbledem::dem {
+
+struct SimulationSettings {
+  ForceSettings forces;
+  double timestep_s = 1e-8;
+  double skin_m = 0.05e-3;
+  std::size_t sort_every_rebuilds = 20;  // spatial re-sort of pebbles for cache locality (0: never)
+};
+
+struct PhaseTimes {
+  double neighbor_s = 0, forces_s = 0, integration_s = 0;
+};
+
+class Simulation {
+ public:
+  Simulation(ParticleStore particles, Domain domain, std::vector<PlaneWall> walls, SimulationSettings settings);
+
+  // One velocity-Verlet step of length settings().timestep_s.
+  void step();
+
+  // Affine rescale of a periodic axis to `new_length` about its centre: positions move with the
+  // box (as LAMMPS fix deform remap x). Used by the compaction of the packing.
+  void rescale_periodic_axis(int axis, double new_length);
+
+  ParticleStore& particles() { return particles_; }
+  const ParticleStore& particles() const { return particles_; }
+  Domain& domain() { return domain_; }
+  const Domain& domain() const { return domain_; }
+  std::vector<PlaneWall>& walls() { return walls_; }
+  const std::vector<PlaneWall>& walls() const { return walls_; }
+  SimulationSettings& settings() { return settings_; }
+  const SimulationSettings& settings() const { return settings_; }
+  const std::vector<WallLoad>& wall_loads() const { return wall_loads_; }
+  const PairContacts& pair_contacts() const { return pairs_; }
+  const WallContacts& wall_contacts() const { return wall_contacts_; }
+  // Index of a wall by name, or -1.
+  int wall_index(const std::string& name) const;
+
+  double time() const { return time_; }
+  std::uint64_t step_count() const { return steps_; }
+  std::uint64_t rebuild_count() const { return rebuilds_; }
+  const PhaseTimes& phase_times() const { return times_; }
+
+  // Forces a neighbour-list rebuild at the next step (after pebbles or walls were changed by hand).
+  void invalidate_neighbors() { force_rebuild_ = true; }
+  // Restores time and step count (checkpoint restart).
+  void set_clock(double time, std::uint64_t steps) { time_ = time, steps_ = steps; }
+
+ private:
+  void rebuild_neighbors();
+  void compute_forces();
+  bool needs_rebuild() const;
+
+  ParticleStore particles_;
+  Domain domain_;
+  std::vector<PlaneWall> walls_;
+  SimulationSettings settings_;
+  PairContacts pairs_;
+  WallContacts wall_contacts_;
+  NeighborSearch search_;
+  std::vector<ImageOffset> ghost_offsets_;
+  std::vector<WallLoad> wall_loads_;
+  // Reference state at the last rebuild, for the displacement criterion.
+  std::vector<double> x0_, y0_, z0_;
+  std::vector<double> wall_offset0_;
+  std::array<double, 3> length0_{};
+  double max_displacement2_ = 0;
+  bool force_rebuild_ = true;
+  double time_ = 0;
+  std::uint64_t steps_ = 0, rebuilds_ = 0;
+  PhaseTimes times_;
+};
+
+}  // namespace pebbledem::dem
