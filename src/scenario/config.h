@@ -75,6 +75,7 @@ struct PackConfig {
   double target_packing_fraction = 0.63;
   double insertion_expansion = 2.5;         // y extent of the insertion volume / final y extent
   double compaction_time_s = 2e-3;          // time over which the periodic y extent shrinks
+  double jamming_stress_Pa = 1e3;           // the compaction lid backs off above this stress
   double kinetic_energy_per_pebble_J = 1e-12;  // relaxation ends below this mean kinetic energy
   double max_relaxation_time_s = 0.05;
   std::uint64_t seed = 1;

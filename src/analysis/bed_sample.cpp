@@ -1,0 +1,128 @@
+#include "analysis/bed_sample.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace pebbledem::analysis {
+
+double OedometerFrame::side_area_m2(double height) const { return side_length_m * height; }
+
+double kinetic_energy(const dem::ParticleStore& s) {
+  double energy = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double inertia = 1.0 / s.inv_inertia[i];
+    energy += 0.5 * s.mass[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i]) +
+              0.5 * inertia * (s.wx[i] * s.wx[i] + s.wy[i] * s.wy[i] + s.wz[i] * s.wz[i]);
+  }
+  return energy;
+}
+
+BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame) {
+  const auto& s = sim.particles();
+  const auto& pairs = sim.pair_contacts();
+  const auto& walls = sim.walls();
+  const auto& loads = sim.wall_loads();
+  BedSample b;
+  b.time_s = sim.time();
+  const double bottom_z = frame.bottom >= 0 ? walls[frame.bottom].offset : 0.0;
+  double top_z = 0;
+  if (frame.platen >= 0 && walls[frame.platen].active) {
+    top_z = -walls[frame.platen].offset;  // platen normal is -z: plane -z = offset
+  } else {
+    for (std::size_t i = 0; i < s.size(); ++i) top_z = std::max(top_z, s.z[i] + s.radius[i]);
+  }
+  b.platen_position_m = top_z;
+  const double height = top_z - bottom_z;
+  const double area = frame.area_m2;
+  const double volume = area * height;
+  if (frame.platen >= 0 && static_cast<std::size_t>(frame.platen) < loads.size()) b.platen_stress_Pa = loads[frame.platen].normal / area;
+  if (frame.bottom >= 0 && static_cast<std::size_t>(frame.bottom) < loads.size()) b.bottom_stress_Pa = loads[frame.bottom].normal / area;
+  double side_normal = 0, side_shear = 0;
+  for (int w : frame.side_walls)
+    if (static_cast<std::size_t>(w) < loads.size()) side_normal += loads[w].normal, side_shear += std::fabs(loads[w].tangential_z);
+  const double side_area = frame.side_area_m2(height);
+  if (side_area > 0) b.side_wall_stress_Pa = side_normal / side_area, b.side_wall_shear_Pa = side_shear / side_area;
+
+  // Love-Weber: sigma = (1/V) [sum over pairs f (x) l + sum over wall contacts f (x) r n].
+  std::array<double, 6> sigma{};
+  const auto add = [&](double fx, double fy, double fz, double lx, double ly, double lz) {
+    sigma[0] += fx * lx, sigma[1] += fy * ly, sigma[2] += fz * lz;
+    sigma[3] += 0.5 * (fx * ly + fy * lx), sigma[4] += 0.5 * (fx * lz + fz * lx), sigma[5] += 0.5 * (fy * lz + fz * ly);
+  };
+  double force_sum = 0, force_max = 0;
+  std::size_t touching = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (pairs.normal_force[k] == 0.0) continue;
+    const std::size_t i = pairs.first[k], j = pairs.second[k];
+    add(pairs.force_x[k], pairs.force_y[k], pairs.force_z[k], s.x[i] - s.x[j], s.y[i] - s.y[j], s.z[i] - s.z[j]);
+    if (pairs.normal_force[k] > 0) {
+      ++touching;
+      force_sum += pairs.normal_force[k];
+      force_max = std::max(force_max, pairs.normal_force[k]);
+    }
+  }
+  const auto& wc = sim.wall_contacts();
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    if (wc.normal_force[k] == 0.0) continue;
+    const auto& n = walls[wc.wall[k]].normal;
+    const double r = s.radius[wc.pebble[k]];
+    add(wc.force_x[k], wc.force_y[k], wc.force_z[k], r * n.x, r * n.y, r * n.z);
+  }
+  if (volume > 0)
+    for (auto& c : sigma) c /= volume;
+  b.stress_Pa = sigma;
+  b.contacts = touching;
+  b.coordination_number = s.size() ? 2.0 * static_cast<double>(touching) / static_cast<double>(s.size()) : 0.0;
+  b.mean_contact_force_N = touching ? force_sum / static_cast<double>(touching) : 0.0;
+  b.max_contact_force_N = force_max;
+  double pebble_volume = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) pebble_volume += 4.0 / 3.0 * std::numbers::pi * std::pow(s.radius[i], 3);
+  b.packing_fraction = volume > 0 ? pebble_volume / volume : 0.0;
+  b.kinetic_energy_J = kinetic_energy(s);
+  return b;
+}
+
+std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim) {
+  const auto& s = sim.particles();
+  const auto& pairs = sim.pair_contacts();
+  std::vector<ContactRecord> out;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!(pairs.normal_force[k] > 0.0)) continue;
+    const std::size_t i = pairs.first[k], j = pairs.second[k];
+    const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], dz = s.z[i] - s.z[j];
+    const double fn = pairs.normal_force[k];
+    const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double ftx = pairs.force_x[k] - fn * dx / d, fty = pairs.force_y[k] - fn * dy / d, ftz = pairs.force_z[k] - fn * dz / d;
+    ContactRecord r;
+    r.i = s.id[i];
+    r.j = s.id[s.owner[j]];
+    r.normal_force_N = fn;
+    r.tangential_force_N = std::sqrt(ftx * ftx + fty * fty + ftz * ftz);
+    r.overlap_m = s.radius[i] + s.radius[j] - d;
+    r.E_star_Pa = 1.0 / (s.elastic_compliance[i] + s.elastic_compliance[j]);
+    r.R_star_m = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
+    out.push_back(std::move(r));
+  }
+  const auto& wc = sim.wall_contacts();
+  const auto& walls = sim.walls();
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    if (!(wc.normal_force[k] > 0.0)) continue;
+    const std::size_t i = wc.pebble[k];
+    const auto& w = walls[wc.wall[k]];
+    const double fn = wc.normal_force[k];
+    const double ftx = wc.force_x[k] - fn * w.normal.x, fty = wc.force_y[k] - fn * w.normal.y, ftz = wc.force_z[k] - fn * w.normal.z;
+    ContactRecord r;
+    r.i = s.id[i];
+    r.wall = w.name;
+    r.normal_force_N = fn;
+    r.tangential_force_N = std::sqrt(ftx * ftx + fty * fty + ftz * ftz);
+    r.overlap_m = s.radius[i] - w.distance(s.x[i], s.y[i], s.z[i]);
+    r.E_star_Pa = 1.0 / (s.elastic_compliance[i] + w.elastic_compliance());
+    r.R_star_m = s.radius[i];
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace pebbledem::analysis

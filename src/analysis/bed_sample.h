@@ -1,0 +1,57 @@
+#pragma once
+// Measurements of a bed between walls at one instant: wall stresses, the Love-Weber stress tensor
+// from the contacts, packing fraction, coordination number, contact-force statistics, kinetic
+// energy. Also the list of touching contacts (for contacts_at_peak.csv and crush prediction).
+#include <array>
+#include <string>
+#include <vector>
+
+#include "dem/simulation.h"
+
+namespace pebbledem::analysis {
+
+// Which walls play which role in an oedometer (indices into Simulation::walls(), -1 if absent).
+struct OedometerFrame {
+  int bottom = -1;
+  int platen = -1;
+  std::vector<int> side_walls;
+  double area_m2 = 0;  // horizontal cross-section
+  double side_area_m2(double height) const;  // total side wall area at a bed height
+  double side_length_m = 0;  // perimeter of side walls (length along y of each x wall, summed)
+};
+
+struct BedSample {
+  double time_s = 0;
+  double platen_position_m = 0;  // z of the platen
+  double platen_stress_Pa = 0;
+  double bottom_stress_Pa = 0;
+  double side_wall_stress_Pa = 0;  // mean normal stress on the side walls
+  double side_wall_shear_Pa = 0;   // mean vertical shear (friction) on the side walls
+  std::array<double, 6> stress_Pa{};  // Love-Weber, compression positive: xx yy zz xy xz yz
+  double packing_fraction = 0;     // pebble volume / volume between bottom and platen
+  double coordination_number = 0;  // 2 x pebble-pebble contacts / pebbles
+  double mean_contact_force_N = 0;  // pebble-pebble normal forces of touching contacts
+  double max_contact_force_N = 0;
+  double kinetic_energy_J = 0;      // translation + rotation
+  std::size_t contacts = 0;
+};
+
+BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame);
+
+double kinetic_energy(const dem::ParticleStore& particles);
+
+struct ContactRecord {
+  std::uint32_t i = 0;        // pebble id
+  std::int64_t j = -1;        // other pebble id, or -1 for a wall
+  std::string wall;           // wall name for wall contacts
+  double normal_force_N = 0;
+  double tangential_force_N = 0;
+  double overlap_m = 0;
+  double E_star_Pa = 0;
+  double R_star_m = 0;
+};
+
+// Every touching contact (normal force > 0), pebble-pebble then pebble-wall, in list order.
+std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim);
+
+}  // namespace pebbledem::analysis

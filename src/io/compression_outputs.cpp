@@ -1,0 +1,145 @@
+#include "io/compression_outputs.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "io/atomic_file.h"
+#include "io/gnuplot.h"
+#include "io/packing_csv.h"
+#include "io/vtu_writer.h"
+
+namespace pebbledem::io {
+namespace fs = std::filesystem;
+
+CompressionFiles::CompressionFiles(fs::path dir, bool write_vtu)
+    : dir_(std::move(dir)), write_vtu_(write_vtu), partial_path_(dir_ / "stress_strain.csv.partial") {
+  stress_strain_.open(partial_path_, std::ios::out | std::ios::trunc);
+  if (!stress_strain_) throw std::runtime_error("cannot write " + partial_path_.string());
+  stress_strain_ << csv_header() << "\n";
+}
+
+CompressionFiles::~CompressionFiles() {
+  // A run that did not finish leaves no stress_strain.csv, only the .partial of what it reached.
+  if (!finished_) stress_strain_.flush();
+}
+
+std::string CompressionFiles::csv_header() {
+  return "time_s,platen_position_m,strain,strain_from_contact,platen_stress_Pa,bottom_stress_Pa,side_wall_stress_Pa,"
+         "side_wall_shear_Pa,stress_xx_Pa,stress_yy_Pa,stress_zz_Pa,stress_xy_Pa,stress_xz_Pa,stress_yz_Pa,"
+         "packing_fraction,coordination_number,mean_contact_force_N,max_contact_force_N,kinetic_energy_J,"
+         "inertial_number,phase";
+}
+
+std::string CompressionFiles::csv_row(const scenario::CompressionSample& s) {
+  const auto& b = s.bed;
+  return fmt::format("{:.9g},{:.12g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},"
+                     "{:.6f},{:.5f},{:.6g},{:.6g},{:.6g},{:.4g},{}",
+                     b.time_s, b.platen_position_m, s.strain, s.strain_from_contact, b.platen_stress_Pa, b.bottom_stress_Pa,
+                     b.side_wall_stress_Pa, b.side_wall_shear_Pa, b.stress_Pa[0], b.stress_Pa[1], b.stress_Pa[2], b.stress_Pa[3],
+                     b.stress_Pa[4], b.stress_Pa[5], b.packing_fraction, b.coordination_number, b.mean_contact_force_N,
+                     b.max_contact_force_N, b.kinetic_energy_J, s.inertial_number, s.phase);
+}
+
+void CompressionFiles::on_sample(const scenario::CompressionSample& sample) {
+  stress_strain_ << csv_row(sample) << "\n";
+}
+
+void write_contacts_csv(const fs::path& path, const std::vector<analysis::ContactRecord>& contacts) {
+  AtomicFile file(path);
+  auto& out = file.stream();
+  out << "i,j,wall,fn_N,ft_N,overlap_m,E_star_Pa,R_star_m\n";
+  for (const auto& c : contacts)
+    out << fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", c.i, c.j >= 0 ? std::to_string(c.j) : std::string(),
+                       c.wall, c.normal_force_N, c.tangential_force_N, c.overlap_m, c.E_star_Pa, c.R_star_m);
+  file.commit();
+}
+
+std::vector<double> max_contact_force_per_pebble(const dem::Simulation& sim) {
+  const auto& s = sim.particles();
+  std::vector<double> fmax(s.size(), 0.0);
+  const auto& pairs = sim.pair_contacts();
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const double f = pairs.normal_force[k];
+    if (f <= 0) continue;
+    fmax[pairs.first[k]] = std::max(fmax[pairs.first[k]], f);
+    const std::size_t other = s.owner[pairs.second[k]];
+    fmax[other] = std::max(fmax[other], f);
+  }
+  const auto& wc = sim.wall_contacts();
+  for (std::size_t k = 0; k < wc.size(); ++k) fmax[wc.pebble[k]] = std::max(fmax[wc.pebble[k]], wc.normal_force[k]);
+  return fmax;
+}
+
+void CompressionFiles::on_peak(const dem::Simulation& sim, const scenario::CompressionSample&) {
+  write_contacts_csv(dir_ / "contacts_at_peak.csv", analysis::touching_contacts(sim));
+  stress_strain_.flush();
+}
+
+void CompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index) {
+  if (!write_vtu_) return;
+  const auto& s = sim.particles();
+  const auto fmax = max_contact_force_per_pebble(sim);
+  std::vector<double> E(s.youngs_modulus.begin(), s.youngs_modulus.end());
+  const std::string name = fmt::format("particles_{:04d}.vtu", index);
+  write_particles_vtu(dir_ / name, s, {{"youngs_modulus_Pa", E}, {"max_contact_force_N", fmax}});
+  snapshots_.push_back({sim.time(), name});
+  write_pvd(dir_ / "particles.pvd", snapshots_);
+  stress_strain_.flush();
+}
+
+void CompressionFiles::finish(const dem::Simulation& sim, const scenario::CompressionResult& result, nlohmann::json summary) {
+  stress_strain_.close();
+  fs::rename(partial_path_, dir_ / "stress_strain.csv");
+  finished_ = true;
+  dem::ParticleStore final_state = sim.particles();
+  final_state.clear_ghosts();
+  write_packing_csv(dir_ / "particles.csv", final_state);
+
+  // Stress-strain plot: platen and bottom stress against strain from seating.
+  std::ifstream in(dir_ / "stress_strain.csv");
+  std::string line, rows;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::stringstream cells(line);
+    std::string cell;
+    std::vector<std::string> v;
+    while (std::getline(cells, cell, ',')) v.push_back(cell);
+    if (v.size() > 5) rows += v[2] + " " + v[4] + " " + v[5] + "\n";
+  }
+  const std::string script = gnuplot_data_block("data", rows) +
+                             "set xlabel 'strain from seating [%]'\nset ylabel 'stress [MPa]'\nset grid\nset key top left\n"
+                             "plot $data using ($1*100):($2/1e6) with linespoints pt 7 ps 0.4 title 'platen', "
+                             "$data using ($1*100):($3/1e6) with lines dt 2 title 'bottom wall'\n";
+  render_png(dir_ / "stress_strain.png", script);
+
+  summary["strain_at_peak"] = result.strain_at_peak;
+  summary["strain_at_peak_from_contact"] = result.strain_at_peak_from_contact;
+  summary["residual_strain"] = result.residual_strain;
+  summary["peak_stress_Pa"] = result.peak_stress_Pa;
+  summary["max_contact_force_N"] = result.max_contact_force_N;
+  summary["bed_height_at_contact_m"] = result.bed_height_at_contact_m;
+  summary["bed_height_at_seating_m"] = result.bed_height_at_seating_m;
+  summary["max_inertial_number"] = result.max_inertial_number;
+  summary["reached_peak"] = result.reached_peak;
+  summary["unloaded"] = result.unloaded;
+  summary["steps"] = result.steps;
+  summary["simulated_time_s"] = result.simulated_time_s;
+  summary["wall_time_s"] = result.wall_time_s;
+  summary["particle_steps_per_s"] = result.particle_steps_per_s;
+  summary["stress_strain_rows"] = result.samples;
+  summary["vtu_snapshots"] = snapshots_.size();
+  if (result.reached_peak) {
+    summary["packing_fraction_at_peak"] = result.peak.bed.packing_fraction;
+    summary["coordination_number_at_peak"] = result.peak.bed.coordination_number;
+    summary["mean_contact_force_at_peak_N"] = result.peak.bed.mean_contact_force_N;
+  }
+  const auto& t = sim.phase_times();
+  summary["time_neighbor_s"] = t.neighbor_s;
+  summary["time_forces_s"] = t.forces_s;
+  summary["time_integration_s"] = t.integration_s;
+  write_file_atomically(dir_ / "summary.json", summary.dump(2) + "\n");
+}
+
+}  // namespace pebbledem::io

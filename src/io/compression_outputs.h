@@ -1,0 +1,49 @@
+#pragma once
+// Writes a compression run's results into its folder as they come: stress_strain.csv (streamed to
+// a .partial file, renamed when the run completes), contacts_at_peak.csv, particles_NNNN.vtu
+// snapshots with a particles.pvd index, the final particles.csv, stress_strain.png and
+// summary.json. Every file is complete or absent.
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "io/vtu_writer.h"
+#include "scenario/compression.h"
+
+namespace pebbledem::io {
+
+class CompressionFiles : public scenario::CompressionObserver {
+ public:
+  explicit CompressionFiles(std::filesystem::path dir, bool write_vtu = true);
+  ~CompressionFiles() override;
+
+  void on_sample(const scenario::CompressionSample& sample) override;
+  void on_peak(const dem::Simulation& sim, const scenario::CompressionSample& sample) override;
+  void on_snapshot(const dem::Simulation& sim, std::size_t index) override;
+
+  // Completes the outputs: renames stress_strain.csv, writes particles.csv, the plot and summary.json.
+  void finish(const dem::Simulation& sim, const scenario::CompressionResult& result, nlohmann::json summary);
+
+  static std::string csv_header();
+  static std::string csv_row(const scenario::CompressionSample& sample);
+
+ private:
+  std::filesystem::path dir_;
+  bool write_vtu_;
+  std::filesystem::path partial_path_;
+  std::ofstream stress_strain_;
+  std::vector<PvdEntry> snapshots_;
+  bool finished_ = false;
+};
+
+// Writes the touching contacts as contacts_at_peak.csv: i,j,wall,fn_N,ft_N,overlap_m,E_star_Pa,R_star_m.
+void write_contacts_csv(const std::filesystem::path& path, const std::vector<analysis::ContactRecord>& contacts);
+
+// Per-pebble largest normal contact force (pebble-pebble and wall) [N], indexed like the store.
+std::vector<double> max_contact_force_per_pebble(const dem::Simulation& sim);
+
+}  // namespace pebbledem::io

@@ -1,0 +1,47 @@
+#pragma once
+// Packing the paper's bed (physics-notes 5.4). Two methods:
+//  - compaction (Van Lew's): random insertion, without overlap, into the box with its periodic y
+//    extent expanded; no gravity, no friction, a lid at the height that gives the target packing
+//    fraction; the y extent shrinks (affine remap, as LIGGGHTS fix deform) to its final value and
+//    the bed relaxes; then the lid goes, friction and gravity come on, and the bed relaxes until its
+//    kinetic energy has died away.
+//  - pour: random insertion into a tall box, gravity and friction from the start, settle.
+#include <cstdint>
+#include <string>
+
+#include "dem/particles.h"
+#include "scenario/config.h"
+#include "scenario/pebble_properties.h"
+#include "scenario/progress.h"
+
+namespace pebbledem::scenario {
+
+struct PackResult {
+  dem::ParticleStore particles;
+  double bed_height_m = 0;            // top of the highest pebble
+  double packing_fraction_total = 0;  // pebble volume / (area x bed height)
+  double packing_fraction_bulk = 0;   // in the slab 2 d above the bottom to 2 d below the top
+  double lid_height_m = 0;            // compaction: the lid height of the target fraction
+  std::uint64_t steps = 0;
+  double simulated_time_s = 0;
+  double wall_time_s = 0;
+  double timestep_s = 0;
+  std::string timestep_description;
+  double final_kinetic_energy_J = 0;
+  bool settled = false;               // kinetic energy fell below the threshold
+  ModulusAssignment moduli;
+};
+
+// Creates the pebbles (radii, moduli, W from the config's distributions and seed) and packs them.
+PackResult pack_bed(const RunConfig& config, ProgressReporter& progress);
+
+// Random sequential insertion without overlap into [lo, hi] (periodic along y when periodic_y),
+// each pebble's centre at least its radius inside non-periodic bounds. Throws SimulationError when
+// the volume is too dense to place all pebbles.
+void insert_without_overlap(dem::ParticleStore& particles, const std::vector<double>& radii, const double lo[3],
+                            const double hi[3], bool periodic_x, bool periodic_y, stats::RandomStream& random);
+
+// Packing fractions of a settled bed on a bottom at z = 0 of the given cross-section area.
+void measure_packing(const dem::ParticleStore& particles, double area_m2, double& height, double& total, double& bulk);
+
+}  // namespace pebbledem::scenario

@@ -1,0 +1,34 @@
+#include "scenario/progress.h"
+
+#include <cstdio>
+
+#include <fmt/format.h>
+
+namespace pebbledem::scenario {
+
+ProgressReporter::ProgressReporter(std::string label, bool quiet, double interval_s)
+    : label_(std::move(label)), quiet_(quiet), interval_s_(interval_s), start_(std::chrono::steady_clock::now()), last_(start_) {}
+
+void ProgressReporter::update(const ProgressState& s, bool force) {
+  if (quiet_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && std::chrono::duration<double>(now - last_).count() < interval_s_) return;
+  last_ = now;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double rate = elapsed > 0 ? s.particle_steps / elapsed : 0.0;
+  const double eta = s.fraction > 1e-6 ? elapsed * (1.0 - s.fraction) / s.fraction : 0.0;
+  std::fprintf(stderr, "%s\n",
+               fmt::format("[{}] {:5.1f}% {} t={:.4g} s stress={:.4g} MPa strain={:.3f}% {:.3g} particle-steps/s "
+                           "elapsed {:.0f} s ETA {:.0f} s",
+                           label_, 100.0 * s.fraction, s.phase, s.simulated_time_s, s.stress_Pa / 1e6, 100.0 * s.strain,
+                           rate, elapsed, eta)
+                   .c_str());
+}
+
+void ProgressReporter::finish(const std::string& message) {
+  if (quiet_) return;
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  std::fprintf(stderr, "%s\n", fmt::format("[{}] done in {:.1f} s: {}", label_, elapsed, message).c_str());
+}
+
+}  // namespace pebbledem::scenario
