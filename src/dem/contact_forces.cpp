@@ -23,7 +23,7 @@ void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, 
     if (r2 >= reach * reach) {
       // Apart: the spring is released (LIGGGHTS resets history when a contact opens).
       c.shear_x[k] = c.shear_y[k] = c.shear_z[k] = 0.0;
-      c.force_x[k] = c.force_y[k] = c.force_z[k] = c.normal_force[k] = 0.0;
+      c.force_x[k] = c.force_y[k] = c.force_z[k] = c.normal_force[k] = c.overlap[k] = 0.0;
       c.arm_x[k] = c.arm_y[k] = c.arm_z[k] = 0.0;
       if (rolling) c.roll_x[k] = c.roll_y[k] = c.roll_z[k] = 0.0;
       continue;
@@ -33,10 +33,14 @@ void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, 
     ContactGeometry g;
     g.nx = dx * inv_distance, g.ny = dy * inv_distance, g.nz = dz * inv_distance;
     g.overlap = reach - distance;
-    // Contact-point relative velocity: v_i - v_j + n x (r_i w_i + r_j w_j).
-    const double ax = s.radius[i] * s.wx[i] + s.radius[j] * s.wx[j];
-    const double ay = s.radius[i] * s.wy[i] + s.radius[j] * s.wy[j];
-    const double az = s.radius[i] * s.wz[i] + s.radius[j] * s.wz[j];
+    // Contact-point relative velocity: v_i - v_j + n x (c_i w_i + c_j w_j), with the lever arms
+    // c = r - delta/2 to the middle of the overlap (LIGGGHTS' cri, crj). Both pebbles' contact
+    // points then coincide, so the tangential force pair exerts no net moment and angular
+    // momentum is conserved; arms of the full radii r lose O(delta/r) of it in every impact.
+    const double c_i = s.radius[i] - 0.5 * g.overlap, c_j = s.radius[j] - 0.5 * g.overlap;
+    const double ax = c_i * s.wx[i] + c_j * s.wx[j];
+    const double ay = c_i * s.wy[i] + c_j * s.wy[j];
+    const double az = c_i * s.wz[i] + c_j * s.wz[j];
     g.vx = s.vx[i] - s.vx[j] + (g.ny * az - g.nz * ay);
     g.vy = s.vy[i] - s.vy[j] + (g.nz * ax - g.nx * az);
     g.vz = s.vz[i] - s.vz[j] + (g.nx * ay - g.ny * ax);
@@ -47,6 +51,7 @@ void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, 
     const auto f = physics::evaluate_hertz_mindlin(g, pair, law, xi, dt);
     c.shear_x[k] = xi.x, c.shear_y[k] = xi.y, c.shear_z[k] = xi.z;
     c.normal_force[k] = f.normal;
+    c.overlap[k] = g.overlap;
     c.force_x[k] = f.normal * g.nx + f.tx;
     c.force_y[k] = f.normal * g.ny + f.ty;
     c.force_z[k] = f.normal * g.nz + f.tz;
@@ -73,7 +78,7 @@ void compute_wall_forces(const ParticleStore& s, const std::vector<PlaneWall>& w
     const double gap = w.distance(s.x[i], s.y[i], s.z[i]);
     if (!w.active || gap >= s.radius[i]) {
       c.shear_x[k] = c.shear_y[k] = c.shear_z[k] = 0.0;
-      c.force_x[k] = c.force_y[k] = c.force_z[k] = c.normal_force[k] = 0.0;
+      c.force_x[k] = c.force_y[k] = c.force_z[k] = c.normal_force[k] = c.overlap[k] = 0.0;
       c.arm_x[k] = c.arm_y[k] = c.arm_z[k] = 0.0;
       if (rolling) c.roll_x[k] = c.roll_y[k] = c.roll_z[k] = 0.0;
       continue;
@@ -82,10 +87,11 @@ void compute_wall_forces(const ParticleStore& s, const std::vector<PlaneWall>& w
     g.nx = w.normal.x, g.ny = w.normal.y, g.nz = w.normal.z;
     g.overlap = s.radius[i] - gap;
     const double r = s.radius[i];
+    const double arm = r - 0.5 * g.overlap;  // lever arm as LIGGGHTS' wall contacts (cr = r - delta/2)
     // The wall moves along its normal; its contact point does not rotate.
-    g.vx = s.vx[i] - w.velocity * g.nx + r * (g.ny * s.wz[i] - g.nz * s.wy[i]);
-    g.vy = s.vy[i] - w.velocity * g.ny + r * (g.nz * s.wx[i] - g.nx * s.wz[i]);
-    g.vz = s.vz[i] - w.velocity * g.nz + r * (g.nx * s.wy[i] - g.ny * s.wx[i]);
+    g.vx = s.vx[i] - w.velocity * g.nx + arm * (g.ny * s.wz[i] - g.nz * s.wy[i]);
+    g.vy = s.vy[i] - w.velocity * g.ny + arm * (g.nz * s.wx[i] - g.nx * s.wz[i]);
+    g.vz = s.vz[i] - w.velocity * g.nz + arm * (g.nx * s.wy[i] - g.ny * s.wx[i]);
     const ContactPair pair{1.0 / (s.elastic_compliance[i] + w.elastic_compliance()),
                            1.0 / (s.shear_compliance[i] + w.shear_compliance()), r, s.mass[i]};
     const ContactLaw law{w.friction, settings.damping_factor, settings.limit_force};
@@ -93,6 +99,7 @@ void compute_wall_forces(const ParticleStore& s, const std::vector<PlaneWall>& w
     const auto f = physics::evaluate_hertz_mindlin(g, pair, law, xi, dt);
     c.shear_x[k] = xi.x, c.shear_y[k] = xi.y, c.shear_z[k] = xi.z;
     c.normal_force[k] = f.normal;
+    c.overlap[k] = g.overlap;
     c.force_x[k] = f.normal * g.nx + f.tx;
     c.force_y[k] = f.normal * g.ny + f.ty;
     c.force_z[k] = f.normal * g.nz + f.tz;
@@ -134,14 +141,16 @@ void gather_forces(ParticleStore& s, const PairContacts& pairs, const WallContac
       const std::size_t k = entry >> 1;
       const double sign = (entry & 1u) ? -1.0 : 1.0;  // the second pebble feels the opposite force
       fx += sign * pairs.force_x[k], fy += sign * pairs.force_y[k], fz += sign * pairs.force_z[k];
-      // Torque -r (n x F_t) on both pebbles: n and F_t both flip for the second one.
-      tx -= r * pairs.arm_x[k], ty -= r * pairs.arm_y[k], tz -= r * pairs.arm_z[k];
+      // Torque -(r - delta/2) (n x F_t) on both pebbles: n and F_t both flip for the second one.
+      const double arm = r - 0.5 * pairs.overlap[k];
+      tx -= arm * pairs.arm_x[k], ty -= arm * pairs.arm_y[k], tz -= arm * pairs.arm_z[k];
       if (pair_rolling) tx += sign * pairs.roll_x[k], ty += sign * pairs.roll_y[k], tz += sign * pairs.roll_z[k];
     }
     for (std::uint32_t e = walls.gather_start[p]; e < walls.gather_start[p + 1]; ++e) {
       const std::size_t k = walls.gather_index[e];
       fx += walls.force_x[k], fy += walls.force_y[k], fz += walls.force_z[k];
-      tx -= r * walls.arm_x[k], ty -= r * walls.arm_y[k], tz -= r * walls.arm_z[k];
+      const double arm = r - 0.5 * walls.overlap[k];
+      tx -= arm * walls.arm_x[k], ty -= arm * walls.arm_y[k], tz -= arm * walls.arm_z[k];
       if (wall_rolling) tx += walls.roll_x[k], ty += walls.roll_y[k], tz += walls.roll_z[k];
     }
     s.fx[p] = fx, s.fy[p] = fy, s.fz[p] = fz;

@@ -4,14 +4,14 @@ namespace pebbledem::dem {
 
 void PairContacts::resize(std::size_t n, bool rolling) {
   first.resize(n), second.resize(n);
-  for (auto* v : {&shear_x, &shear_y, &shear_z, &force_x, &force_y, &force_z, &normal_force, &arm_x, &arm_y, &arm_z})
+  for (auto* v : {&shear_x, &shear_y, &shear_z, &force_x, &force_y, &force_z, &normal_force, &overlap, &arm_x, &arm_y, &arm_z})
     v->assign(n, 0.0);
   for (auto* v : {&roll_x, &roll_y, &roll_z}) v->assign(rolling ? n : 0, 0.0);
 }
 
 void WallContacts::resize(std::size_t n, bool rolling) {
   pebble.resize(n), wall.resize(n);
-  for (auto* v : {&shear_x, &shear_y, &shear_z, &force_x, &force_y, &force_z, &normal_force, &arm_x, &arm_y, &arm_z})
+  for (auto* v : {&shear_x, &shear_y, &shear_z, &force_x, &force_y, &force_z, &normal_force, &overlap, &arm_x, &arm_y, &arm_z})
     v->assign(n, 0.0);
   for (auto* v : {&roll_x, &roll_y, &roll_z}) v->assign(rolling ? n : 0, 0.0);
 }

@@ -15,7 +15,11 @@ struct PairContacts {
   // Results of the last force evaluation, on `first` (the opposite acts on second's owner):
   std::vector<double> force_x, force_y, force_z;  // total contact force [N]
   std::vector<double> normal_force;               // signed normal part [N], 0 when not touching
-  std::vector<double> arm_x, arm_y, arm_z;        // n x F_t: the torque on a pebble is -r (n x F_t)
+  std::vector<double> overlap;                    // delta [m], 0 when not touching
+  // n x F_t: the torque on a pebble is -(r - delta/2) (n x F_t), lever arm to the middle of the
+  // overlap as LIGGGHTS' cri/crj (surface_model_default.h), so that both pebbles' tangential
+  // forces act at one point and the pair conserves angular momentum.
+  std::vector<double> arm_x, arm_y, arm_z;
   std::vector<double> roll_x, roll_y, roll_z;     // rolling torque on first (empty when disabled)
 
   // Per owned pebble p, its pairs in a fixed order: gather_index[gather_start[p] .. [p+1]), each
@@ -31,6 +35,7 @@ struct WallContacts {
   std::vector<double> shear_x, shear_y, shear_z;
   std::vector<double> force_x, force_y, force_z;  // on the pebble [N]
   std::vector<double> normal_force;
+  std::vector<double> overlap;  // delta [m]; lever arm r - delta/2 as for pairs (LIGGGHTS' cr)
   std::vector<double> arm_x, arm_y, arm_z;
   std::vector<double> roll_x, roll_y, roll_z;
   std::vector<std::uint32_t> gather_start, gather_index;  // per pebble, entry = contact index

@@ -14,7 +14,11 @@ double rayleigh_timestep(double radius, double density, double E, double nu) {
 }
 
 double hertz_contact_duration(double m_star, double R_star, double E_star, double impact_speed) {
-  return 2.868 * std::pow(m_star * m_star / (R_star * R_star * E_star * E_star * impact_speed), 0.2);
+  // t_c = 2.94 delta_max / v with delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5): R* enters to
+  // the first power (the earlier R*^2 had the wrong units and overestimated t_c by R*^(-1/5),
+  // about 6x for 0.25 mm pebbles; checked against Chung & Ooi test 1-3 values in
+  // tests/validation/test_timestep_estimate.cpp).
+  return 2.868 * std::pow(m_star * m_star / (R_star * E_star * E_star * impact_speed), 0.2);
 }
 
 std::string TimestepEstimate::describe() const {

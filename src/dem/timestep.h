@@ -2,7 +2,7 @@
 // Critical time step estimates for the stiffest contact (docs/physics.md):
 //   Rayleigh: dt_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766), G = E / (2 (1 + nu));
 //   Hertz:    the duration of an elastic impact at relative speed v,
-//             t_c = 2.868 (m*^2 / (R*^2 E*^2 v))^(1/5).
+//             t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5).
 // The engine uses safety_factor * min(dt_R, t_c / 10) unless the user fixes the step.
 #include <string>
 
