@@ -132,6 +132,8 @@ class PackingParser {
   }
 
   void header(std::string_view content, std::size_t number) {
+    // Spreadsheets save CSV with a UTF-8 byte-order mark; it is not part of the first column's name.
+    if (content.substr(0, 3) == "\xEF\xBB\xBF") content.remove_prefix(3);
     have_header_ = true;
     header_line_ = number;
     separator_ = detect_separator(content);

@@ -159,6 +159,12 @@ TEST(PackingCsv, ConvertsUnitColumns) {
   EXPECT_TRUE(p.has("x_m"));
 }
 
+TEST(PackingCsv, AcceptsASpreadsheetByteOrderMarkAndQuotedHeader) {
+  const io::Packing p = parse("\xEF\xBB\xBF\"id\",\"x_m\",y_m,z_m,r_m\n5,1,2,3,0.5\n");
+  EXPECT_EQ(p.id[0], 5u);
+  EXPECT_EQ(p.x[0], 1.0);
+}
+
 TEST(PackingCsv, HeaderErrorsNameFileLineAndColumn) {
   EXPECT_EQ(error_of("x_m,y_m,z_m\n0,0,0\n"),
             "p.csv:1: missing column r (write r_m, r_mm or r_um); header has: 'x_m,y_m,z_m'");
