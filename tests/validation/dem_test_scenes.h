@@ -1,6 +1,8 @@
 #pragma once
 // Small scenes for the validation tests: a helper that builds a Simulation from a few pebbles,
 // and runs it until a condition, so each test states only its physics.
+#include <omp.h>
+
 #include <cmath>
 #include <functional>
 #include <vector>
@@ -31,6 +33,21 @@ inline dem::Simulation make_scene(dem::ParticleStore particles, std::vector<dem:
   if (domain.hi == domain.lo) domain.lo = {-1, -1, -1}, domain.hi = {1, 1, 1};
   return dem::Simulation(std::move(particles), domain, std::move(walls), settings);
 }
+
+// Runs a scope with `n` OpenMP threads. The small validation scenes (one to a few hundred
+// pebbles) gain nothing from threads, and on a loaded machine the fork/join of every parallel
+// loop of every step costs more than the work (a 300-pebble run took 97 s on 2 threads of a
+// shared 2-core machine against 3 s on one). Thread-count independence has its own test.
+class ScopedThreads {
+ public:
+  explicit ScopedThreads(int n) : saved_(omp_get_max_threads()) { omp_set_num_threads(n); }
+  ~ScopedThreads() { omp_set_num_threads(saved_); }
+  ScopedThreads(const ScopedThreads&) = delete;
+  ScopedThreads& operator=(const ScopedThreads&) = delete;
+
+ private:
+  int saved_;
+};
 
 // --- Vector algebra for the tests (small, so that each test reads as its physics) ---
 inline dem::Vec3 operator+(dem::Vec3 a, dem::Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }

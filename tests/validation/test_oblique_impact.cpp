@@ -152,6 +152,7 @@ double degrees(double d) { return d * std::numbers::pi / 180.0; }
 }  // namespace
 
 TEST(ObliqueImpact, GrossSlidingMatchesRigidBodyLimits) {
+  const ScopedThreads one_thread(1);
   // tan(theta) >= 3.5 mu (1 + e) = 0.638, i.e. theta >= 32.5 deg: sliding throughout.
   double worst_e = 0, worst_dv = 0, worst_w = 0;
   for (const Material& mat : {kAlAlloy, kAlumina}) {
@@ -175,6 +176,7 @@ TEST(ObliqueImpact, GrossSlidingMatchesRigidBodyLimits) {
 }
 
 TEST(ObliqueImpact, AllAnglesFollowTheReducedMindlinReference) {
+  const ScopedThreads one_thread(1);
   // Chung & Ooi test 4 over the whole range, engine (3D, generic orientation, dt 1e-8 s, about
   // 1000 steps a contact) against the reduced reference (dt 5e-10 s). Measured worst deviation
   // 2e-4 v_t; lever arms of the full radius instead of r - delta/2 already give 0.013 at 5 deg.
@@ -204,6 +206,7 @@ TEST(ObliqueImpact, AllAnglesFollowTheReducedMindlinReference) {
 }
 
 TEST(ObliqueImpact, NoSlipLimitMatchesReference) {
+  const ScopedThreads one_thread(1);
   // mu = 10: the spring never slides; e = 1. The tangential restitution of the contact point then
   // depends only on k_t / k_n = 6 G*/E* and the tangential inertia factor 1 + m R^2 / I = 3.5:
   // 0.914 for the Al alloy (k_t = 8 E* a instead of 8 G* a gives 1.004, k_t = (2/3) 8 G* a gives 0.007).
@@ -281,6 +284,7 @@ PairImpact engine_pair_impact(const Material& mat, double theta, double mu, doub
 }  // namespace
 
 TEST(ObliqueImpact, SphereSphereConservesAngularMomentumAndSpinsEqually) {
+  const ScopedThreads one_thread(1);
   for (double deg : {10.0, 45.0, 60.0}) {
     const double theta = degrees(deg);
     const double v_n = kSpeed * std::cos(theta), v_t = kSpeed * std::sin(theta);

@@ -164,13 +164,16 @@ void expect_identical(const std::array<bool, 3>& periodic, Vec3 n, const char* w
 }  // namespace
 
 TEST(PeriodicContact, AcrossAFaceEqualsInteriorBitwise) {
+  const ScopedThreads one_thread(1);
   expect_identical({true, false, false}, unit({0.8, 0.3, 0.52}), "face (x periodic)");
 }
 
 TEST(PeriodicContact, AcrossAnEdgeEqualsInteriorBitwise) {
+  const ScopedThreads one_thread(1);
   expect_identical({true, true, false}, unit({0.6, 0.55, 0.58}), "edge (x, y periodic)");
 }
 
 TEST(PeriodicContact, AcrossACornerEqualsInteriorBitwise) {
+  const ScopedThreads one_thread(1);
   expect_identical({true, true, true}, unit({0.55, 0.6, 0.58}), "corner (x, y, z periodic)");
 }
