@@ -22,8 +22,8 @@ double hertz_contact_duration(double m_star, double R_star, double E_star, doubl
 }
 
 std::string TimestepEstimate::describe() const {
-  return fmt::format("time step {:.3g} s = {:.2f} x min(Rayleigh {:.3g} s, Hertz contact time / 10 {:.3g} s)", chosen_s,
-                     safety_factor, rayleigh_s, hertz_s / 10.0);
+  return fmt::format("time step {:.3g} s = min({:.2f} x Rayleigh {:.3g} s, {:.2f} x Hertz contact time {:.3g} s at 1 m/s)",
+                     chosen_s, safety_factor, rayleigh_s, 0.5 * safety_factor, hertz_s);
 }
 
 TimestepEstimate estimate_timestep(const ParticleStore& s, const std::vector<PlaneWall>& walls, double safety_factor,
@@ -43,7 +43,8 @@ TimestepEstimate estimate_timestep(const ParticleStore& s, const std::vector<Pla
                                                              1.0 / (s.elastic_compliance[i] + wall_compliance), impact_speed));
   }
   e.safety_factor = safety_factor;
-  e.chosen_s = safety_factor * std::min(e.rayleigh_s, e.hertz_s / 10.0);
+  // LIGGGHTS' own limits at the default safety factor 0.2: 20 % of Rayleigh, 10 % of Hertz.
+  e.chosen_s = std::min(safety_factor * e.rayleigh_s, 0.5 * safety_factor * e.hertz_s);
   return e;
 }
 

@@ -3,7 +3,8 @@
 //   Rayleigh: dt_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766), G = E / (2 (1 + nu));
 //   Hertz:    the duration of an elastic impact at relative speed v,
 //             t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5).
-// The engine uses safety_factor * min(dt_R, t_c / 10) unless the user fixes the step.
+// The engine uses min(safety dt_R, safety/2 t_c) unless the user fixes the step: at the default
+// safety factor 0.2 these are LIGGGHTS' warning limits (20 % of Rayleigh, 10 % of Hertz).
 #include <string>
 
 #include "dem/particles.h"

@@ -62,7 +62,7 @@ CompressionResult run_compression(CompressionSetup& setup, const RunConfig& conf
                          : load.mode == LoadMode::servo ? load.hold_time_s + 0.03 * h_contact / speed
                                                         : 0.04 * h_contact / speed;
   const double expected_steps = expected_time / dt;
-  const auto sample_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(expected_steps / static_cast<double>(std::max<std::size_t>(1, config.output.stress_rows))));
+  const auto sample_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(4.0 * expected_steps / static_cast<double>(std::max<std::size_t>(1, config.output.stress_rows))));
   const auto snapshot_every = config.output.vtu_snapshots > 0
                                   ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(expected_steps / static_cast<double>(config.output.vtu_snapshots)))
                                   : 0;
@@ -87,7 +87,13 @@ CompressionResult run_compression(CompressionSetup& setup, const RunConfig& conf
     s.inertial_number = p > 0 && h > 0 ? (v / h) * mean_diameter * std::sqrt(mean_density / p) : 0.0;
     return s;
   };
+  const double rows = static_cast<double>(std::max<std::size_t>(1, config.output.stress_rows));
+  const double stress_quantum = 2.0 * std::max(load.max_stress_Pa, load.servo_stress_Pa) / rows;
+  const double travel_quantum = 0.02 * h_contact / rows;
+  double last_row_stress = 0, last_row_z = platen ? platen_z(*platen) : 0.0;
   const auto emit = [&](CompressionSample s) {
+    last_row_stress = s.bed.platen_stress_Pa;
+    last_row_z = s.bed.platen_position_m;
     if (load.mode != LoadMode::none && h_seating <= 0) {
       before_seating.push_back(std::move(s));
       return;
@@ -107,7 +113,13 @@ CompressionResult run_compression(CompressionSetup& setup, const RunConfig& conf
     sim.step();
     const double stress = platen && frame.platen < static_cast<int>(sim.wall_loads().size())
                               ? sim.wall_loads()[frame.platen].normal / frame.area_m2 : 0.0;
+    // Rows come at even steps of stress or of platen travel, whichever comes first, so that the
+    // curve is resolved however stiff the bed turns out to be (capped by a step interval).
     bool sample_now = k % sample_every == 0;
+    if (platen && load.mode != LoadMode::none) {
+      const double travel = std::fabs(platen_z(*platen) - last_row_z);
+      if (std::fabs(stress - last_row_stress) >= stress_quantum || travel >= travel_quantum) sample_now = true;
+    }
     if (platen && load.mode != LoadMode::none) {
       const double h = platen_z(*platen) - bottom;
       if (h_seating <= 0 && stress >= load.seating_stress_Pa) {

@@ -35,7 +35,7 @@ TEST(TimestepEstimate, RayleighStepMatchesDissertation) {
 }
 
 TEST(TimestepEstimate, StiffestContactGoverns) {
-  // Paper pebbles against steel walls at 1 m/s: the Hertz estimate (t_c / 10) is below Rayleigh.
+  // Paper pebbles against steel walls at 1 m/s: both limits (20 % Rayleigh, 10 % Hertz) apply.
   dem::ParticleStore p;
   p.add({0, 0, 0}, 0.25e-3, 2400, 90e9, 0.24);
   std::vector<dem::PlaneWall> walls{{"bottom", {0, 0, 1}, 0.0, 0.0, 220e9, 0.27, 0.2, true}};
@@ -44,5 +44,5 @@ TEST(TimestepEstimate, StiffestContactGoverns) {
   const double t_pair = dem::hertz_contact_duration(p.mass[0] / 2, 0.125e-3, physics::effective_modulus(90e9, 0.24, 90e9, 0.24), 1.0);
   EXPECT_DOUBLE_EQ(e.hertz_s, std::min(t_wall, t_pair));
   EXPECT_NEAR(e.hertz_s, 1.328e-6, 0.002e-6);  // pebble on steel, 1 m/s
-  EXPECT_DOUBLE_EQ(e.chosen_s, 0.2 * std::min(e.rayleigh_s, e.hertz_s / 10));
+  EXPECT_DOUBLE_EQ(e.chosen_s, std::min(0.2 * e.rayleigh_s, 0.1 * e.hertz_s));
 }
