@@ -35,7 +35,9 @@ bool Simulation::needs_rebuild() const {
 
 void Simulation::rebuild_neighbors() {
   const double start = omp_get_wtime();
-  HistorySnapshot history = take_history_snapshot(particles_, pairs_, wall_contacts_);
+  HistorySnapshot history = pending_history_ ? std::move(*pending_history_)
+                                             : take_history_snapshot(particles_, pairs_, wall_contacts_);
+  pending_history_.reset();
   particles_.clear_ghosts();
   wrap_into_box(particles_, domain_);
   if (settings_.sort_every_rebuilds > 0 && rebuilds_ % settings_.sort_every_rebuilds == 0) {
@@ -121,6 +123,20 @@ void Simulation::step() {
   times_.integration_s += omp_get_wtime() - start;
   time_ += dt;
   ++steps_;
+}
+
+void Simulation::remove_particles(const std::vector<bool>& remove) {
+  // Keep the contact history of the survivors: snapshot it (by ids) while the lists still match
+  // the store, then compact the store and rebuild at the next step.
+  pending_history_ = take_history_snapshot(particles_, pairs_, wall_contacts_);
+  particles_.clear_ghosts();
+  std::vector<std::uint32_t> keep;
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    if (!remove[i]) keep.push_back(static_cast<std::uint32_t>(i));
+  particles_.permute(keep);
+  pairs_ = PairContacts{};
+  wall_contacts_ = WallContacts{};
+  force_rebuild_ = true;  // the next step rebuilds; survivors keep their forces for its first half kick
 }
 
 void Simulation::rescale_periodic_axis(int axis, double new_length) {

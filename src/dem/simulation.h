@@ -3,6 +3,7 @@
 // list rebuilt when the largest displacement could have closed the skin, periodic ghosts refreshed
 // every step, and per-contact forces gathered in a fixed order. Knows nothing of files or configs.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "dem/contact_forces.h"
@@ -56,6 +57,9 @@ class Simulation {
   std::uint64_t rebuild_count() const { return rebuilds_; }
   const PhaseTimes& phase_times() const { return times_; }
 
+  // Removes the owned pebbles flagged in `remove` (indexed like the store); the others keep their
+  // ids and contact history.
+  void remove_particles(const std::vector<bool>& remove);
   // Forces a neighbour-list rebuild at the next step (after pebbles or walls were changed by hand).
   void invalidate_neighbors() { force_rebuild_ = true; }
   // Restores time and step count (checkpoint restart).
@@ -75,6 +79,7 @@ class Simulation {
   NeighborSearch search_;
   std::vector<ImageOffset> ghost_offsets_;
   std::vector<WallLoad> wall_loads_;
+  std::optional<HistorySnapshot> pending_history_;
   // Reference state at the last rebuild, for the displacement criterion.
   std::vector<double> x0_, y0_, z0_;
   std::vector<double> wall_offset0_;

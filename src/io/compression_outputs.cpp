@@ -29,17 +29,17 @@ std::string CompressionFiles::csv_header() {
   return "time_s,platen_position_m,strain,strain_from_contact,platen_stress_Pa,bottom_stress_Pa,side_wall_stress_Pa,"
          "side_wall_shear_Pa,stress_xx_Pa,stress_yy_Pa,stress_zz_Pa,stress_xy_Pa,stress_xz_Pa,stress_yz_Pa,"
          "packing_fraction,coordination_number,mean_contact_force_N,max_contact_force_N,kinetic_energy_J,"
-         "inertial_number,phase";
+         "inertial_number,crushed_fraction,phase";
 }
 
 std::string CompressionFiles::csv_row(const scenario::CompressionSample& s) {
   const auto& b = s.bed;
   return fmt::format("{:.9g},{:.12g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},"
-                     "{:.6f},{:.5f},{:.6g},{:.6g},{:.6g},{:.4g},{}",
+                     "{:.6f},{:.5f},{:.6g},{:.6g},{:.6g},{:.4g},{:.6g},{}",
                      b.time_s, b.platen_position_m, s.strain, s.strain_from_contact, b.platen_stress_Pa, b.bottom_stress_Pa,
                      b.side_wall_stress_Pa, b.side_wall_shear_Pa, b.stress_Pa[0], b.stress_Pa[1], b.stress_Pa[2], b.stress_Pa[3],
                      b.stress_Pa[4], b.stress_Pa[5], b.packing_fraction, b.coordination_number, b.mean_contact_force_N,
-                     b.max_contact_force_N, b.kinetic_energy_J, s.inertial_number, s.phase);
+                     b.max_contact_force_N, b.kinetic_energy_J, s.inertial_number, s.crushed_fraction, s.phase);
 }
 
 void CompressionFiles::on_sample(const scenario::CompressionSample& sample) {
@@ -129,6 +129,7 @@ void CompressionFiles::finish(const dem::Simulation& sim, const scenario::Compre
   summary["wall_time_s"] = result.wall_time_s;
   summary["particle_steps_per_s"] = result.particle_steps_per_s;
   summary["stress_strain_rows"] = result.samples;
+  summary["crushed_during_loading"] = result.crushed_pebbles;
   summary["vtu_snapshots"] = snapshots_.size();
   if (result.reached_peak) {
     summary["packing_fraction_at_peak"] = result.peak.bed.packing_fraction;

@@ -10,6 +10,7 @@
 
 #include "common/error.h"
 #include "dem/timestep.h"
+#include "analysis/crush_prediction.h"
 #include "physics/damping.h"
 #include "scenario/bed_geometry.h"
 
@@ -75,6 +76,48 @@ CompressionResult run_compression(CompressionSetup& setup, const RunConfig& conf
   const double servo_gain = load.servo_gain_m_s_Pa > 0 ? load.servo_gain_m_s_Pa : speed / (0.1 * load.servo_stress_Pa);
   const double max_travel = 0.5 * h_contact;
 
+  // Crushing during loading (beyond the paper): every crush_check_every steps, pebbles whose
+  // contact force passes their critical force (Eq. 7 with their own W) are removed or softened.
+  const StrengthConfig& strength = config.strength;
+  const auto convention = strength.lab_energy_per_contact == "half" ? physics::LabEnergyPerContact::half
+                                                                    : physics::LabEnergyPerContact::total;
+  const std::uint64_t crush_check_every = 50;
+  std::vector<bool> crushed_by_id;
+  std::size_t crushed_count = 0;
+  const auto handle_crushing = [&]() {
+    auto& store = sim.particles();
+    if (crushed_by_id.empty()) {
+      std::size_t max_id = 0;
+      for (auto id : store.id) max_id = std::max<std::size_t>(max_id, id);
+      crushed_by_id.assign(max_id + 1, false);
+    }
+    std::size_t max_id = crushed_by_id.size();
+    std::vector<double> W(max_id, 0.0);
+    for (std::size_t i = 0; i < store.size(); ++i)
+      if (!crushed_by_id[store.id[i]]) W[store.id[i]] = store.crush_energy[i];
+    const auto contacts = analysis::touching_contacts(sim);
+    const auto crushed = analysis::crushed_pebbles(contacts, W, convention);
+    std::vector<bool> remove(store.size(), false);
+    bool any = false;
+    for (std::size_t i = 0; i < store.size(); ++i) {
+      const auto id = store.id[i];
+      if (!crushed[id] || crushed_by_id[id]) continue;
+      crushed_by_id[id] = true;
+      ++crushed_count;
+      any = true;
+      if (strength.during_loading == CrushResponse::remove) {
+        remove[i] = true;
+      } else {
+        store.youngs_modulus[i] = strength.softened_modulus_Pa;
+        store.crush_energy[i] = 0.0;  // a softened pebble does not crush twice
+        store.refresh_derived(i);
+      }
+    }
+    if (!any) return;
+    if (strength.during_loading == CrushResponse::remove) sim.remove_particles(remove);
+    else sim.invalidate_neighbors();
+  };
+
   const auto make_sample = [&]() {
     CompressionSample s;
     s.bed = analysis::sample_bed(sim, frame);
@@ -85,6 +128,7 @@ CompressionResult run_compression(CompressionSetup& setup, const RunConfig& conf
     const double p = s.bed.platen_stress_Pa;
     const double v = platen ? std::fabs(platen->velocity) : 0.0;
     s.inertial_number = p > 0 && h > 0 ? (v / h) * mean_diameter * std::sqrt(mean_density / p) : 0.0;
+    s.crushed_fraction = n ? static_cast<double>(crushed_count) / static_cast<double>(n) : 0.0;
     return s;
   };
   const double rows = static_cast<double>(std::max<std::size_t>(1, config.output.stress_rows));
@@ -111,6 +155,7 @@ CompressionResult run_compression(CompressionSetup& setup, const RunConfig& conf
   bool finished = false;
   for (std::uint64_t k = 1; !finished && k <= max_steps; ++k) {
     sim.step();
+    if (strength.during_loading != CrushResponse::none && phase == "loading" && k % crush_check_every == 0) handle_crushing();
     const double stress = platen && frame.platen < static_cast<int>(sim.wall_loads().size())
                               ? sim.wall_loads()[frame.platen].normal / frame.area_m2 : 0.0;
     // Rows come at even steps of stress or of platen travel, whichever comes first, so that the
@@ -191,6 +236,7 @@ CompressionResult run_compression(CompressionSetup& setup, const RunConfig& conf
   if (load.mode == LoadMode::none) emit(make_sample());
   for (auto& s : before_seating) observer.on_sample(s), ++result.samples;  // seating never reached
   observer.on_snapshot(sim, result.snapshots++);
+  result.crushed_pebbles = crushed_count;
   result.steps = sim.step_count() - start_steps;
   result.simulated_time_s = sim.time();
   result.wall_time_s = omp_get_wtime() - start_wall;

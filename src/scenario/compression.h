@@ -20,6 +20,7 @@ struct CompressionSample {
   double strain_from_contact = 0;  // (H_contact - H) / H_contact
   double inertial_number = 0;      // (v / H) d sqrt(rho / p) at the platen stress
   std::string phase;               // loading, unloading, holding, running
+  double crushed_fraction = 0;     // pebbles crushed during loading / initial pebbles
 };
 
 class CompressionObserver {
@@ -46,6 +47,7 @@ struct CompressionResult {
   double simulated_time_s = 0;
   double wall_time_s = 0;
   double particle_steps_per_s = 0;
+  std::size_t crushed_pebbles = 0;  // during loading (strength.during_loading != none)
   std::size_t samples = 0;
   std::size_t snapshots = 0;
 };
