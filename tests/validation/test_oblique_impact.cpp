@@ -7,12 +7,13 @@
 //   w' R = 2.5 mu (1+e) v_n within 2 %, spin about n x t (a torque sign error flips it, a wrong
 //   inertia or lever arm scales it).
 // - All angles, including the small ones where the Mindlin no-slip spring matters: the rebound
-//   contact-point velocity and spin within 0.01 |v_t| of a reference integration of the same
+//   contact-point velocity and spin within 0.003 |v_t| of a reference integration of the same
 //   contact law reduced to one normal and one tangential coordinate (written here from the
-//   formulas of physics-notes 7.2-7.3, integrated with a 20x finer step). A wrong k_t, a missing
-//   tangential damping or a wrong tangential inertia moves the small-angle rebound by 0.1-1 |v_t|.
+//   formulas of physics-notes 7.2-7.3, integrated with a 20x finer step). A wrong k_t (0.09-0.9
+//   |v_t| in the no-slip limit below), a wrong tangential inertia or lever arm (0.013 |v_t| at
+//   5 deg for arms of the full radius) moves the small-angle rebound past it.
 //   The Mindlin hallmarks (Maw, Barber & Fawcett 1976; Thornton et al. 2011; Chung & Ooi figs. of
-//   test 4): at grazing-to-normal incidence the tangential elasticity returns most of the
+//   test 4): at near-normal incidence the tangential elasticity returns most of the
 //   tangential velocity; at intermediate angles the contact point rebounds backwards (v_t' < 0)
 //   and the spin exceeds the rigid rolling value 5/7 v_t / R, which rigid-body theory forbids
 //   (so a bound of the spin by the rolling value would be the wrong check for this model).
