@@ -1,6 +1,7 @@
 // `pebbledem fit DATA --material M --out DIR`: single-pebble crush tests to per-pebble kappa,
 // strain energy and bed critical force, with Weibull statistics of the batch (paper sections
 // 3.1-3.3). All checks and fits run before anything is written; outputs are written atomically.
+#include <chrono>
 #include <iostream>
 #include <map>
 
@@ -98,10 +99,19 @@ int run_fit(const FitOptions& options) {
   run.classes = options.classes;
   check_output_dir(options.out, options.force);
 
+  using Clock = std::chrono::steady_clock;
+  auto stage_start = Clock::now();
+  const auto lap = [&](const char* stage) {
+    const auto now = Clock::now();
+    run.timings_s.emplace_back(stage, std::chrono::duration<double>(now - stage_start).count());
+    stage_start = now;
+  };
   const CurveInput input = read_crush_input(options.data);
+  lap("read");
   run.notes = input.notes;
   for (const auto& note : input.notes) std::cerr << "note: " << note << "\n";
   const BatchFit batch = fit_batch(input.pebbles, run.settings);
+  lap("fit");
   for (const auto& skipped : batch.skipped) std::cerr << "warning: skipped: " << skipped.reason << "\n";
   if (batch.fitted.empty()) {
     if (batch.skipped.size() == 1) throw InputError(batch.skipped.front().reason);
@@ -113,19 +123,22 @@ int run_fit(const FitOptions& options) {
                                  batch.skipped.size(), batch.read, batch.skipped.front().reason));
 
   const BatchStatistics statistics = batch_statistics(batch.fitted, options.exclude_flagged, options.classes);
+  lap("statistics");
   if (statistics.included.empty())
     std::cerr << "warning: every fitted pebble was left out of the statistics; the distributions are empty\n";
 
   const fs::path out = options.out;
   io::prepare_output_dir(out, options.force);
   io::write_file_atomically(out / "pebbles.csv", pebbles_csv(batch, statistics));
-  io::write_file_atomically(out / "summary.json", summary_json(batch, statistics, run).dump(2) + "\n");
   std::vector<std::string> written{"pebbles.csv", "summary.json"};
   if (!options.no_plots) {
     std::vector<const CrushCurve*> curves;
     for (std::size_t index : batch.input_index) curves.push_back(&*input.pebbles[index].curve);
     for (auto& name : write_fit_plots(out, batch, statistics, curves)) written.push_back(name);
+    lap("plots");
   }
+  // Last, so that it can record how long the rest took.
+  io::write_file_atomically(out / "summary.json", summary_json(batch, statistics, run).dump(2) + "\n");
   std::cout << console_summary(batch, statistics, run);
   std::string files;
   for (const auto& name : written) files += (files.empty() ? "" : ", ") + name;

@@ -16,17 +16,15 @@ double median_of(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// Noise from the first differences of the first samples: the median absolute deviation is blind
-// to the slow trend of a loaded curve and to a few outliers; for white noise of sd sigma the
-// differences have sd sqrt(2) sigma.
+// Noise from the second differences of the first samples: they cancel a linear trend (the slow
+// rise of a pre-loaded record), and their median absolute value is blind to a few outliers. For
+// white noise of sd sigma, x[i+1] - 2 x[i] + x[i-1] has sd sqrt(6) sigma.
 double estimate_noise(const std::vector<double>& force) {
-  const std::size_t m = std::clamp<std::size_t>(force.size() / 20, 6, 60);
-  std::vector<double> differences;
-  for (std::size_t i = 1; i < std::min(m, force.size()); ++i) differences.push_back(force[i] - force[i - 1]);
-  if (differences.empty()) return 0.0;
-  const double centre = median_of(differences);
-  for (double& d : differences) d = std::fabs(d - centre);
-  return 1.4826 * median_of(differences) / std::sqrt(2.0);
+  const std::size_t m = std::min(force.size(), std::clamp<std::size_t>(force.size() / 20, 8, 60));
+  std::vector<double> curvature;
+  for (std::size_t i = 1; i + 1 < m; ++i) curvature.push_back(std::fabs(force[i + 1] - 2.0 * force[i] + force[i - 1]));
+  if (curvature.empty()) return 0.0;
+  return 1.4826 * median_of(curvature) / std::sqrt(6.0);
 }
 
 }  // namespace

@@ -140,6 +140,9 @@ json summary_json(const BatchFit& batch, const BatchStatistics& statistics, cons
   for (const auto& p : batch.skipped) skipped.push_back({{"pebble", p.pebble}, {"source", p.source}, {"reason", p.reason}});
   j["skipped"] = skipped;
   j["notes"] = run.notes;
+  json timings = json::object();
+  for (const auto& [stage, seconds] : run.timings_s) timings[stage] = seconds;
+  j["timings_s"] = timings;
   return j;
 }
 

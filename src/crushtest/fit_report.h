@@ -18,6 +18,7 @@ struct FitRun {
   bool exclude_flagged = false;
   int classes = 10;
   std::vector<std::string> notes;     // from the reader
+  std::vector<std::pair<std::string, double>> timings_s;  // wall time of each stage, for summary.json
 };
 
 std::string method_name(FitMethod method);

@@ -1,8 +1,9 @@
 #pragma once
 // The paper's own fit (Van Lew et al. 2015, section 3.2; the experimenter's k-finder.py, physics
 // notes 1.2): smooth the curve up to the crush with a cubic polynomial, then scan kappa over a grid
-// in (0, 1] and keep the kappa whose Hertz curve, shifted to carry the measured force at the start
-// of the load, is closest to the smoothed curve in the L2 norm.
+// in (0, 1] and keep the kappa whose Hertz curve, shifted to carry the smoothed force at the start
+// of the comparison (the pre-load), is closest to the smoothed curve in the L2 norm. Differences
+// from k-finder.py, and why, are in docs/crush-analysis.md.
 #include <array>
 #include <functional>
 
@@ -22,7 +23,7 @@ struct KappaScan {
   double kappa = 0.0;
   double E_star_Pa = 0.0;
   double contact_offset_m = 0.0;  // s_start - delta0: where the shifted Hertz curve starts
-  double start_force_N = 0.0;     // smoothed force at the start of the load (the pre-load)
+  double start_force_N = 0.0;     // smoothed force at the start of the comparison (the pre-load)
   double r2 = 0.0;                // of the resulting Eq. 2 curve against the raw samples
   bool at_upper_limit = false;    // the best kappa is the top of the grid: the pebble may be stiffer
   FitWindow window;

@@ -1,5 +1,6 @@
 #include "crushtest/pebble_analysis.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "crushtest/strain_energy.h"
@@ -51,7 +52,13 @@ PebbleFit analyse_pebble(const CrushCurve& curve, const AnalysisSettings& settin
   const std::size_t crush = fit.landmarks.crush;
   fit.crush_force_N = curve.force_N[crush];
   fit.crush_travel_m = curve.travel_m[crush] - fit.contact_offset_m;
-  fit.strain_energy_J = strain_energy_to_crush(curve, fit.contact_offset_m, crush);
+  // W from where the force starts: the fitted contact, or the start of the load when a seating
+  // phase carried force before the Hertz contact (that work was done on the pebble too).
+  const double energy_from = std::min(fit.contact_offset_m, curve.travel_m[fit.landmarks.load_start]);
+  fit.strain_energy_J = strain_energy_to_crush(curve, energy_from, crush);
+  // A record that starts in contact: add the Hertz energy below its first force (the pre-load).
+  if (energy_from < curve.travel_m.front())
+    fit.strain_energy_J += hertz_energy_below(curve.force_N.front(), fit.E_star_Pa * std::sqrt(curve.diameter_m) / 3.0);
   if (std::isfinite(fit.E_pebble_Pa)) {
     // Eq. 7 for the bed contact of two identical pebbles: E*_B from the pebble's own modulus,
     // R*_B = R/2 = d/4, and the lab energy per the chosen convention.

@@ -59,7 +59,7 @@ struct PebbleFit {
   double r2 = 0.0;
   double crush_force_N = 0.0;
   double crush_travel_m = 0.0;     // from the contact to the crush
-  double strain_energy_J = 0.0;    // from the contact to the crush
+  double strain_energy_J = 0.0;    // from where the force starts (contact, or the start of a seating phase) to the crush
   double bed_critical_force_N = 0.0;  // Eq. 7 for a contact with an identical pebble (NaN if E is infinite)
   double seating_fraction = 0.0;   // travel below a quarter of the crush force / loaded travel (Hertz <= 0.40)
   std::vector<std::string> flags;

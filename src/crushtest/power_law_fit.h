@@ -12,6 +12,7 @@ struct PowerLawFit {
   double contact_offset_m = 0.0;
   double r2 = 0.0;
   bool converged = false;
+  int iterations = 0;           // Jacobian evaluations
 };
 
 // Levenberg-Marquardt from the Hertz fit (n = 3/2), over the same window; n is kept in [0.5, 5].

@@ -1,5 +1,7 @@
 #include "crushtest/strain_energy.h"
 
+#include <cmath>
+
 namespace pebbledem::crushtest {
 
 double strain_energy_to_crush(const CrushCurve& curve, double contact_offset_m, std::size_t crush) {
@@ -17,6 +19,11 @@ double strain_energy_to_crush(const CrushCurve& curve, double contact_offset_m, 
   if (first > 0) energy += 0.5 * f[first] * (s[first] - contact_offset_m);
   for (std::size_t i = first + 1; i <= crush; ++i) energy += 0.5 * (f[i] + f[i - 1]) * (s[i] - s[i - 1]);
   return energy;
+}
+
+double hertz_energy_below(double force_N, double prefactor) {
+  if (!(force_N > 0.0) || !(prefactor > 0.0)) return 0.0;
+  return 0.4 * force_N * std::pow(force_N / prefactor, 2.0 / 3.0);
 }
 
 }  // namespace pebbledem::crushtest

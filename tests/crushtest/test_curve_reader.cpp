@@ -191,3 +191,14 @@ TEST(CurveInput, NaturalOrder) {
   EXPECT_TRUE(natural_less("p", "p1"));
   EXPECT_FALSE(natural_less("p1", "p1"));
 }
+
+TEST(CurveInput, FormatToldByContent) {
+  // A long-format header names two or more of its columns, even with one misnamed; a Zwick export
+  // starts with a quoted key and a value.
+  EXPECT_TRUE(looks_like_long_format("pebble,diameter_mm,travel_mm,force_N\n"));
+  EXPECT_TRUE(looks_like_long_format("# comment\n\"pebble\";\"diameter_mm\";\"force_N\"\n"));
+  EXPECT_TRUE(looks_like_long_format("pebble,diameter_mm,travel,force_N\n"));
+  EXPECT_FALSE(looks_like_long_format("\"Maximum force\",8.91432,\"N\"\n"));
+  EXPECT_FALSE(looks_like_long_format("\"Standard travel\",\"Standard force\"\n"));
+  EXPECT_FALSE(looks_like_long_format(""));
+}

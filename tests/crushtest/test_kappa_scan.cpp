@@ -32,8 +32,9 @@ TEST(KappaScan, CubicFitIsExactForACubic) {
 
 TEST(KappaScan, AgreesWithLeastSquares) {
   // Curves of kappa 0.3, 0.55 and 0.8, with run-in or pre-load, 1 % noise: the scan (grid step
-  // 0.001, cubic smoothing) and the least-squares fit agree within 3 %, and both are within 3 %
-  // of the truth.
+  // 0.001, cubic smoothing) and the least-squares fit agree within 3 %. Against the truth the
+  // least squares are within 1 %, the scan within 4 % (over 30 seeds its rms error at 1 % noise is
+  // 1.2 %, its bias below 0.3 %: 4 % is over 3 rms).
   for (double kappa : {0.3, 0.55, 0.8})
     for (double contact : {3e-6, -1.5e-6}) {
       HertzCurveSpec spec;
@@ -46,7 +47,7 @@ TEST(KappaScan, AgreesWithLeastSquares) {
       const HertzFit lsq = fit_hertz_least_squares(c, m);
       const double kappa_lsq = physics::pebble_modulus_from_effective(lsq.E_star_Pa, kNu, kAnvilE, kAnvilNu) / kEBulk;
       EXPECT_NEAR(scan.kappa / kappa_lsq, 1.0, 0.03) << kappa << " " << contact;
-      EXPECT_NEAR(scan.kappa / kappa, 1.0, 0.03) << kappa << " " << contact;
+      EXPECT_NEAR(scan.kappa / kappa, 1.0, 0.04) << kappa << " " << contact;
       EXPECT_NEAR(kappa_lsq / kappa, 1.0, 0.01) << kappa << " " << contact;
       EXPECT_FALSE(scan.at_upper_limit);
       EXPECT_GT(scan.r2, 0.99);

@@ -96,7 +96,8 @@ TEST(RoundTrip, WeibullParametersWithinSamplingError) {
 
 TEST(RoundTrip, PreloadedRecordsWithoutRunIn) {
   // Records that start in contact under a 0.3 N pre-load: the contact lies before the first
-  // sample and is still found; kappa within 3 %.
+  // sample and is still found; kappa within 3 %; W within 5 % with the Hertz energy below the
+  // pre-load (without it, weak pebbles would lose up to 5 %).
   SyntheticSettings synth = li4sio4(4);
   synth.preload_N = 0.3;
   const RoundTrip r = round_trip(synth);
@@ -105,6 +106,7 @@ TEST(RoundTrip, PreloadedRecordsWithoutRunIn) {
     EXPECT_LT(r.truth[i].contact_offset_m, 0.0);
     EXPECT_NEAR(r.batch.fitted[i].kappa / r.truth[i].kappa, 1.0, 0.03) << r.truth[i].id;
     EXPECT_NEAR(r.batch.fitted[i].contact_offset_m, r.truth[i].contact_offset_m, 0.02 * r.truth[i].crush_travel_m) << r.truth[i].id;
+    EXPECT_NEAR(r.batch.fitted[i].strain_energy_J / r.truth[i].strain_energy_J, 1.0, 0.05) << r.truth[i].id;
   }
 }
 

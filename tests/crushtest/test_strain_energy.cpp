@@ -33,3 +33,11 @@ TEST(StrainEnergy, ContactBetweenSamplesAndBeforeTheRecord) {
   j.force_N = {0.0, 2.0, 2.0, 4.0};
   EXPECT_NEAR(strain_energy_to_crush(j, -1.0, 3), 1.0 - 0.2 + 3.3, 1e-12);
 }
+
+TEST(StrainEnergy, HertzEnergyBelowThePreload) {
+  // F = A u^(3/2) up to F0: u0 = (F0/A)^(2/3) and W = (2/5) F0 u0 (exact, to rounding).
+  const double A = 3e8, F0 = 0.3;
+  EXPECT_NEAR(hertz_energy_below(F0, A), 0.4 * F0 * std::pow(F0 / A, 2.0 / 3.0), 1e-20);
+  EXPECT_EQ(hertz_energy_below(0.0, A), 0.0);
+  EXPECT_EQ(hertz_energy_below(-0.1, A), 0.0);
+}
