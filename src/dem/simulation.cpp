@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "dem/integrator.h"
+
 namespace pebbledem::dem {
 
 Simulation::Simulation(ParticleStore particles, Domain domain, std::vector<PlaneWall> walls, SimulationSettings settings)
@@ -91,35 +93,15 @@ void Simulation::compute_forces() {
 
 void Simulation::step() {
   const double dt = settings_.timestep_s;
-  const double half = 0.5 * dt;
-  ParticleStore& s = particles_;
-  const auto n = static_cast<std::ptrdiff_t>(s.size());
   double start = omp_get_wtime();
-  double max_d2 = max_displacement2_;
-#pragma omp parallel for schedule(static) reduction(max : max_d2)
-  for (std::ptrdiff_t pp = 0; pp < n; ++pp) {
-    const auto p = static_cast<std::size_t>(pp);
-    const double im = s.inv_mass[p], ii = s.inv_inertia[p];
-    s.vx[p] += half * s.fx[p] * im, s.vy[p] += half * s.fy[p] * im, s.vz[p] += half * s.fz[p] * im;
-    s.wx[p] += half * s.tx[p] * ii, s.wy[p] += half * s.ty[p] * ii, s.wz[p] += half * s.tz[p] * ii;
-    s.x[p] += dt * s.vx[p], s.y[p] += dt * s.vy[p], s.z[p] += dt * s.vz[p];
-    const double dx = s.x[p] - x0_[p], dy = s.y[p] - y0_[p], dz = s.z[p] - z0_[p];
-    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
-  }
-  max_displacement2_ = max_d2;
+  max_displacement2_ = kick_drift(particles_, dt, x0_, y0_, z0_, max_displacement2_);
   for (auto& w : walls_) w.offset += w.velocity * dt;
   times_.integration_s += omp_get_wtime() - start;
 
   compute_forces();
 
   start = omp_get_wtime();
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t pp = 0; pp < n; ++pp) {
-    const auto p = static_cast<std::size_t>(pp);
-    const double im = s.inv_mass[p], ii = s.inv_inertia[p];
-    s.vx[p] += half * s.fx[p] * im, s.vy[p] += half * s.fy[p] * im, s.vz[p] += half * s.fz[p] * im;
-    s.wx[p] += half * s.tx[p] * ii, s.wy[p] += half * s.ty[p] * ii, s.wz[p] += half * s.tz[p] * ii;
-  }
+  kick(particles_, dt);
   times_.integration_s += omp_get_wtime() - start;
   time_ += dt;
   ++steps_;

@@ -62,6 +62,10 @@ class Simulation {
   void remove_particles(const std::vector<bool>& remove);
   // Forces a neighbour-list rebuild at the next step (after pebbles or walls were changed by hand).
   void invalidate_neighbors() { force_rebuild_ = true; }
+  // Recomputes the forces now (rebuilding the lists if needed), so that the next step's first half
+  // kick uses them: after walls or pebbles were moved by hand. Advances the tangential springs by
+  // one step's slip, as the force evaluation at construction does.
+  void recompute_forces() { compute_forces(); }
   // Restores time and step count (checkpoint restart).
   void set_clock(double time, std::uint64_t steps) { time_ = time, steps_ = steps; }
 

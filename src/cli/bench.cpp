@@ -1,0 +1,479 @@
+// `pebbledem bench [CONFIG]`: the end-to-end benchmark of issue 5. The paper's bed (the config's,
+// A.1 by default) is packed once and cached, then compressed for a fixed number of steps with the
+// platen moving down, for each thread count, several times. Prints particle-steps per second
+// (median of the repeats), the share of time per phase (neighbour search, forces, integration,
+// output), peak memory (getrusage ru_maxrss and the engine's own arrays) per pebble, and a checksum
+// of the final state in id order, which must be the same for every thread count.
+//
+// `--tile NX,NY` repeats the packing NX x NY times in x and y (the x walls moved out, the periodic
+// y extent widened), for the scaling study: the same bed, wider, not taller.
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "analysis/bed_sample.h"
+#include "cli/command_registry.h"
+#include "cli/run_support.h"
+#include "common/error.h"
+#include "io/atomic_file.h"
+#include "io/config_reader.h"
+#include "io/packing_csv.h"
+#include "scenario/bed_geometry.h"
+#include "scenario/compression.h"
+#include "scenario/packing.h"
+
+namespace pebbledem::cli {
+namespace {
+
+struct BenchOptions {
+  std::string config_path;
+  std::string packing_path;
+  std::string cache_dir = "results/bench-cache";
+  std::string threads = "1,2";
+  std::string tile = "1,1";
+  std::string json_path;
+  std::string trace_path;
+  std::uint64_t steps = 2000;
+  std::uint64_t warmup = 200;
+  std::uint64_t sample_every = 500;
+  std::uint64_t trace_every = 100;
+  int repeats = 3;
+  double preload_Pa = 3e6;
+  double preload_hold_s = 2e-4;
+  bool quiet = false;
+};
+BenchOptions options;
+
+std::vector<int> parse_int_list(const std::string& text, const char* what) {
+  std::vector<int> values;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      std::size_t used = 0;
+      const int v = std::stoi(item, &used);
+      if (used != item.size() || v < 1) throw std::invalid_argument(item);
+      values.push_back(v);
+    } catch (const std::exception&) {
+      throw InputError(fmt::format("{}: expected a comma-separated list of positive integers, got '{}'", what, text));
+    }
+  }
+  if (values.empty()) throw InputError(fmt::format("{}: empty list", what));
+  return values;
+}
+
+// FNV-1a, 64 bit: a stable cache key and state checksum (std::hash is not stable across builds).
+std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t h = 1469598103934665603ull) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+double current_rss_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  double pages_total = 0, pages_resident = 0;
+  statm >> pages_total >> pages_resident;
+  return pages_resident * 4096.0;
+}
+
+double peak_rss_bytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) * 1024.0;  // Linux: KiB
+}
+
+// Packs the configured bed once per configuration (the key covers everything that shapes the
+// packing) and keeps packing.csv in the cache folder.
+std::filesystem::path cached_packing(const scenario::RunConfig& config) {
+  scenario::RunConfig key_config = config;
+  key_config.source.clear();
+  key_config.load = {};
+  key_config.output = {};
+  const std::string key_text = io::describe_config(key_config);
+  const std::uint64_t key = fnv1a(key_text.data(), key_text.size());
+  const std::filesystem::path dir = std::filesystem::path(options.cache_dir) / fmt::format("pack-{:016x}", key);
+  const std::filesystem::path csv = dir / "packing.csv";
+  if (std::filesystem::exists(csv)) {
+    if (!options.quiet) std::cerr << "bench: cached packing " << csv.string() << "\n";
+    return csv;
+  }
+  std::filesystem::create_directories(dir);
+  if (!options.quiet) std::cerr << "bench: no cached packing for this config; packing into " << dir.string() << " (minutes)\n";
+  scenario::ProgressReporter progress("pack", options.quiet);
+  const auto packed = scenario::pack_bed(config, progress);
+  io::write_packing_csv(csv, packed.particles);
+  io::write_file_atomically(dir / "config.txt", key_text);
+  if (!options.quiet)
+    std::cerr << fmt::format("bench: packed {} pebbles in {:.1f} s, bed height {:.4g} mm\n", packed.particles.size(),
+                             packed.wall_time_s, packed.bed_height_m * 1e3);
+  return csv;
+}
+
+// A bed under load: the packing compressed by the platen (servo mode, the config's platen speed)
+// to `preload_Pa` and held briefly, then saved with the platen position, so that the timed steps
+// run in the dense bed of the loading branch rather than the loose bed at seating. Cached beside
+// the packing. The contact history is not saved (the packing format has none); the bench and the
+// LIGGGHTS deck both start from the saved state with zero history.
+struct StartState {
+  std::filesystem::path csv;
+  double platen_z_m = 0;  // 0: the platen on the highest pebble
+};
+
+struct NullObserver : scenario::CompressionObserver {};
+
+StartState cached_preload(const scenario::RunConfig& config, const std::filesystem::path& packing_csv) {
+  if (options.preload_Pa <= 0) return {packing_csv, 0.0};
+  const std::filesystem::path dir = packing_csv.parent_path();
+  const std::string stem = fmt::format("preload-{:.0f}Pa-{}", options.preload_Pa, packing_csv.stem().string());
+  const std::filesystem::path csv = dir / (stem + ".csv"), meta = dir / (stem + ".txt");
+  if (std::filesystem::exists(csv) && std::filesystem::exists(meta)) {
+    std::ifstream in(meta);
+    StartState st{csv, 0.0};
+    in >> st.platen_z_m;
+    if (in && st.platen_z_m > 0) {
+      if (!options.quiet) std::cerr << "bench: cached bed under load " << csv.string() << "\n";
+      return st;
+    }
+  }
+  if (!options.quiet)
+    std::cerr << fmt::format("bench: compressing the bed to {:.3g} MPa once (cached in {}; minutes)\n", options.preload_Pa / 1e6,
+                             csv.string());
+  scenario::RunConfig c = config;
+  c.load.mode = scenario::LoadMode::servo;
+  c.load.servo_stress_Pa = options.preload_Pa;
+  c.load.hold_time_s = options.preload_hold_s;
+  c.output.vtu_snapshots = 0;
+  auto setup = scenario::make_compression(c, load_packing(packing_csv, c));
+  NullObserver observer;
+  scenario::ProgressReporter progress("preload", options.quiet);
+  const auto result = scenario::run_compression(setup, c, observer, progress);
+  const auto& sim = setup.simulation;
+  const double z = scenario::platen_z(sim.walls()[static_cast<std::size_t>(setup.frame.platen)]);
+  io::write_packing_csv(csv, sim.particles());
+  io::write_file_atomically(meta, fmt::format("{:.17g}\n# platen z [m] after {} steps to {:.6g} Pa and a hold of {:.3g} s\n", z,
+                                              result.steps, options.preload_Pa, options.preload_hold_s));
+  if (!options.quiet) std::cerr << fmt::format("bench: preloaded in {} steps, {:.1f} s\n", result.steps, result.wall_time_s);
+  return {csv, z};
+}
+
+// Repeats the packing nx x ny times: copy (a, b) shifted by ((2a + 1 - nx) hx, (2b + 1 - ny) hy).
+// The x walls of the copies become seams at least 2 R wide (no overlaps); y stays periodic.
+dem::ParticleStore tile_packing(const dem::ParticleStore& s, int nx, int ny, double hx, double hy) {
+  if (nx == 1 && ny == 1) return s;
+  dem::ParticleStore out;
+  const std::size_t n = s.size();
+  out.reserve(n * static_cast<std::size_t>(nx * ny));
+  std::uint32_t max_id = 0;
+  for (auto id : s.id) max_id = std::max(max_id, id);
+  for (int a = 0; a < nx; ++a)
+    for (int b = 0; b < ny; ++b)
+      for (std::size_t i = 0; i < n; ++i) {
+        const double shift_x = (2.0 * a + 1.0 - nx) * hx, shift_y = (2.0 * b + 1.0 - ny) * hy;
+        const std::size_t k = out.add({s.x[i] + shift_x, s.y[i] + shift_y, s.z[i]}, s.radius[i], s.density[i],
+                                      s.youngs_modulus[i], s.poisson_ratio[i], s.crush_energy[i]);
+        out.id[k] = static_cast<std::uint32_t>(static_cast<std::size_t>(a * ny + b) * (max_id + 1u) + s.id[i]);
+        out.vx[k] = s.vx[i], out.vy[k] = s.vy[i], out.vz[k] = s.vz[i];
+        out.wx[k] = s.wx[i], out.wy[k] = s.wy[i], out.wz[k] = s.wz[i];
+      }
+  return out;
+}
+
+struct RunResult {
+  int threads = 0;
+  double wall_s = 0;
+  double neighbor_s = 0, forces_s = 0, integration_s = 0, output_s = 0;
+  double particle_steps_per_s = 0;
+  std::uint64_t rebuilds = 0;
+  std::size_t pair_candidates = 0, touching_pairs = 0, wall_candidates = 0;
+  double platen_stress_Pa = 0;
+  std::uint64_t checksum = 0;
+  double engine_bytes = 0;
+};
+
+std::uint64_t state_checksum(const dem::ParticleStore& s) {
+  std::vector<std::size_t> by_id(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) by_id[i] = i;
+  std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t i : by_id)
+    for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.fx, &s.fy, &s.fz})
+      h = fnv1a(&(*v)[i], sizeof(double), h);
+  return h;
+}
+
+template <typename T>
+double bytes_of(const std::vector<T>& v) {
+  return static_cast<double>(v.capacity() * sizeof(T));
+}
+
+// The engine's arrays that the bench can see (particles and contact lists): the bulk of its memory.
+double engine_bytes(const dem::Simulation& sim) {
+  const auto& s = sim.particles();
+  double b = 0;
+  for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.radius, &s.elastic_compliance,
+                        &s.shear_compliance, &s.mass, &s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz, &s.density,
+                        &s.youngs_modulus, &s.poisson_ratio, &s.crush_energy, &s.inv_mass, &s.inv_inertia})
+    b += bytes_of(*v);
+  b += bytes_of(s.owner) + bytes_of(s.id);
+  const auto& p = sim.pair_contacts();
+  for (const auto* v : {&p.shear_x, &p.shear_y, &p.shear_z, &p.force_x, &p.force_y, &p.force_z, &p.normal_force, &p.overlap,
+                        &p.arm_x, &p.arm_y, &p.arm_z, &p.roll_x, &p.roll_y, &p.roll_z})
+    b += bytes_of(*v);
+  b += bytes_of(p.first) + bytes_of(p.second) + bytes_of(p.gather_start) + bytes_of(p.gather_index);
+  const auto& w = sim.wall_contacts();
+  for (const auto* v : {&w.shear_x, &w.shear_y, &w.shear_z, &w.force_x, &w.force_y, &w.force_z, &w.normal_force, &w.overlap,
+                        &w.arm_x, &w.arm_y, &w.arm_z, &w.roll_x, &w.roll_y, &w.roll_z})
+    b += bytes_of(*v);
+  b += bytes_of(w.pebble) + bytes_of(w.wall) + bytes_of(w.gather_start) + bytes_of(w.gather_index);
+  return b;
+}
+
+RunResult run_once(const scenario::RunConfig& config, const dem::ParticleStore& packing, double platen_start_z, int threads,
+                   std::ofstream* trace) {
+  omp_set_num_threads(threads);
+  auto setup = scenario::make_compression(config, packing);
+  dem::Simulation& sim = setup.simulation;
+  const auto& frame = setup.frame;
+  dem::PlaneWall& platen = sim.walls()[static_cast<std::size_t>(frame.platen)];
+  if (platen_start_z > 0) {
+    scenario::set_platen_z(platen, platen_start_z);  // the bed under load: the platen where the preload left it
+    sim.invalidate_neighbors();
+    sim.recompute_forces();
+  }
+  const double z0 = scenario::platen_z(platen);
+  platen.velocity = config.load.platen_velocity_m_s;
+  const auto write_trace = [&](std::uint64_t step) {
+    if (!trace) return;
+    const auto& loads = sim.wall_loads();
+    *trace << fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n", step, sim.time(), scenario::platen_z(platen),
+                          z0 - scenario::platen_z(platen), loads[static_cast<std::size_t>(frame.platen)].normal / frame.area_m2,
+                          loads[static_cast<std::size_t>(frame.bottom)].normal / frame.area_m2);
+  };
+  if (trace) *trace << "step,time_s,platen_z_m,travel_m,platen_stress_Pa,bottom_stress_Pa\n";
+  write_trace(0);
+  std::uint64_t k = 0;
+  for (; k < options.warmup; ++k) {
+    sim.step();
+    if (trace && (k + 1) % options.trace_every == 0) write_trace(k + 1);
+  }
+  const dem::PhaseTimes before = sim.phase_times();
+  const std::uint64_t rebuilds_before = sim.rebuild_count();
+  double output_s = 0;
+  volatile double sink = 0;
+  const double start = omp_get_wtime();
+  for (std::uint64_t m = 0; m < options.steps; ++m, ++k) {
+    sim.step();
+    if ((m + 1) % options.sample_every == 0) {
+      // The output phase of a run: one stress-strain row (Love-Weber stress, contact statistics).
+      const double t0 = omp_get_wtime();
+      const auto sample = analysis::sample_bed(sim, frame);
+      sink = sink + sample.stress_Pa[2];
+      output_s += omp_get_wtime() - t0;
+    }
+    if (trace && (k + 1) % options.trace_every == 0) write_trace(k + 1);
+  }
+  RunResult r;
+  r.threads = threads;
+  r.wall_s = omp_get_wtime() - start;
+  const dem::PhaseTimes& after = sim.phase_times();
+  r.neighbor_s = after.neighbor_s - before.neighbor_s;
+  r.forces_s = after.forces_s - before.forces_s;
+  r.integration_s = after.integration_s - before.integration_s;
+  r.output_s = output_s;
+  r.rebuilds = sim.rebuild_count() - rebuilds_before;
+  r.particle_steps_per_s = static_cast<double>(options.steps) * static_cast<double>(sim.particles().size()) / r.wall_s;
+  r.pair_candidates = sim.pair_contacts().size();
+  for (std::size_t c = 0; c < sim.pair_contacts().size(); ++c) r.touching_pairs += sim.pair_contacts().normal_force[c] != 0.0;
+  r.wall_candidates = sim.wall_contacts().size();
+  r.platen_stress_Pa = sim.wall_loads()[static_cast<std::size_t>(frame.platen)].normal / frame.area_m2;
+  r.checksum = state_checksum(sim.particles());
+  r.engine_bytes = engine_bytes(sim);
+  return r;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+int bench_command() {
+  scenario::RunConfig config = options.config_path.empty() ? scenario::RunConfig{} : io::read_config(options.config_path);
+  if (config.source.empty()) config.source = "defaults (bed A.1)";
+  const auto thread_list = parse_int_list(options.threads, "--threads");
+  const auto tile = parse_int_list(options.tile, "--tile");
+  if (tile.size() != 2) throw InputError("--tile: expected NX,NY");
+  if (options.repeats < 1) throw InputError("--repeats: expected >= 1");
+  if (options.sample_every < 1 || options.trace_every < 1) throw InputError("--sample-every/--trace-every: expected >= 1");
+
+  const double rss_start = current_rss_bytes();
+  const std::filesystem::path packing_file = options.packing_path.empty() ? cached_packing(config)
+                                                                          : std::filesystem::path(options.packing_path);
+  const StartState start_state = cached_preload(config, packing_file);
+  dem::ParticleStore packing = tile_packing(load_packing(start_state.csv, config), tile[0], tile[1], config.bed.half_width_x_m,
+                                            config.bed.half_width_y_m);
+  config.bed.half_width_x_m *= tile[0];
+  config.bed.half_width_y_m *= tile[1];
+  config.bed.n_pebbles = packing.size();
+  const double n = static_cast<double>(packing.size());
+  const double rss_loaded = current_rss_bytes();
+
+  std::cout << fmt::format("pebbledem bench: {} pebbles ({} x {} tiles of {}), box {:.4g} x {:.4g} mm, {} steps after {} warm-up, "
+                           "{} repeats, platen {:.4g} mm/s, a stress row every {} steps\n",
+                           packing.size(), tile[0], tile[1], start_state.csv.string(), 2e3 * config.bed.half_width_x_m,
+                           2e3 * config.bed.half_width_y_m, options.steps, options.warmup, options.repeats,
+                           config.load.platen_velocity_m_s * 1e3, options.sample_every);
+
+  std::ofstream trace_stream;
+  if (!options.trace_path.empty()) {
+    trace_stream.open(options.trace_path);
+    if (!trace_stream) throw InputError("cannot write " + options.trace_path);
+  }
+  // Interleave thread counts across repeats so that a change of machine load hits all of them.
+  std::vector<std::vector<RunResult>> results(thread_list.size());
+  double timestep = 0, skin = 0;
+  {
+    auto probe = scenario::make_compression(config, packing);
+    timestep = probe.simulation.settings().timestep_s;
+    skin = probe.simulation.settings().skin_m;
+    std::cout << probe.timestep_description << "\n";
+  }
+  for (int rep = 0; rep < options.repeats; ++rep)
+    for (std::size_t t = 0; t < thread_list.size(); ++t) {
+      std::ofstream* trace = rep == 0 && t == 0 && trace_stream.is_open() ? &trace_stream : nullptr;
+      results[t].push_back(run_once(config, packing, start_state.platen_z_m, thread_list[t], trace));
+      const auto& r = results[t].back();
+      if (!options.quiet)
+        std::cerr << fmt::format("bench: repeat {} threads {}: {:.3f} s, {:.4g} M particle-steps/s\n", rep + 1, r.threads,
+                                 r.wall_s, r.particle_steps_per_s / 1e6);
+    }
+  const double rss_peak = peak_rss_bytes();
+
+  nlohmann::json j;
+  j["pebbles"] = packing.size();
+  j["tile"] = tile;
+  j["packing"] = packing_file.string();
+  j["start_state"] = start_state.csv.string();
+  j["preload_Pa"] = options.preload_Pa;
+  j["platen_start_z_m"] = start_state.platen_z_m;
+  // What an equivalent deck for another code needs (bench/vs_liggghts.sh).
+  j["half_width_x_m"] = config.bed.half_width_x_m;
+  j["half_width_y_m"] = config.bed.half_width_y_m;
+  j["periodic_x"] = config.bed.periodic_x;
+  j["skin_m"] = skin;
+  j["gravity_m_s2"] = config.time.gravity_m_s2;
+  j["friction"] = config.contact.friction;
+  j["wall_friction"] = config.contact.wall_friction;
+  j["restitution"] = config.contact.restitution;
+  j["limit_force"] = config.contact.limit_force;
+  j["rolling_friction"] = config.contact.rolling_friction;
+  j["wall_E_Pa"] = config.walls.E_Pa;
+  j["wall_poisson_ratio"] = config.walls.poisson_ratio;
+  j["steps"] = options.steps;
+  j["warmup"] = options.warmup;
+  j["repeats"] = options.repeats;
+  j["timestep_s"] = timestep;
+  j["platen_velocity_m_s"] = config.load.platen_velocity_m_s;
+  j["peak_rss_bytes"] = rss_peak;
+  j["rss_before_packing_bytes"] = rss_start;
+  j["rss_after_packing_bytes"] = rss_loaded;
+  j["peak_rss_bytes_per_pebble"] = rss_peak / n;
+  j["peak_rss_above_start_bytes_per_pebble"] = (rss_peak - rss_start) / n;
+
+  std::cout << fmt::format("{:>7} {:>12} {:>10} {:>12} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>18}\n", "threads", "Mpst/s med",
+                           "min-max", "ns/pst/core", "neigh%", "forces%", "integr%", "output%", "other%", "rebuilds",
+                           "checksum");
+  bool deterministic = true;
+  double base_rate = 0;
+  for (std::size_t t = 0; t < thread_list.size(); ++t) {
+    const auto& rs = results[t];
+    std::vector<double> rate, wall, nb, fo, in, ou;
+    for (const auto& r : rs) {
+      rate.push_back(r.particle_steps_per_s), wall.push_back(r.wall_s);
+      nb.push_back(r.neighbor_s / r.wall_s), fo.push_back(r.forces_s / r.wall_s);
+      in.push_back(r.integration_s / r.wall_s), ou.push_back(r.output_s / r.wall_s);
+      if (r.checksum != results[0][0].checksum) deterministic = false;
+    }
+    const double med = median(rate);
+    if (t == 0) base_rate = med;
+    const double share_n = median(nb), share_f = median(fo), share_i = median(in), share_o = median(ou);
+    const double other = 1.0 - share_n - share_f - share_i - share_o;
+    std::cout << fmt::format("{:>7} {:>12.4g} {:>4.3g}-{:<5.3g} {:>12.4g} {:>8.1f} {:>8.1f} {:>8.1f} {:>8.1f} {:>8.1f} {:>8} {:>18x}\n",
+                             thread_list[t], med / 1e6, *std::min_element(rate.begin(), rate.end()) / 1e6,
+                             *std::max_element(rate.begin(), rate.end()) / 1e6, 1e9 * thread_list[t] / med, 100 * share_n,
+                             100 * share_f, 100 * share_i, 100 * share_o, 100 * other, rs[0].rebuilds, rs[0].checksum);
+    nlohmann::json e;
+    e["threads"] = thread_list[t];
+    e["particle_steps_per_s_median"] = med;
+    e["particle_steps_per_s"] = rate;
+    e["wall_s"] = wall;
+    e["speedup_vs_first"] = med / base_rate;
+    e["share_neighbor"] = share_n, e["share_forces"] = share_f, e["share_integration"] = share_i, e["share_output"] = share_o;
+    e["rebuilds"] = rs[0].rebuilds;
+    e["checksum"] = fmt::format("{:016x}", rs[0].checksum);
+    e["platen_stress_Pa"] = rs[0].platen_stress_Pa;
+    j["runs"].push_back(e);
+  }
+  const RunResult& any = results[0][0];
+  j["pair_candidates"] = any.pair_candidates;
+  j["touching_pairs"] = any.touching_pairs;
+  j["wall_candidates"] = any.wall_candidates;
+  j["engine_bytes_per_pebble"] = any.engine_bytes / n;
+  j["bitwise_identical_across_threads"] = deterministic;
+  for (std::size_t t = 1; t < thread_list.size(); ++t)
+    std::cout << fmt::format("speed-up {} threads vs {}: {:.3f}\n", thread_list[t], thread_list[0],
+                             j["runs"][t]["particle_steps_per_s_median"].get<double>() / base_rate);
+  std::cout << fmt::format("contacts at the end: {} pair candidates ({:.2f} per pebble), {} touching ({:.2f} per pebble), {} wall "
+                           "candidates; platen stress {:.4g} kPa\n",
+                           any.pair_candidates, static_cast<double>(any.pair_candidates) / n, any.touching_pairs, static_cast<double>(any.touching_pairs) / n,
+                           any.wall_candidates, any.platen_stress_Pa / 1e3);
+  std::cout << fmt::format("memory: peak RSS {:.1f} MB = {:.0f} B/pebble ({:.0f} B/pebble above the {:.1f} MB at start); "
+                           "engine arrays {:.0f} B/pebble\n",
+                           rss_peak / 1e6, rss_peak / n, (rss_peak - rss_start) / n, rss_start / 1e6, any.engine_bytes / n);
+  std::cout << "final state bitwise identical for every thread count and repeat: " << (deterministic ? "yes" : "NO") << "\n";
+  if (!options.json_path.empty()) io::write_file_atomically(options.json_path, j.dump(2) + "\n");
+  return deterministic ? 0 : 5;
+}
+
+const CommandRegistration registration{
+    {"bench", 90,
+     [](CLI::App& command) -> std::function<int()> {
+       command.add_option("config", options.config_path, "Run configuration (TOML); default: the paper's bed A.1")
+           ->check(CLI::ExistingFile);
+       command.add_option("--packing", options.packing_path, "Packing CSV to start from (default: the cached packing of the config)")
+           ->check(CLI::ExistingFile);
+       command.add_option("--cache", options.cache_dir, "Folder that keeps packings between runs")->capture_default_str();
+       command.add_option("--steps", options.steps, "Timed compression steps per run")->capture_default_str();
+       command.add_option("--warmup", options.warmup, "Untimed steps before them")->capture_default_str();
+       command.add_option("--repeats", options.repeats, "Runs per thread count (the median is reported)")->capture_default_str();
+       command.add_option("--threads", options.threads, "Comma-separated thread counts")->capture_default_str();
+       command.add_option("--tile", options.tile, "Repeat the packing NX,NY times in x and y (scaling)")->capture_default_str();
+       command.add_option("--preload-Pa", options.preload_Pa,
+                          "Start from the bed compressed to this platen stress (cached; 0: the settled packing)")
+           ->capture_default_str();
+       command.add_option("--preload-hold", options.preload_hold_s, "Hold at the preload stress [s] before saving")
+           ->capture_default_str();
+       command.add_option("--sample-every", options.sample_every, "Steps between stress rows (the output phase)")->capture_default_str();
+       command.add_option("--trace", options.trace_path, "CSV of platen travel and stress (first run)");
+       command.add_option("--trace-every", options.trace_every, "Steps between trace rows")->capture_default_str();
+       command.add_option("--json", options.json_path, "Write the results as JSON");
+       command.add_flag("--quiet,-q", options.quiet, "No progress on stderr");
+       return bench_command;
+     },
+     "Benchmark the engine on the paper's bed: particle-steps/s, phase shares, memory, 1 vs 2 threads"}};
+}  // namespace
+
+}  // namespace pebbledem::cli
