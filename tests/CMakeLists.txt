@@ -19,7 +19,7 @@ foreach(folder ${PEBBLEDEM_TEST_FOLDERS})
         PEBBLEDEM_CRUSH_DATA_DIR="${PEBBLEDEM_CRUSH_DATA_DIR}")
       add_dependencies(test_${name} pebbledem)
       gtest_discover_tests(test_${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60
-                           PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+                           PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
     endif()
   endif()
 endforeach()

@@ -1,0 +1,69 @@
+#pragma once
+// The paper's parametric study (Van Lew et al. 2015 §3.4-4): several beds, each packed, compressed
+// to max_stress and unloaded; at peak, contact forces and the crush prediction (Table 1).
+// Beds whose packings would be identical (same pebbles, geometry, seed; they differ only in E or
+// friction, which act after the frictionless compaction) share one packing: this also makes the
+// comparison between them a controlled one.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "analysis/bed_sample.h"
+#include "analysis/crush_prediction.h"
+#include "scenario/config.h"
+
+namespace pebbledem::scenario {
+
+struct StudyBed {
+  std::string label;   // "A.1"
+  std::string set;     // "A" or "B"
+  std::string config_path;
+  RunConfig config;
+  double paper_crushed_percent = -1;  // < 0: not given
+};
+
+struct StudyConfig {
+  std::string source;
+  std::string title;
+  std::size_t replicates = 1;
+  std::size_t draws = 200;
+  std::size_t quick_pebbles = 1000;
+  std::size_t jobs = 0;
+  double paper_strain_set_A_percent = -1;
+  double paper_strain_set_B_percent = -1;
+  std::vector<StudyBed> beds;
+};
+
+struct StudyOptions {
+  bool quick = false;
+  std::size_t pebbles_override = 0;  // > 0: this many pebbles per bed (box narrowed to match)
+  std::vector<std::string> only_beds;  // labels; empty: all
+  bool quiet = false;
+};
+
+struct StudyBedResult {
+  std::string label, set, parameters, folder;
+  std::uint64_t seed = 0;
+  std::size_t pebbles = 0;
+  double packing_fraction_bulk = 0;
+  double bed_height_m = 0;
+  double strain_at_peak = 0, residual_strain = 0;
+  double mean_contact_force_N = 0, max_contact_force_N = 0;
+  double realised_mean_E_Pa = 0, truncated_mass = 0;
+  double max_inertial_number = 0;
+  analysis::CrushPrediction crush;
+  double paper_crushed_percent = -1;
+  std::vector<double> contact_forces_N;   // pebble-pebble normal forces at peak
+  std::vector<std::pair<double, double>> stress_strain;  // (strain, platen stress Pa)
+  double wall_time_s = 0;
+  std::uint64_t steps = 0;
+  std::size_t crushed_during_loading = 0;
+};
+
+// Narrows a bed to n pebbles with the same proportions (half widths scaled by (n/N)^(1/3)).
+RunConfig scaled_bed(const RunConfig& config, std::size_t pebbles);
+
+// Runs every bed (several at once where cores allow), writing each bed's run into out_dir/<label>.
+std::vector<StudyBedResult> run_study(const StudyConfig& study, const StudyOptions& options, const std::string& out_dir);
+
+}  // namespace pebbledem::scenario
