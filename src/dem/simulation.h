@@ -27,9 +27,17 @@ struct PhaseTimes {
   double neighbor_s = 0, forces_s = 0, integration_s = 0;
 };
 
+struct SimulationState;  // dem/simulation_state.h
+
 class Simulation {
  public:
   Simulation(ParticleStore particles, Domain domain, std::vector<PlaneWall> walls, SimulationSettings settings);
+  // Checkpoint restart (dem/simulation_state.h): every member that carries state from one step to
+  // the next, neighbour lists and last forces included, so that a restored run continues bit for
+  // bit as the one that saved it. No force evaluation here: it would advance the tangential springs.
+  // A new member that carries state between steps must be added to SimulationState.
+  explicit Simulation(SimulationState state);
+  void save_state(SimulationState& into) const;
 
   // One velocity-Verlet step of length settings().timestep_s.
   void step();

@@ -1,0 +1,50 @@
+#pragma once
+// Everything a Simulation carries from one step to the next, as plain data: the pebbles (owned and
+// ghosts, in the engine's internal order, with the forces and torques of the last step), walls,
+// box, settings, the Verlet lists with their tangential history and last per-contact results, the
+// rebuild reference, clock and counters. A checkpoint stores this, so a restored run needs no
+// neighbour rebuild and no force evaluation: it continues bit for bit as the run that saved it,
+// and checkpoints taken at any step (or wall-clock instant) leave the results unchanged.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dem/simulation.h"
+
+namespace pebbledem::dem {
+
+struct SimulationState {
+  ParticleStore particles;
+  Domain domain;
+  std::vector<PlaneWall> walls;
+  SimulationSettings settings;
+  PairContacts pairs;
+  WallContacts wall_contacts;
+  std::vector<ImageOffset> ghost_offsets;
+  std::vector<WallLoad> wall_loads;
+  std::optional<HistorySnapshot> pending_history;  // set between a removal of pebbles and the rebuild
+  std::vector<double> x0, y0, z0;                  // positions at the last rebuild
+  std::vector<double> wall_offset0;
+  std::array<double, 3> length0{};
+  double max_displacement2 = 0;
+  bool force_rebuild = true;
+  double time = 0;
+  std::uint64_t steps = 0, rebuilds = 0;
+  PhaseTimes times;
+};
+
+inline SimulationState save_state(const Simulation& sim) {
+  SimulationState s;
+  sim.save_state(s);
+  return s;
+}
+
+// Checks that a state (read from a file) can be stepped without reading out of bounds, looping
+// or allocating without bound: array sizes agree, every index points inside its array, CSR
+// offsets are monotone, values are finite and physical, ids are unique and below `id_limit`.
+// Returns the first problem found, or an empty string.
+std::string validate_state(const SimulationState& state, std::size_t id_limit);
+
+}  // namespace pebbledem::dem

@@ -1,0 +1,107 @@
+// Engine-level restart: a Simulation rebuilt from a saved SimulationState continues bit for bit as
+// the original, with no forced neighbour rebuild (so taking a state, as a checkpoint does, leaves
+// the run unchanged). Scene: a collapsing jittered lattice with friction, rolling resistance,
+// periodic y, walls, a re-sort every 4th rebuild: many rebuilds, re-sorts and sticking contacts,
+// and the save lands between rebuilds. A single wrong bit would grow, the dynamics being chaotic.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "../validation/dem_test_scenes.h"
+#include "dem/simulation_state.h"
+#include "stats/random_stream.h"
+
+using namespace pebbledem;
+using namespace pebbledem::scenes;
+
+namespace {
+
+constexpr double kR = 0.5e-3;
+
+dem::Simulation lattice_scene() {
+  const int side = 6;
+  const double spacing = 2.05 * kR, L = side * spacing, H = 1.05 * side * spacing;
+  stats::RandomStream rng(7);
+  dem::ParticleStore p;
+  for (int k = 0; k < side; ++k)
+    for (int j = 0; j < side; ++j)
+      for (int i = 0; i < side; ++i) {
+        const dem::Vec3 c{(i + 0.5) * spacing + rng.uniform(-0.02, 0.02) * kR, (j + 0.5) * spacing, (k + 0.5) * spacing};
+        const std::size_t n = p.add(c, kR * rng.uniform(0.9, 1.0), 2400, rng.uniform(0.8e8, 1.2e8), 0.24);
+        set_velocity(p, n, {rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)});
+        set_spin(p, n, {rng.uniform(-100, 100), rng.uniform(-100, 100), rng.uniform(-100, 100)});
+      }
+  dem::Domain domain;
+  domain.lo = {0, 0, 0}, domain.hi = {L, L, H}, domain.periodic = {false, true, false};
+  std::vector<dem::PlaneWall> walls{{"bottom", {0, 0, 1}, 0.0, 0.0, 220e9, 0.27, 0.2, true},
+                                    {"x_low", {1, 0, 0}, 0.0, 0.0, 220e9, 0.27, 0.2, true},
+                                    {"x_high", {-1, 0, 0}, -L, 0.0, 220e9, 0.27, 0.2, true},
+                                    {"top", {0, 0, -1}, -H, -0.01, 220e9, 0.27, 0.2, true}};
+  SceneOptions o;
+  o.friction = 0.2, o.restitution = 0.5, o.gravity_z = -50.0, o.timestep_s = 2e-6, o.skin_m = 0.1 * kR;
+  o.rolling_friction = 0.05;
+  auto sim = make_scene(std::move(p), std::move(walls), o, domain);
+  sim.settings().sort_every_rebuilds = 4;
+  return sim;
+}
+
+std::vector<double> fingerprint(const dem::Simulation& sim) {
+  std::vector<double> out;
+  const auto& s = sim.particles();
+  for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz})
+    out.insert(out.end(), v->begin(), v->begin() + static_cast<std::ptrdiff_t>(s.size()));
+  for (const auto* v : {&s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz}) out.insert(out.end(), v->begin(), v->end());
+  for (const auto& load : sim.wall_loads()) out.insert(out.end(), {load.normal, load.tangential_x, load.tangential_y});
+  for (const auto* v : {&sim.pair_contacts().shear_x, &sim.pair_contacts().shear_y, &sim.pair_contacts().shear_z})
+    out.insert(out.end(), v->begin(), v->end());
+  out.push_back(sim.time());
+  out.push_back(static_cast<double>(sim.rebuild_count()));
+  return out;
+}
+
+}  // namespace
+
+TEST(StateRestore, RestoredSimulationContinuesBitForBit) {
+  const ScopedThreads one(1);
+  auto original = lattice_scene();
+  for (int k = 0; k < 700; ++k) original.step();
+  const auto saved = dem::save_state(original);
+  const auto rebuilds_at_save = original.rebuild_count();
+  EXPECT_TRUE(dem::validate_state(saved, 1000).empty()) << dem::validate_state(saved, 1000);
+  for (int k = 0; k < 900; ++k) original.step();
+
+  dem::Simulation restored(saved);
+  for (int k = 0; k < 900; ++k) restored.step();
+  const auto a = fingerprint(original), b = fingerprint(restored);
+  ASSERT_EQ(a.size(), b.size());
+  std::size_t differing = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) differing += std::memcmp(&a[k], &b[k], sizeof(double)) != 0;
+  std::printf("[ measured ] %llu rebuilds before the save, %llu after; %zu values compared\n",
+              static_cast<unsigned long long>(rebuilds_at_save),
+              static_cast<unsigned long long>(original.rebuild_count() - rebuilds_at_save), a.size());
+  EXPECT_GE(original.rebuild_count() - rebuilds_at_save, 5u);
+  EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ after the restart";
+}
+
+TEST(StateRestore, ValidationRejectsInconsistentStates) {
+  auto sim = lattice_scene();
+  for (int k = 0; k < 50; ++k) sim.step();
+  const auto good = dem::save_state(sim);
+  ASSERT_TRUE(dem::validate_state(good, 1000).empty());
+  auto bad = good;
+  bad.pairs.first[0] = 1u << 30;
+  EXPECT_FALSE(dem::validate_state(bad, 1000).empty());
+  bad = good;
+  bad.particles.x[3] = std::nan("");
+  EXPECT_FALSE(dem::validate_state(bad, 1000).empty());
+  bad = good;
+  bad.particles.id[1] = bad.particles.id[0];
+  EXPECT_FALSE(dem::validate_state(bad, 1000).empty());
+  bad = good;
+  bad.pairs.gather_start[5] = 1u << 31;
+  EXPECT_FALSE(dem::validate_state(bad, 1000).empty());
+  bad = good;
+  bad.x0.pop_back();
+  EXPECT_FALSE(dem::validate_state(bad, 1000).empty());
+  EXPECT_FALSE(dem::validate_state(good, 10).empty());  // ids above the limit
+}
