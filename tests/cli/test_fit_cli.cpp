@@ -12,19 +12,11 @@
 
 namespace fs = std::filesystem;
 
+#include "cli_runner.h"
+
 namespace {
-struct CommandResult {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
+using pebbledem::cli_test::CommandResult;
+using pebbledem::cli_test::slurp;
 class FitCli : public ::testing::Test {
  protected:
   fs::path dir;
@@ -35,19 +27,7 @@ class FitCli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir); }
 
-  CommandResult run(const std::string& args) const {
-    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string command = std::string("OMP_NUM_THREADS=2 '") + PEBBLEDEM_BINARY + "' " + args + " >'" + out.string() + "' 2>'" +
-                                err.string() + "'";
-    const int raw = std::system(command.c_str());
-    CommandResult r;
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-  }
+  CommandResult run(const std::string& args) const { return pebbledem::cli_test::run_pebbledem(dir, args); }
   fs::path write(const std::string& name, const std::string& text) const {
     const fs::path p = dir / name;
     fs::create_directories(p.parent_path());

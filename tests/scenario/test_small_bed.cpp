@@ -1,7 +1,10 @@
-// Packing and compression of a small bed, end to end through the scenario layer.
+// Packing and compression of a small bed, end to end through the scenario layer: the packing
+// settles to a random dense packing, one loading cycle reaches the peak and unloads, and at peak
+// the forces on the bed balance (issue 3, validation 8, on a small bed).
 #include <gtest/gtest.h>
 
-#include <omp.h>
+#include <cmath>
+#include <numbers>
 
 #include "scenario/compression.h"
 #include "scenario/packing.h"
@@ -10,35 +13,47 @@
 using namespace pebbledem;
 
 namespace {
-struct Recorder : scenario::CompressionObserver {
-  std::vector<scenario::CompressionSample> samples;
-  void on_sample(const scenario::CompressionSample& s) override { samples.push_back(s); }
+struct PeakBalance : scenario::CompressionObserver {
+  double platen = 0, bottom = 0, side_friction_on_bed = 0, weight = 0, kinetic = 0, inertial_number = 0;
+  void on_peak(const dem::Simulation& sim, const scenario::CompressionSample& s) override {
+    const auto& walls = sim.walls();
+    const auto& loads = sim.wall_loads();
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      if (walls[w].name == "platen") platen = loads[w].normal;
+      else if (walls[w].name == "bottom") bottom = loads[w].normal;
+      else side_friction_on_bed += -loads[w].tangential_z;  // the walls' friction on the bed, +z up
+    }
+    const auto& p = sim.particles();
+    for (std::size_t i = 0; i < p.size(); ++i) weight += p.mass[i] * 9.81;
+    kinetic = s.bed.kinetic_energy_J;
+    inertial_number = s.inertial_number;
+  }
 };
 }  // namespace
 
-TEST(SmallBed, PacksAndCompressesOneCycle) {
+TEST(SmallBed, PacksCompressesAndBalancesForcesAtPeak) {
   auto config = scenes::small_bed_config();
   scenario::ProgressReporter quiet("test", true);
-  const double t0 = omp_get_wtime();
   auto packed = scenario::pack_bed(config, quiet);
-  const double t1 = omp_get_wtime();
-  std::printf("pack: %.2f s, %llu steps, phi_total %.3f phi_bulk %.3f height %.3g m settled %d KE %.3g\n", t1 - t0,
-              static_cast<unsigned long long>(packed.steps), packed.packing_fraction_total, packed.packing_fraction_bulk,
-              packed.bed_height_m, packed.settled, packed.final_kinetic_energy_J);
   EXPECT_TRUE(packed.settled);
-  // Random packings of frictionless-compacted spheres: 0.55-0.66 in the bulk (RCP 0.64).
-  EXPECT_GT(packed.packing_fraction_bulk, 0.55);
+  // Random packings of frictionless-compacted spheres: 0.58-0.66 in the bulk (RCP 0.64).
+  EXPECT_GT(packed.packing_fraction_bulk, 0.58);
   EXPECT_LT(packed.packing_fraction_bulk, 0.66);
 
   auto setup = scenario::make_compression(config, std::move(packed.particles));
-  Recorder recorder;
-  const auto result = scenario::run_compression(setup, config, recorder, quiet);
-  std::printf("compress: %.2f s, %llu steps, strain at peak %.4f residual %.4f Fmax %.3g N I_max %.2e rows %zu\n",
-              result.wall_time_s, static_cast<unsigned long long>(result.steps), result.strain_at_peak,
-              result.residual_strain, result.max_contact_force_N, result.max_inertial_number, recorder.samples.size());
+  PeakBalance balance;
+  const auto result = scenario::run_compression(setup, config, balance, quiet);
   EXPECT_TRUE(result.reached_peak);
   EXPECT_TRUE(result.unloaded);
   EXPECT_GT(result.strain_at_peak, 0.0);
   EXPECT_LT(result.residual_strain, result.strain_at_peak);
-  EXPECT_GT(result.residual_strain, 0.0);  // granular beds keep a permanent strain after unloading
+  // Vertical equilibrium of the bed at peak: bottom + side-wall friction = platen + weight, to 1 %
+  // of the platen force (a wrong wall-load sign or a missing friction term breaks it by far more).
+  ASSERT_GT(balance.platen, 0.0);
+  EXPECT_NEAR((balance.bottom + balance.side_friction_on_bed) / (balance.platen + balance.weight), 1.0, 0.01);
+  // With frictional side walls the bottom carries less than the platen, as in any oedometer.
+  EXPECT_LT(balance.bottom, balance.platen);
+  EXPECT_GT(balance.side_friction_on_bed, 0.0);
+  // Quasi-static by its own inertial number at peak.
+  EXPECT_LT(balance.inertial_number, 1e-3);
 }

@@ -1,0 +1,108 @@
+// End to end through the binary: pack, run and a reduced study, their outputs' structure, the
+// qualitative result of the paper (set B strains more than set A at 6 MPa), and bad input.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.h"
+
+namespace fs = std::filesystem;
+using pebbledem::cli_test::run_pebbledem;
+using pebbledem::cli_test::slurp;
+
+namespace {
+class BedCli : public ::testing::Test {
+ protected:
+  fs::path dir;
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("pebbledem_bed_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  std::string path(const std::string& name) const {
+    std::string quoted(1, '\'');
+    quoted += (dir / name).string();
+    quoted += '\'';
+    return quoted;
+  }
+  void write(const std::string& name, const std::string& text) const { std::ofstream(dir / name) << text; }
+};
+
+const char* kSmallBed = R"(
+[bed]
+n_pebbles = 300
+half_width_x_mm = 1.675
+half_width_y_mm = 1.256
+[load]
+max_stress_MPa = 1
+[output]
+stress_rows = 50
+vtu_snapshots = 2
+)";
+}  // namespace
+
+TEST_F(BedCli, RunPacksCompressesAndWritesEveryOutput) {
+  write("bed.toml", kSmallBed);
+  const auto r = run_pebbledem(dir, "run " + path("bed.toml") + " --out " + path("out") + " --quiet", 1);
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* file : {"packing.csv", "stress_strain.csv", "contacts_at_peak.csv", "particles.csv", "summary.json",
+                           "particles.pvd", "particles_0000.vtu", "stress_strain.png"})
+    EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
+  EXPECT_FALSE(fs::exists(dir / "out" / "stress_strain.csv.partial"));
+  const auto summary = nlohmann::json::parse(slurp(dir / "out" / "summary.json"));
+  EXPECT_TRUE(summary["reached_peak"].get<bool>());
+  EXPECT_GT(summary["strain_at_peak"].get<double>(), 0.0);
+  EXPECT_NE(r.out.find("inertial number"), std::string::npos);
+  const std::string header = slurp(dir / "out" / "contacts_at_peak.csv").substr(0, 40);
+  EXPECT_EQ(header.rfind("i,j,wall,fn_N,ft_N,overlap_m,E_star_Pa", 0), 0u) << header;
+
+  // The same bed from its packing file: same numbers (packing read back bit-exact).
+  const auto again = run_pebbledem(dir, "run " + path("bed.toml") + " --packing " + path("out/packing.csv") + " --out " +
+                                            path("again") + " --quiet", 1);
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_EQ(slurp(dir / "out" / "contacts_at_peak.csv"), slurp(dir / "again" / "contacts_at_peak.csv"));
+
+  // An existing results folder is refused without --force, and left as it was.
+  const auto refused = run_pebbledem(dir, "run " + path("bed.toml") + " --out " + path("out") + " --quiet", 1);
+  EXPECT_EQ(refused.status, 2);
+  EXPECT_NE(refused.err.find("not empty"), std::string::npos) << refused.err;
+}
+
+TEST_F(BedCli, BadConfigIsOneLineNamingKey) {
+  write("bad.toml", "[contact]\nfricton = 0.3\n");
+  const auto r = run_pebbledem(dir, "run " + path("bad.toml") + " --out " + path("out"), 1);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("did you mean 'friction'"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST_F(BedCli, StudyWithMissingConfigFailsBeforeAnySimulation) {
+  write("study.toml", "[[bed]]\nlabel = \"A.1\"\nset = \"A\"\nconfig = \"nowhere.toml\"\n");
+  const auto r = run_pebbledem(dir, "study " + path("study.toml") + " --out " + path("out"), 1);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("nowhere.toml"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST_F(BedCli, ReducedPaperStudyGivesSetBSofterThanSetA) {
+  // Beds A.1 and B.1 of examples/paper at 300 pebbles: the paper's qualitative result.
+  const std::string study = std::string(PEBBLEDEM_SOURCE_DIR) + "/examples/paper/study.toml";
+  const auto r = run_pebbledem(dir, "study '" + study + "' --pebbles 300 --beds A.1,B.1 --out " + path("study") + " --quiet --threads 1", 1);
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* file : {"table1.csv", "table1.md", "fig4_stress_strain.png", "fig5_contact_force_pdf.png", "report.md",
+                           "summary.json", "A.1/stress_strain.csv", "B.1/contacts_at_peak.csv"})
+    EXPECT_TRUE(fs::exists(dir / "study" / file)) << file;
+  const auto summary = nlohmann::json::parse(slurp(dir / "study" / "summary.json"));
+  ASSERT_EQ(summary["beds"].size(), 2u);
+  double strain_a = 0, strain_b = 0;
+  for (const auto& bed : summary["beds"]) {
+    (bed["bed"] == "A.1" ? strain_a : strain_b) = bed["strain_at_peak"].get<double>();
+    EXPECT_GE(bed["crushed_percent_sd"].get<double>(), 0.0);
+  }
+  EXPECT_GT(strain_b, 1.3 * strain_a) << "set B (E mean 49 GPa, truncated) must be clearly softer than set A (90 GPa)";
+  const std::string table = slurp(dir / "study" / "table1.csv");
+  EXPECT_NE(table.find("crushed_percent_mean"), std::string::npos);
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 3);  // header + 2 beds
+}
