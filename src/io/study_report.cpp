@@ -154,6 +154,15 @@ void write_report(const fs::path& dir, const scenario::StudyConfig& study, const
   md += "- **W convention.** The crush prediction uses `lab_energy_per_contact` as reported in table1.csv (\"total\" is "
         "the paper's; \"half\" lowers every critical force by 2^0.6 = 1.52 and raises the crushed fraction).\n";
   md += "- **Bed size.** The paper's \"height of 20 R\" cannot hold 8,000 pebbles; our beds are about 44 R high.\n";
+  md += "- **Crushing, set A against set B.** Eq. 7 gives F_c proportional to E*^(2/5): a soft pebble has a lower "
+        "critical force, while the contact forces at a given bed stress are set by the stress and the coordination "
+        "(mean force = stress x area / contacts) and barely fall with E. Our set B beds therefore predict as many or more "
+        "crushed pebbles than set A (table above), where the paper reports fewer; its Table 1 has no error bars, and "
+        "the strength draws alone spread our numbers by the sd shown.\n";
+  md += "- **Residual strain.** Our dense frictionless-compacted beds unload almost elastically (residual strain near "
+        "zero or slightly negative: the bed ends above its 5 kPa seating height). The paper's 1.2 % residual strain "
+        "points to a looser initial packing that compacts irreversibly; `[pack] target_packing_fraction` and "
+        "`method = \"pour\"` give looser beds.\n";
   write_file_atomically(dir / "report.md", md);
 }
 
