@@ -7,17 +7,12 @@
 #include "io/atomic_file.h"
 #include "io/table_reader.h"
 
+#include "scratch_dir.h"
+
 using namespace pebbledem;
 namespace fs = std::filesystem;
 
-namespace {
-fs::path scratch(const std::string& name) {
-  auto dir = fs::temp_directory_path() / ("pebbledem_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-}  // namespace
+using io_test::scratch;
 
 TEST(AtomicFile, UncommittedWriteLeavesPreviousContent) {
   const auto dir = scratch("atomic");

@@ -15,17 +15,14 @@
 #include "io/packing_csv.h"
 #include "io/table_reader.h"
 
+#include "scratch_dir.h"
+
 using namespace pebbledem;
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  auto dir = fs::temp_directory_path() / ("pebbledem_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using io_test::scratch;
 
 void write_text(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
