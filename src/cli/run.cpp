@@ -1,12 +1,16 @@
 // `pebbledem run CONFIG [--packing FILE] --out DIR`: oedometric compression of a bed (packed first
 // when no packing is given), or any small scene from a packing file with `[load] mode = "none"`.
+// `pebbledem run [CONFIG] --resume DIR` continues an interrupted run from DIR/checkpoint.bin.
 #include <iostream>
 
 #include <fmt/format.h>
 
+#include "cli/checkpointed_run.h"
 #include "cli/command_registry.h"
 #include "cli/run_support.h"
+#include "common/error.h"
 #include "io/atomic_file.h"
+#include "io/checkpoint.h"
 #include "io/compression_outputs.h"
 #include "io/config_reader.h"
 #include "scenario/compression.h"
@@ -20,8 +24,12 @@ void write_packing_outputs(const std::filesystem::path& dir, const scenario::Pac
 namespace {
 CommonRunOptions options;
 std::string packing_path;
+std::string resume_dir;
+std::uint64_t checkpoint_every_steps = 0;
 
-int run_command() {
+int fresh_run() {
+  if (options.config_path.empty() || options.out_dir.empty())
+    throw InputError("run: give a CONFIG and --out DIR (or --resume DIR to continue a run)");
   const auto config = io::read_config(options.config_path);
   io::prepare_output_dir(options.out_dir, options.force);
   const int threads = apply_threads(options);
@@ -39,6 +47,7 @@ int run_command() {
     summary["packing_wall_time_s"] = packed.wall_time_s;
     particles = std::move(packed.particles);
   }
+  const std::uint64_t packing = io::packing_hash(particles);
   auto setup = scenario::make_compression(config, std::move(particles));
   std::cout << setup.timestep_description << "\n";
   summary["timestep_s"] = setup.simulation.settings().timestep_s;
@@ -46,36 +55,64 @@ int run_command() {
   summary["pebbles"] = setup.simulation.particles().size();
   io::CompressionFiles files(options.out_dir, config.output.vtu_snapshots > 0);
   scenario::ProgressReporter progress("run", options.quiet);
-  const auto result = scenario::run_compression(setup, config, files, progress);
-  double height = 0, total = 0, bulk = 0;
-  scenario::measure_packing(setup.simulation.particles(), setup.frame.area_m2, height, total, bulk);
-  summary["final_packing_fraction_bulk"] = bulk;
-  files.finish(setup.simulation, result, summary);
-  progress.finish(fmt::format("{} steps, {:.3g} particle-steps/s", result.steps, result.particle_steps_per_s));
-
-  std::cout << fmt::format("bed height at seating {:.4g} mm (first contact {:.4g} mm)\n", result.bed_height_at_seating_m * 1e3,
-                           result.bed_height_at_contact_m * 1e3);
-  if (config.load.mode == scenario::LoadMode::cycle) {
-    std::cout << fmt::format("strain at {:.3g} MPa: {:.3f} % (from first contact {:.3f} %), residual strain {:.3f} %\n",
-                             result.peak_stress_Pa / 1e6, 100 * result.strain_at_peak, 100 * result.strain_at_peak_from_contact,
-                             100 * result.residual_strain);
-    std::cout << fmt::format("max contact force at peak {:.3g} N\n", result.max_contact_force_N);
-  }
-  std::cout << fmt::format("inertial number (max on loading above seating) {:.2e}: {}\n", result.max_inertial_number,
-                           result.max_inertial_number < 1e-3 ? "quasi-static" : "NOT quasi-static (I >= 1e-3): lower the platen speed");
-  std::cout << fmt::format("{} steps in {:.1f} s: {:.3g} particle-steps/s on {} threads\n", result.steps, result.wall_time_s,
-                           result.particle_steps_per_s, threads);
-  std::cout << "wrote " << options.out_dir << "/{stress_strain.csv,contacts_at_peak.csv,summary.json,particles.csv,...}\n";
-  return config.load.mode == scenario::LoadMode::cycle && !(result.reached_peak && result.unloaded) ? 4 : 0;
+  scenario::CompressionRun run(setup, config, files, progress);
+  CheckpointedRunInputs in{options.out_dir, &config, &setup, &files, summary, packing, checkpoint_every_steps, threads, &progress};
+  return drive_checkpointed_run(run, in);
 }
+
+int resumed_run() {
+  const std::filesystem::path dir = resume_dir;
+  const std::string path = (dir / io::kCheckpointName).string();
+  io::Checkpoint checkpoint = io::read_checkpoint(path);
+  scenario::RunConfig config;
+  if (!options.config_path.empty()) {
+    config = io::read_config(options.config_path);
+    io::check_checkpoint_matches(checkpoint, config, path);
+  } else {
+    config = io::parse_config(checkpoint.config_text, path + " (its config)");
+    if (io::config_hash(config) != checkpoint.config_hash) throw InputError(path + ": its config does not match its hash");
+  }
+  if (!packing_path.empty()) io::check_checkpoint_packing(checkpoint, io::packing_hash(load_packing(packing_path, config)), path);
+  if (!options.out_dir.empty() && std::filesystem::path(options.out_dir) != dir)
+    throw InputError("run --resume writes into the folder it resumes; leave out --out");
+  const int threads = apply_threads(options);
+  nlohmann::json summary = nlohmann::json::parse(checkpoint.summary_json, nullptr, false);
+  if (!summary.is_object()) throw InputError(path + ": its summary is not a JSON object");
+  auto& resumes = summary["resumed_at_steps"];
+  resumes.push_back(checkpoint.simulation.steps);
+  summary["threads"] = threads;
+
+  const auto& programme = checkpoint.compression;
+  std::cout << fmt::format("resuming {} at step {} (simulated time {:.6g} s, {}, {} rows written)\n", dir.string(),
+                           checkpoint.simulation.steps, checkpoint.simulation.time, programme.phase, programme.result.samples);
+  scenario::CompressionSetup setup{dem::Simulation(std::move(checkpoint.simulation)), checkpoint.frame,
+                                   checkpoint.timestep_description};
+  io::CompressionFiles files(dir, config.output.vtu_snapshots > 0, programme.result.samples, programme.snapshot_times_s);
+  scenario::ProgressReporter progress("run", options.quiet);
+  scenario::CompressionRun run(setup, config, files, progress, std::move(checkpoint.compression));
+  CheckpointedRunInputs in{dir, &config, &setup, &files, summary, checkpoint.packing_hash, checkpoint_every_steps, threads,
+                           &progress};
+  return drive_checkpointed_run(run, in);
+}
+
+int run_command() { return resume_dir.empty() ? fresh_run() : resumed_run(); }
 
 const CommandRegistration registration{
     {"run", 30,
      [](CLI::App& command) -> std::function<int()> {
        add_common_run_options(command, options);
+       // With --resume the config and the folder come from the checkpoint.
+       command.get_option("config")->required(false);
+       command.get_option("--out")->required(false);
        command.add_option("--packing", packing_path,
                           "Packing CSV (id,x_m,y_m,z_m,r_m[,material and velocity columns]); packs the bed when absent")
            ->check(CLI::ExistingFile);
+       command.add_option("--resume", resume_dir,
+                          "Continue the interrupted run in this results folder from its checkpoint.bin (CONFIG, when given, "
+                          "must be the run's config; outputs are appended)")
+           ->check(CLI::ExistingDirectory);
+       command.add_option("--checkpoint-every-steps", checkpoint_every_steps,
+                          "Also write a checkpoint every N steps (besides [output] checkpoint_interval_s of wall time)");
        return run_command;
      },
      "Compress a bed in an oedometer (or run a scene) and write stress-strain, contacts and snapshots"}};

@@ -19,14 +19,15 @@ fs::path make_temp_name(const fs::path& final_path) {
   return temp;
 }
 
-void fsync_path(const fs::path& path) {
+}  // namespace
+
+void fsync_file(const fs::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY);
   if (fd >= 0) {
     ::fsync(fd);
     ::close(fd);
   }
 }
-}  // namespace
 
 AtomicFile::AtomicFile(fs::path final_path)
     : final_path_(std::move(final_path)), temp_path_(make_temp_name(final_path_)) {
@@ -46,11 +47,12 @@ void AtomicFile::commit() {
   out_.flush();
   if (!out_) throw std::runtime_error("write failed: " + temp_path_.string());
   out_.close();
-  fsync_path(temp_path_);
+  fsync_file(temp_path_);
   std::error_code ec;
   fs::rename(temp_path_, final_path_, ec);
   if (ec) throw std::runtime_error("cannot rename " + temp_path_.string() + " to " + final_path_.string() + ": " + ec.message());
   committed_ = true;
+  fsync_file(final_path_.has_parent_path() ? final_path_.parent_path() : fs::path("."));
 }
 
 void write_file_atomically(const fs::path& path, std::string_view content) {

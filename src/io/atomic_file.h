@@ -18,7 +18,8 @@ class AtomicFile {
 
   std::ofstream& stream() { return out_; }
   const std::filesystem::path& temporary_path() const { return temp_path_; }
-  // Flushes, fsyncs and renames onto the final name. Throws std::runtime_error on failure.
+  // Flushes, fsyncs and renames onto the final name, then fsyncs the folder so that the rename
+  // itself survives a power cut. Throws std::runtime_error on failure.
   void commit();
 
  private:
@@ -27,6 +28,9 @@ class AtomicFile {
   std::ofstream out_;
   bool committed_ = false;
 };
+
+// Flushes a file's (or a folder's) data to disk.
+void fsync_file(const std::filesystem::path& path);
 
 // Writes the whole content atomically.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "common/error.h"
 #include "io/atomic_file.h"
 #include "io/gnuplot.h"
 #include "io/packing_csv.h"
@@ -18,6 +19,40 @@ CompressionFiles::CompressionFiles(fs::path dir, bool write_vtu)
   stress_strain_.open(partial_path_, std::ios::out | std::ios::trunc);
   if (!stress_strain_) throw std::runtime_error("cannot write " + partial_path_.string());
   stress_strain_ << csv_header() << "\n";
+}
+
+CompressionFiles::CompressionFiles(fs::path dir, bool write_vtu, std::size_t rows, const std::vector<double>& snapshot_times)
+    : dir_(std::move(dir)), write_vtu_(write_vtu), partial_path_(dir_ / "stress_strain.csv.partial") {
+  std::error_code ec;
+  // Interrupted between the rename of the finished table and the removal of the checkpoint.
+  if (!fs::exists(partial_path_, ec) && fs::exists(dir_ / "stress_strain.csv", ec)) fs::rename(dir_ / "stress_strain.csv", partial_path_);
+  std::ifstream in(partial_path_, std::ios::binary);
+  if (!in) throw InputError(partial_path_.string() + ": missing; the results folder does not match its checkpoint");
+  // Byte offset just after the header and `rows` rows.
+  std::string line;
+  std::uint64_t offset = 0;
+  std::size_t lines = 0;
+  while (lines < rows + 1 && std::getline(in, line)) {
+    if (in.eof()) break;  // a last line without its newline was cut by the interruption
+    offset += line.size() + 1;
+    ++lines;
+  }
+  if (lines < rows + 1)
+    throw InputError(fmt::format("{}: holds {} rows, the checkpoint counts {}; the results folder does not match its checkpoint",
+                                 partial_path_.string(), lines ? lines - 1 : 0, rows));
+  in.close();
+  fs::resize_file(partial_path_, offset, ec);
+  if (ec) throw std::runtime_error("cannot truncate " + partial_path_.string() + ": " + ec.message());
+  stress_strain_.open(partial_path_, std::ios::out | std::ios::app);
+  if (!stress_strain_) throw std::runtime_error("cannot write " + partial_path_.string());
+  for (std::size_t k = 0; k < snapshot_times.size(); ++k)
+    snapshots_.push_back({snapshot_times[k], fmt::format("particles_{:04d}.vtu", k)});
+}
+
+void CompressionFiles::sync() {
+  stress_strain_.flush();
+  if (!stress_strain_) throw std::runtime_error("write failed: " + partial_path_.string());
+  fsync_file(partial_path_);
 }
 
 CompressionFiles::~CompressionFiles() {

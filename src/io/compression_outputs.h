@@ -19,6 +19,11 @@ namespace pebbledem::io {
 class CompressionFiles : public scenario::CompressionObserver {
  public:
   explicit CompressionFiles(std::filesystem::path dir, bool write_vtu = true);
+  // Resuming a run from a checkpoint: keeps the first `rows` rows of stress_strain.csv.partial
+  // (cutting whatever the interrupted run wrote after its checkpoint) and appends from there;
+  // the snapshot index is rebuilt from the snapshot times. InputError when the folder holds
+  // fewer rows than the checkpoint counts.
+  CompressionFiles(std::filesystem::path dir, bool write_vtu, std::size_t rows, const std::vector<double>& snapshot_times);
   ~CompressionFiles() override;
 
   void on_sample(const scenario::CompressionSample& sample) override;
@@ -27,6 +32,9 @@ class CompressionFiles : public scenario::CompressionObserver {
 
   // Completes the outputs: renames stress_strain.csv, writes particles.csv, the plot and summary.json.
   void finish(const dem::Simulation& sim, const scenario::CompressionResult& result, nlohmann::json summary);
+
+  // Flushes stress_strain.csv.partial to disk (before a checkpoint that counts its rows).
+  void sync();
 
   static std::string csv_header();
   static std::string csv_row(const scenario::CompressionSample& sample);

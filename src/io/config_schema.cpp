@@ -186,6 +186,7 @@ std::vector<SectionSpec> build_schema() {
                    real("safety_factor", D::none, left_open(0.0, 1.0), PEBBLEDEM_FIELD(time.safety_factor)),
                    real("gravity", D::acceleration, non_negative(), PEBBLEDEM_FIELD(time.gravity_m_s2)),
                    real("skin_fraction", D::none, positive(), PEBBLEDEM_FIELD(time.skin_fraction)),
+                   real("max_overlap_fraction", D::none, left_open(0.0, 1.0), PEBBLEDEM_FIELD(time.max_overlap_fraction)),
                }});
   s.push_back({"output",
                {

@@ -37,211 +37,294 @@ CompressionSetup make_compression(const RunConfig& config, dem::ParticleStore pa
   return {dem::Simulation(std::move(particles), box.domain, box.walls, settings), box.frame, description};
 }
 
-CompressionResult run_compression(CompressionSetup& setup, const RunConfig& config, CompressionObserver& observer,
-                                  ProgressReporter& progress) {
-  dem::Simulation& sim = setup.simulation;
-  const analysis::OedometerFrame& frame = setup.frame;
-  const LoadConfig& load = config.load;
-  const double start_wall = omp_get_wtime();
-  const std::uint64_t start_steps = sim.step_count();
-  const double dt = sim.settings().timestep_s;
-  const std::size_t n = sim.particles().size();
-  double mean_diameter = 0, mean_density = 0;
-  for (std::size_t i = 0; i < n; ++i) mean_diameter += 2.0 * sim.particles().radius[i], mean_density += sim.particles().density[i];
-  mean_diameter /= static_cast<double>(std::max<std::size_t>(1, n));
-  mean_density /= static_cast<double>(std::max<std::size_t>(1, n));
+namespace {
 
-  dem::PlaneWall* platen = frame.platen >= 0 ? &sim.walls()[frame.platen] : nullptr;
-  const double bottom = frame.bottom >= 0 ? sim.walls()[frame.bottom].offset : 0.0;
-  const double h_contact = platen ? platen_z(*platen) - bottom : 0.0;
-  CompressionResult result;
-  result.bed_height_at_contact_m = h_contact;
+constexpr std::uint64_t kCrushCheckEvery = 50;
+
+double platen_stress(const dem::Simulation& sim, const analysis::OedometerFrame& frame) {
+  return frame.platen >= 0 && frame.platen < static_cast<int>(sim.wall_loads().size())
+             ? sim.wall_loads()[frame.platen].normal / frame.area_m2
+             : 0.0;
+}
+
+}  // namespace
+
+CompressionRun::CompressionRun(CompressionSetup& setup, const RunConfig& config, CompressionObserver& observer,
+                               ProgressReporter& progress)
+    : sim_(setup.simulation), frame_(setup.frame), config_(config), observer_(observer), progress_(progress) {
+  const LoadConfig& load = config.load;
+  CompressionState& st = state_;
+  const auto& p = sim_.particles();
+  const std::size_t n = p.size();
+  st.start_steps = sim_.step_count();
+  st.initial_pebbles = n;
+  for (std::size_t i = 0; i < n; ++i) st.mean_diameter_m += 2.0 * p.radius[i], st.mean_density_kg_m3 += p.density[i];
+  st.mean_diameter_m /= static_cast<double>(std::max<std::size_t>(1, n));
+  st.mean_density_kg_m3 /= static_cast<double>(std::max<std::size_t>(1, n));
+  const dem::PlaneWall* platen = frame_.platen >= 0 ? &sim_.walls()[frame_.platen] : nullptr;
+  st.bottom_m = frame_.bottom >= 0 ? sim_.walls()[frame_.bottom].offset : 0.0;
+  st.height_at_contact_m = platen ? platen_z(*platen) - st.bottom_m : 0.0;
+  st.result.bed_height_at_contact_m = st.height_at_contact_m;
 
   // Sampling interval: about stress_rows rows over a cycle of ~4 % strain (or over the duration).
-  const double speed = load.platen_velocity_m_s;
-  double expected_time = load.mode == LoadMode::none ? load.duration_s
-                         : load.mode == LoadMode::servo ? load.hold_time_s + 0.03 * h_contact / speed
-                                                        : 0.04 * h_contact / speed;
+  const double dt = sim_.settings().timestep_s;
+  const double speed = load.platen_velocity_m_s, h_contact = st.height_at_contact_m;
+  const double expected_time = load.mode == LoadMode::none    ? load.duration_s
+                               : load.mode == LoadMode::servo ? load.hold_time_s + 0.03 * h_contact / speed
+                                                              : 0.04 * h_contact / speed;
   const double expected_steps = expected_time / dt;
-  const auto sample_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(4.0 * expected_steps / static_cast<double>(std::max<std::size_t>(1, config.output.stress_rows))));
-  const auto snapshot_every = config.output.vtu_snapshots > 0
-                                  ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(expected_steps / static_cast<double>(config.output.vtu_snapshots)))
-                                  : 0;
+  st.sample_every = std::max<std::uint64_t>(
+      1, static_cast<std::uint64_t>(4.0 * expected_steps / static_cast<double>(std::max<std::size_t>(1, config.output.stress_rows))));
+  st.snapshot_every = config.output.vtu_snapshots > 0
+                          ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(expected_steps / static_cast<double>(config.output.vtu_snapshots)))
+                          : 0;
+  st.max_steps = load.mode == LoadMode::none ? static_cast<std::uint64_t>(std::ceil(load.duration_s / dt)) : UINT64_MAX;
+  st.phase = load.mode == LoadMode::none ? "running" : "loading";
+  if (platen && load.mode == LoadMode::cycle) sim_.walls()[frame_.platen].velocity = speed;
+  st.last_row_z_m = platen ? platen_z(*platen) : 0.0;
+  st.initial_energy_J = available_energy(sim_);
+  constants();
 
-  std::string phase = load.mode == LoadMode::none ? "running" : "loading";
-  if (platen && load.mode == LoadMode::cycle) platen->velocity = speed;
-  double h_seating = 0;
-  std::vector<CompressionSample> before_seating;
-  double hold_started = -1;
-  const double servo_gain = load.servo_gain_m_s_Pa > 0 ? load.servo_gain_m_s_Pa : speed / (0.1 * load.servo_stress_Pa);
-  const double max_travel = 0.5 * h_contact;
+  // The state at the start: a packing that already breaks a guard (pebbles placed overlapping or
+  // through a wall) is refused before the first step.
+  check_guards();
+  st.snapshot_times_s.push_back(sim_.time());
+  observer_.on_snapshot(sim_, st.result.snapshots++);
+  emit(make_sample());
+}
 
-  // Crushing during loading (beyond the paper): every crush_check_every steps, pebbles whose
-  // contact force passes their critical force (Eq. 7 with their own W) are removed or softened.
-  const StrengthConfig& strength = config.strength;
+CompressionRun::CompressionRun(CompressionSetup& setup, const RunConfig& config, CompressionObserver& observer,
+                               ProgressReporter& progress, CompressionState state)
+    : sim_(setup.simulation), frame_(setup.frame), config_(config), observer_(observer), progress_(progress), state_(std::move(state)) {
+  constants();
+}
+
+void CompressionRun::constants() {
+  start_wall_ = omp_get_wtime();
+  const LoadConfig& load = config_.load;
+  const double speed = load.platen_velocity_m_s;
+  servo_gain_ = load.servo_gain_m_s_Pa > 0 ? load.servo_gain_m_s_Pa : speed / (0.1 * load.servo_stress_Pa);
+  max_travel_ = 0.5 * state_.height_at_contact_m;
+  const double rows = static_cast<double>(std::max<std::size_t>(1, config_.output.stress_rows));
+  stress_quantum_ = 2.0 * std::max(load.max_stress_Pa, load.servo_stress_Pa) / rows;
+  travel_quantum_ = 0.02 * state_.height_at_contact_m / rows;
+  limits_.max_overlap_fraction = config_.time.max_overlap_fraction;
+  limits_.exempt_below_E_Pa = config_.strength.during_loading == CrushResponse::soften ? config_.strength.softened_modulus_Pa : 0.0;
+  limits_.platen_speed_m_s = frame_.platen >= 0 && load.mode != LoadMode::none ? speed : 0.0;
+}
+
+// Crushing during loading (beyond the paper): every kCrushCheckEvery steps, pebbles whose contact
+// force passes their critical force (Eq. 7 with their own W) are removed or softened.
+void CompressionRun::handle_crushing() {
+  const StrengthConfig& strength = config_.strength;
   const auto convention = strength.lab_energy_per_contact == "half" ? physics::LabEnergyPerContact::half
                                                                     : physics::LabEnergyPerContact::total;
-  const std::uint64_t crush_check_every = 50;
-  std::vector<bool> crushed_by_id;
-  std::size_t crushed_count = 0;
-  const auto handle_crushing = [&]() {
-    auto& store = sim.particles();
-    if (crushed_by_id.empty()) {
-      std::size_t max_id = 0;
-      for (auto id : store.id) max_id = std::max<std::size_t>(max_id, id);
-      crushed_by_id.assign(max_id + 1, false);
-    }
-    std::size_t max_id = crushed_by_id.size();
-    std::vector<double> W(max_id, 0.0);
-    for (std::size_t i = 0; i < store.size(); ++i)
-      if (!crushed_by_id[store.id[i]]) W[store.id[i]] = store.crush_energy[i];
-    const auto contacts = analysis::touching_contacts(sim);
-    const auto crushed = analysis::crushed_pebbles(contacts, W, convention);
-    std::vector<bool> remove(store.size(), false);
-    bool any = false;
-    for (std::size_t i = 0; i < store.size(); ++i) {
-      const auto id = store.id[i];
-      if (!crushed[id] || crushed_by_id[id]) continue;
-      crushed_by_id[id] = true;
-      ++crushed_count;
-      any = true;
-      if (strength.during_loading == CrushResponse::remove) {
-        remove[i] = true;
-      } else {
-        store.youngs_modulus[i] = strength.softened_modulus_Pa;
-        store.crush_energy[i] = 0.0;  // a softened pebble does not crush twice
-        store.refresh_derived(i);
-      }
-    }
-    if (!any) return;
-    if (strength.during_loading == CrushResponse::remove) sim.remove_particles(remove);
-    else sim.invalidate_neighbors();
-  };
-
-  const auto make_sample = [&]() {
-    CompressionSample s;
-    s.bed = analysis::sample_bed(sim, frame);
-    s.phase = phase;
-    const double h = s.bed.platen_position_m - bottom;
-    s.strain_from_contact = h_contact > 0 ? (h_contact - h) / h_contact : 0.0;
-    s.strain = h_seating > 0 ? (h_seating - h) / h_seating : 0.0;
-    const double p = s.bed.platen_stress_Pa;
-    const double v = platen ? std::fabs(platen->velocity) : 0.0;
-    s.inertial_number = p > 0 && h > 0 ? (v / h) * mean_diameter * std::sqrt(mean_density / p) : 0.0;
-    s.crushed_fraction = n ? static_cast<double>(crushed_count) / static_cast<double>(n) : 0.0;
-    return s;
-  };
-  const double rows = static_cast<double>(std::max<std::size_t>(1, config.output.stress_rows));
-  const double stress_quantum = 2.0 * std::max(load.max_stress_Pa, load.servo_stress_Pa) / rows;
-  const double travel_quantum = 0.02 * h_contact / rows;
-  double last_row_stress = 0, last_row_z = platen ? platen_z(*platen) : 0.0;
-  const auto emit = [&](CompressionSample s) {
-    last_row_stress = s.bed.platen_stress_Pa;
-    last_row_z = s.bed.platen_position_m;
-    if (load.mode != LoadMode::none && h_seating <= 0) {
-      before_seating.push_back(std::move(s));
-      return;
-    }
-    if (s.phase == "loading" && s.bed.platen_stress_Pa >= load.seating_stress_Pa)
-      result.max_inertial_number = std::max(result.max_inertial_number, s.inertial_number);
-    ++result.samples;
-    observer.on_sample(s);
-  };
-  observer.on_snapshot(sim, result.snapshots++);
-  emit(make_sample());
-
-  const std::uint64_t max_steps = load.mode == LoadMode::none ? static_cast<std::uint64_t>(std::ceil(load.duration_s / dt))
-                                                              : UINT64_MAX;
-  bool finished = false;
-  for (std::uint64_t k = 1; !finished && k <= max_steps; ++k) {
-    sim.step();
-    if (strength.during_loading != CrushResponse::none && phase == "loading" && k % crush_check_every == 0) handle_crushing();
-    const double stress = platen && frame.platen < static_cast<int>(sim.wall_loads().size())
-                              ? sim.wall_loads()[frame.platen].normal / frame.area_m2 : 0.0;
-    // Rows come at even steps of stress or of platen travel, whichever comes first, so that the
-    // curve is resolved however stiff the bed turns out to be (capped by a step interval).
-    bool sample_now = k % sample_every == 0;
-    if (platen && load.mode != LoadMode::none) {
-      const double travel = std::fabs(platen_z(*platen) - last_row_z);
-      if (std::fabs(stress - last_row_stress) >= stress_quantum || travel >= travel_quantum) sample_now = true;
-    }
-    if (platen && load.mode != LoadMode::none) {
-      const double h = platen_z(*platen) - bottom;
-      if (h_seating <= 0 && stress >= load.seating_stress_Pa) {
-        // Seating reached: the strain origin. Flush the rows before it with their strain now known.
-        h_seating = h;
-        result.bed_height_at_seating_m = h;
-        for (auto& s : before_seating) {
-          const double hs = s.bed.platen_position_m - bottom;
-          s.strain = (h_seating - hs) / h_seating;
-          ++result.samples;
-          observer.on_sample(s);
-        }
-        before_seating.clear();
-      }
-      if (h_contact - h > max_travel)
-        throw SimulationError(fmt::format("the platen travelled {:.3g} m (half the bed) without reaching {:.3g} Pa; "
-                                          "the bed is too soft or the target too high", h_contact - h, load.max_stress_Pa));
-      if (load.mode == LoadMode::cycle) {
-        if (phase == "loading" && stress >= load.max_stress_Pa) {
-          CompressionSample peak = make_sample();
-          result.reached_peak = true;
-          result.peak = peak;
-          result.peak_stress_Pa = peak.bed.platen_stress_Pa;
-          result.strain_at_peak = peak.strain;
-          result.strain_at_peak_from_contact = peak.strain_from_contact;
-          result.max_contact_force_N = peak.bed.max_contact_force_N;
-          observer.on_peak(sim, peak);
-          observer.on_snapshot(sim, result.snapshots++);
-          emit(peak);
-          sample_now = false;
-          phase = "unloading";
-          platen->velocity = -speed;
-        } else if (phase == "unloading" && (stress <= 1e-4 * load.max_stress_Pa || sim.wall_loads()[frame.platen].contacts == 0)) {
-          const CompressionSample last = make_sample();
-          result.residual_strain = last.strain;
-          result.unloaded = true;
-          emit(last);
-          sample_now = false;
-          finished = true;
-        }
-      } else if (load.mode == LoadMode::servo) {
-        platen->velocity = std::clamp(servo_gain * (load.servo_stress_Pa - stress), -speed, speed);
-        if (hold_started < 0 && stress >= 0.99 * load.servo_stress_Pa) hold_started = sim.time(), phase = "holding";
-        if (hold_started >= 0 && sim.time() - hold_started >= load.hold_time_s) {
-          emit(make_sample());
-          sample_now = false;
-          finished = true;
-        }
-      }
-    }
-    if (sample_now) emit(make_sample());
-    if (snapshot_every && k % snapshot_every == 0) observer.on_snapshot(sim, result.snapshots++);
-    if (k % 500 == 0) {
-      ProgressState state;
-      const double frac = load.max_stress_Pa > 0 ? std::clamp(stress / load.max_stress_Pa, 0.0, 1.0) : 0.0;
-      state.fraction = load.mode == LoadMode::none ? static_cast<double>(k) / static_cast<double>(max_steps)
-                       : phase == "loading" ? 0.5 * frac
-                       : phase == "unloading" ? 0.5 + 0.5 * (1.0 - frac)
-                       : load.mode == LoadMode::servo && hold_started >= 0 ? std::min(1.0, (sim.time() - hold_started) / load.hold_time_s)
-                                                                           : 0.0;
-      state.simulated_time_s = sim.time();
-      state.stress_Pa = stress;
-      state.strain = h_seating > 0 ? (h_seating - (platen_z(*platen) - bottom)) / h_seating : 0.0;
-      state.particle_steps = static_cast<double>(sim.step_count() - start_steps) * static_cast<double>(n);
-      state.phase = phase;
-      progress.update(state);
+  auto& store = sim_.particles();
+  auto& crushed_by_id = state_.crushed_by_id;
+  if (crushed_by_id.empty()) {
+    std::size_t max_id = 0;
+    for (auto id : store.id) max_id = std::max<std::size_t>(max_id, id);
+    crushed_by_id.assign(max_id + 1, 0);
+  }
+  std::vector<double> W(crushed_by_id.size(), 0.0);
+  for (std::size_t i = 0; i < store.size(); ++i)
+    if (!crushed_by_id[store.id[i]]) W[store.id[i]] = store.crush_energy[i];
+  const auto contacts = analysis::touching_contacts(sim_);
+  const auto crushed = analysis::crushed_pebbles(contacts, W, convention);
+  std::vector<bool> remove(store.size(), false);
+  bool any = false;
+  for (std::size_t i = 0; i < store.size(); ++i) {
+    const auto id = store.id[i];
+    if (!crushed[id] || crushed_by_id[id]) continue;
+    crushed_by_id[id] = 1;
+    ++state_.crushed_count;
+    any = true;
+    if (strength.during_loading == CrushResponse::remove) {
+      remove[i] = true;
+    } else {
+      store.youngs_modulus[i] = strength.softened_modulus_Pa;
+      store.crush_energy[i] = 0.0;  // a softened pebble does not crush twice
+      store.refresh_derived(i);
     }
   }
-  if (load.mode == LoadMode::none) emit(make_sample());
-  for (auto& s : before_seating) observer.on_sample(s), ++result.samples;  // seating never reached
-  observer.on_snapshot(sim, result.snapshots++);
-  result.crushed_pebbles = crushed_count;
-  result.steps = sim.step_count() - start_steps;
-  result.simulated_time_s = sim.time();
-  result.wall_time_s = omp_get_wtime() - start_wall;
-  result.particle_steps_per_s = result.wall_time_s > 0 ? static_cast<double>(result.steps) * static_cast<double>(n) / result.wall_time_s : 0.0;
+  if (!any) return;
+  if (strength.during_loading == CrushResponse::remove) sim_.remove_particles(remove);
+  else sim_.invalidate_neighbors();
+}
+
+CompressionSample CompressionRun::make_sample() const {
+  const CompressionState& st = state_;
+  CompressionSample s;
+  s.bed = analysis::sample_bed(sim_, frame_);
+  s.phase = st.phase;
+  const double h = s.bed.platen_position_m - st.bottom_m;
+  s.strain_from_contact = st.height_at_contact_m > 0 ? (st.height_at_contact_m - h) / st.height_at_contact_m : 0.0;
+  s.strain = st.height_at_seating_m > 0 ? (st.height_at_seating_m - h) / st.height_at_seating_m : 0.0;
+  const double p = s.bed.platen_stress_Pa;
+  const double v = frame_.platen >= 0 ? std::fabs(sim_.walls()[frame_.platen].velocity) : 0.0;
+  s.inertial_number = p > 0 && h > 0 ? (v / h) * st.mean_diameter_m * std::sqrt(st.mean_density_kg_m3 / p) : 0.0;
+  s.crushed_fraction = st.initial_pebbles ? static_cast<double>(st.crushed_count) / static_cast<double>(st.initial_pebbles) : 0.0;
+  return s;
+}
+
+void CompressionRun::emit(CompressionSample s) {
+  CompressionState& st = state_;
+  st.last_row_stress_Pa = s.bed.platen_stress_Pa;
+  st.last_row_z_m = s.bed.platen_position_m;
+  if (config_.load.mode != LoadMode::none && st.height_at_seating_m <= 0) {
+    st.before_seating.push_back(std::move(s));
+    return;
+  }
+  if (s.phase == "loading" && s.bed.platen_stress_Pa >= config_.load.seating_stress_Pa)
+    st.result.max_inertial_number = std::max(st.result.max_inertial_number, s.inertial_number);
+  ++st.result.samples;
+  observer_.on_sample(s);
+}
+
+void CompressionRun::check_guards() {
+  const std::string problem = check_numerics(sim_, limits_, state_.initial_energy_J + state_.wall_work_J);
+  if (problem.empty()) {
+    // Keep this state as the last good one (copies into reused buffers: a few memcpy per check).
+    sim_.save_state(good_sim_);
+    good_run_ = state_;
+    have_good_ = true;
+    return;
+  }
+  if (have_good_ && on_guard_failure) on_guard_failure(good_sim_, good_run_);
+  throw SimulationError(problem);
+}
+
+void CompressionRun::step() {
+  if (state_.finished) return;
+  CompressionState& st = state_;
+  const LoadConfig& load = config_.load;
+  const std::uint64_t k = ++st.iteration;
+  sim_.step();
+  for (std::size_t w = 0; w < sim_.walls().size() && w < sim_.wall_loads().size(); ++w)
+    st.wall_work_J += std::fabs(sim_.wall_loads()[w].normal * sim_.walls()[w].velocity) * sim_.settings().timestep_s;
+  if (config_.strength.during_loading != CrushResponse::none && st.phase == "loading" && k % kCrushCheckEvery == 0)
+    handle_crushing();
+  if (k % guard_every == 0 || !forces_and_velocities_finite(sim_)) check_guards();
+
+  dem::PlaneWall* platen = frame_.platen >= 0 ? &sim_.walls()[frame_.platen] : nullptr;
+  const double stress = platen ? platen_stress(sim_, frame_) : 0.0;
+  // Rows come at even steps of stress or of platen travel, whichever comes first, so that the
+  // curve is resolved however stiff the bed turns out to be (capped by a step interval).
+  bool sample_now = k % st.sample_every == 0;
+  if (platen && load.mode != LoadMode::none) {
+    const double travel = std::fabs(platen_z(*platen) - st.last_row_z_m);
+    if (std::fabs(stress - st.last_row_stress_Pa) >= stress_quantum_ || travel >= travel_quantum_) sample_now = true;
+  }
+  if (platen && load.mode != LoadMode::none) {
+    const double h = platen_z(*platen) - st.bottom_m;
+    if (st.height_at_seating_m <= 0 && stress >= load.seating_stress_Pa) {
+      // Seating reached: the strain origin. Flush the rows before it with their strain now known.
+      st.height_at_seating_m = h;
+      st.result.bed_height_at_seating_m = h;
+      for (auto& s : st.before_seating) {
+        const double hs = s.bed.platen_position_m - st.bottom_m;
+        s.strain = (h - hs) / h;
+        ++st.result.samples;
+        observer_.on_sample(s);
+      }
+      st.before_seating.clear();
+    }
+    if (st.height_at_contact_m - h > max_travel_)
+      throw SimulationError(fmt::format("the platen travelled {:.3g} m (half the bed) without reaching {:.3g} Pa; "
+                                        "the bed is too soft or the target too high",
+                                        st.height_at_contact_m - h, load.max_stress_Pa));
+    if (load.mode == LoadMode::cycle) {
+      if (st.phase == "loading" && stress >= load.max_stress_Pa) {
+        CompressionSample peak = make_sample();
+        auto& r = st.result;
+        r.reached_peak = true;
+        r.peak = peak;
+        r.peak_stress_Pa = peak.bed.platen_stress_Pa;
+        r.strain_at_peak = peak.strain;
+        r.strain_at_peak_from_contact = peak.strain_from_contact;
+        r.max_contact_force_N = peak.bed.max_contact_force_N;
+        check_guards();  // a peak reached within guard_every steps must pass the guards too
+        observer_.on_peak(sim_, peak);
+        st.snapshot_times_s.push_back(sim_.time());
+        observer_.on_snapshot(sim_, r.snapshots++);
+        emit(peak);
+        sample_now = false;
+        st.phase = "unloading";
+        platen->velocity = -load.platen_velocity_m_s;
+      } else if (st.phase == "unloading" &&
+                 (stress <= 1e-4 * load.max_stress_Pa || sim_.wall_loads()[frame_.platen].contacts == 0)) {
+        const CompressionSample last = make_sample();
+        st.result.residual_strain = last.strain;
+        st.result.unloaded = true;
+        emit(last);
+        sample_now = false;
+        st.finished = true;
+      }
+    } else if (load.mode == LoadMode::servo) {
+      platen->velocity = std::clamp(servo_gain_ * (load.servo_stress_Pa - stress), -load.platen_velocity_m_s, load.platen_velocity_m_s);
+      if (st.hold_started_s < 0 && stress >= 0.99 * load.servo_stress_Pa) st.hold_started_s = sim_.time(), st.phase = "holding";
+      if (st.hold_started_s >= 0 && sim_.time() - st.hold_started_s >= load.hold_time_s) {
+        emit(make_sample());
+        sample_now = false;
+        st.finished = true;
+      }
+    }
+  }
+  if (sample_now) emit(make_sample());
+  if (st.snapshot_every && k % st.snapshot_every == 0) {
+    st.snapshot_times_s.push_back(sim_.time());
+    observer_.on_snapshot(sim_, st.result.snapshots++);
+  }
+  if (k % 500 == 0) report_progress(stress);
+  if (k >= st.max_steps) st.finished = true;
+}
+
+void CompressionRun::report_progress(double stress) {
+  const CompressionState& st = state_;
+  const LoadConfig& load = config_.load;
+  const dem::PlaneWall* platen = frame_.platen >= 0 ? &sim_.walls()[frame_.platen] : nullptr;
+  ProgressState state;
+  const double frac = load.max_stress_Pa > 0 ? std::clamp(stress / load.max_stress_Pa, 0.0, 1.0) : 0.0;
+  state.fraction = load.mode == LoadMode::none ? static_cast<double>(st.iteration) / static_cast<double>(st.max_steps)
+                   : st.phase == "loading"     ? 0.5 * frac
+                   : st.phase == "unloading"   ? 0.5 + 0.5 * (1.0 - frac)
+                   : load.mode == LoadMode::servo && st.hold_started_s >= 0
+                       ? std::min(1.0, (sim_.time() - st.hold_started_s) / load.hold_time_s)
+                       : 0.0;
+  state.simulated_time_s = sim_.time();
+  state.stress_Pa = stress;
+  state.strain = st.height_at_seating_m > 0 && platen
+                     ? (st.height_at_seating_m - (platen_z(*platen) - st.bottom_m)) / st.height_at_seating_m
+                     : 0.0;
+  state.particle_steps = static_cast<double>(sim_.step_count() - st.start_steps) * static_cast<double>(sim_.particles().size());
+  state.phase = st.phase;
+  progress_.update(state);
+}
+
+CompressionResult CompressionRun::finish() {
+  CompressionState& st = state_;
+  check_guards();
+  if (config_.load.mode == LoadMode::none) emit(make_sample());
+  for (auto& s : st.before_seating) observer_.on_sample(s), ++st.result.samples;  // seating never reached
+  st.before_seating.clear();
+  st.snapshot_times_s.push_back(sim_.time());
+  observer_.on_snapshot(sim_, st.result.snapshots++);
+  CompressionResult result = st.result;
+  result.crushed_pebbles = st.crushed_count;
+  result.steps = sim_.step_count() - st.start_steps;
+  result.simulated_time_s = sim_.time();
+  result.wall_time_s = st.wall_time_s + (omp_get_wtime() - start_wall_);
+  result.particle_steps_per_s = result.wall_time_s > 0 ? static_cast<double>(result.steps) *
+                                                             static_cast<double>(st.initial_pebbles) / result.wall_time_s
+                                                       : 0.0;
   return result;
+}
+
+CompressionResult run_compression(CompressionSetup& setup, const RunConfig& config, CompressionObserver& observer,
+                                  ProgressReporter& progress) {
+  CompressionRun run(setup, config, observer, progress);
+  while (!run.finished()) run.step();
+  return run.finish();
 }
 
 }  // namespace pebbledem::scenario

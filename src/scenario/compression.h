@@ -5,11 +5,15 @@
 // Strain counts from a small seating stress (lab practice) and, in a second column, from first
 // contact. Results stream to an observer (the CLI writes files; tests inspect numbers).
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "analysis/bed_sample.h"
 #include "dem/simulation.h"
+#include "dem/simulation_state.h"
 #include "scenario/config.h"
+#include "scenario/numerical_guards.h"
 #include "scenario/progress.h"
 
 namespace pebbledem::scenario {
@@ -61,6 +65,84 @@ struct CompressionSetup {
 // The bed box around a packing, the platen placed on the highest pebble, friction and gravity on.
 CompressionSetup make_compression(const RunConfig& config, dem::ParticleStore particles);
 
+// Everything the loading programme keeps from one step to the next, as plain data, so that a
+// checkpoint (io/checkpoint.h) can store it beside the simulation's state.
+struct CompressionState {
+  // Fixed at the start of the run.
+  std::uint64_t start_steps = 0;      // the simulation's step count when the programme began
+  std::size_t initial_pebbles = 0;
+  double mean_diameter_m = 0, mean_density_kg_m3 = 0;
+  double bottom_m = 0;                // bottom wall's z
+  double height_at_contact_m = 0;     // platen - bottom at the start
+  std::uint64_t sample_every = 1, snapshot_every = 0, max_steps = 0;
+  // Progress.
+  std::uint64_t iteration = 0;        // steps taken by the programme
+  std::string phase;
+  double height_at_seating_m = 0;     // 0 until the seating stress is reached
+  double hold_started_s = -1;
+  double last_row_stress_Pa = 0, last_row_z_m = 0;
+  std::vector<CompressionSample> before_seating;  // rows held back until their strain is known
+  std::vector<std::uint8_t> crushed_by_id;
+  std::size_t crushed_count = 0;
+  std::vector<double> snapshot_times_s;           // of the snapshots sent to the observer
+  double wall_work_J = 0;             // work of the moving walls on the bed (energy guard)
+  double initial_energy_J = 0;        // kinetic + available potential energy at the start
+  double wall_time_s = 0;             // spent in earlier sessions of a resumed run
+  bool finished = false;
+  CompressionResult result;           // as far as it goes
+};
+
+// The loading programme as a resumable object: step() advances the simulation one time step and
+// reacts (rows, peak, unloading, servo, crushing, snapshots, numerical guards); finish() writes
+// the closing row and snapshot and returns the result. A run resumed from a saved state() and
+// simulation state continues exactly as the uninterrupted one.
+class CompressionRun {
+ public:
+  // A fresh run: sends the initial snapshot and row to the observer.
+  CompressionRun(CompressionSetup& setup, const RunConfig& config, CompressionObserver& observer, ProgressReporter& progress);
+  // A resumed run, from a state saved at the end of a step().
+  CompressionRun(CompressionSetup& setup, const RunConfig& config, CompressionObserver& observer, ProgressReporter& progress,
+                 CompressionState state);
+
+  bool finished() const { return state_.finished; }
+  void step();
+  CompressionResult finish();
+
+  const CompressionState& state() const { return state_; }
+  dem::Simulation& simulation() { return sim_; }
+  const analysis::OedometerFrame& frame() const { return frame_; }
+
+  // Called when a numerical guard stops the run, with the last state that passed the guards
+  // (at most guard_every steps earlier), before the SimulationError is thrown: the CLI writes
+  // it as a checkpoint for inspection.
+  std::function<void(const dem::SimulationState&, const CompressionState&)> on_guard_failure;
+  static constexpr std::uint64_t guard_every = 50;
+
+ private:
+  void constants();
+  CompressionSample make_sample() const;
+  void emit(CompressionSample sample);
+  void handle_crushing();
+  void check_guards();
+  void report_progress(double stress);
+
+  dem::Simulation& sim_;
+  const analysis::OedometerFrame& frame_;
+  const RunConfig& config_;
+  CompressionObserver& observer_;
+  ProgressReporter& progress_;
+  CompressionState state_;
+  double start_wall_ = 0;
+  // Derived from the config and the state's constants (not saved).
+  double servo_gain_ = 0, max_travel_ = 0, stress_quantum_ = 0, travel_quantum_ = 0;
+  GuardLimits limits_;
+  // The guards' last good state (buffers reused from check to check).
+  dem::SimulationState good_sim_;
+  CompressionState good_run_;
+  bool have_good_ = false;
+};
+
+// The whole programme in one call (tests, study): CompressionRun stepped until finished.
 CompressionResult run_compression(CompressionSetup& setup, const RunConfig& config, CompressionObserver& observer,
                                   ProgressReporter& progress);
 

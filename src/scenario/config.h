@@ -97,6 +97,9 @@ struct TimeConfig {
   double safety_factor = 0.2;
   double gravity_m_s2 = 9.81;   // along -z
   double skin_fraction = 0.2;   // Verlet skin / mean radius
+  // Numerical guard: an overlap above this fraction of the smaller radius stops the run (a time
+  // step too large or a platen too fast). 10 %: set-B pebbles of 2 GPa reach 5 % at 6 MPa.
+  double max_overlap_fraction = 0.1;
 };
 
 struct OutputConfig {

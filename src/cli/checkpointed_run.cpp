@@ -1,0 +1,112 @@
+#include "cli/checkpointed_run.h"
+
+#include <omp.h>
+
+#include <csignal>
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "io/checkpoint.h"
+#include "io/config_reader.h"
+#include "io/packing_csv.h"
+#include "scenario/packing.h"
+
+namespace pebbledem::cli {
+namespace {
+
+volatile std::sig_atomic_t stop_signal = 0;
+
+extern "C" void on_stop_signal(int sig) { stop_signal = sig; }
+
+// Wall-clock checks cost a clock read; do them every few steps only.
+constexpr std::uint64_t kClockEvery = 64;
+
+io::Checkpoint make_checkpoint(const CheckpointedRunInputs& in, const dem::SimulationState* sim,
+                               const scenario::CompressionState& programme) {
+  io::Checkpoint c;
+  c.config_hash = io::config_hash(*in.config);
+  c.packing_hash = in.packing_hash;
+  c.config_text = io::hashed_config_text(*in.config);
+  c.summary_json = in.summary.dump();
+  if (sim) c.simulation = *sim;
+  else in.setup->simulation.save_state(c.simulation);
+  c.frame = in.setup->frame;
+  c.timestep_description = in.setup->timestep_description;
+  c.compression = programme;
+  return c;
+}
+
+}  // namespace
+
+int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs& in) {
+  const std::filesystem::path path = in.dir / io::kCheckpointName;
+  const double session_start = omp_get_wtime();
+  const auto save = [&](const dem::SimulationState* sim, scenario::CompressionState programme) {
+    programme.wall_time_s += omp_get_wtime() - session_start;
+    in.files->sync();  // the rows the checkpoint counts are on disk before it is
+    io::write_checkpoint(path, make_checkpoint(in, sim, programme));
+  };
+  run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {
+    save(&good, programme);
+    dem::ParticleStore store = good.particles;
+    store.clear_ghosts();
+    io::write_packing_csv(in.dir / "state_before_failure.csv", store);
+    std::cerr << fmt::format("the last state that passed the guards (step {}) is in {} and state_before_failure.csv\n",
+                             good.steps, path.string());
+  };
+
+  stop_signal = 0;
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  const double interval = in.config->output.checkpoint_interval_s;
+  double next_checkpoint = omp_get_wtime() + interval;
+  while (!run.finished()) {
+    run.step();
+    if (stop_signal) {
+      const int sig = stop_signal;
+      save(nullptr, run.state());
+      std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: pebbledem run --resume {}\n",
+                               sig == SIGINT ? "SIGINT" : "SIGTERM", run.simulation().step_count(), path.string(),
+                               in.dir.string());
+      return 128 + sig;
+    }
+    const std::uint64_t k = run.state().iteration;
+    const bool by_steps = in.checkpoint_every_steps > 0 && k % in.checkpoint_every_steps == 0;
+    const bool by_clock = interval > 0 && k % kClockEvery == 0 && omp_get_wtime() >= next_checkpoint;
+    if ((by_steps || by_clock) && !run.finished()) {
+      save(nullptr, run.state());
+      next_checkpoint = omp_get_wtime() + interval;
+    }
+  }
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+
+  const auto result = run.finish();
+  auto& sim = in.setup->simulation;
+  double height = 0, total = 0, bulk = 0;
+  scenario::measure_packing(sim.particles(), in.setup->frame.area_m2, height, total, bulk);
+  in.summary["final_packing_fraction_bulk"] = bulk;
+  in.files->finish(sim, result, in.summary);
+  if (in.progress) in.progress->finish(fmt::format("{} steps, {:.3g} particle-steps/s", result.steps, result.particle_steps_per_s));
+  std::error_code ec;
+  std::filesystem::remove(path, ec);  // the outputs are complete: nothing left to resume
+
+  std::cout << fmt::format("bed height at seating {:.4g} mm (first contact {:.4g} mm)\n", result.bed_height_at_seating_m * 1e3,
+                           result.bed_height_at_contact_m * 1e3);
+  const auto& config = *in.config;
+  if (config.load.mode == scenario::LoadMode::cycle) {
+    std::cout << fmt::format("strain at {:.3g} MPa: {:.3f} % (from first contact {:.3f} %), residual strain {:.3f} %\n",
+                             result.peak_stress_Pa / 1e6, 100 * result.strain_at_peak, 100 * result.strain_at_peak_from_contact,
+                             100 * result.residual_strain);
+    std::cout << fmt::format("max contact force at peak {:.3g} N\n", result.max_contact_force_N);
+  }
+  std::cout << fmt::format("inertial number (max on loading above seating) {:.2e}: {}\n", result.max_inertial_number,
+                           result.max_inertial_number < 1e-3 ? "quasi-static" : "NOT quasi-static (I >= 1e-3): lower the platen speed");
+  std::cout << fmt::format("{} steps in {:.1f} s: {:.3g} particle-steps/s on {} threads\n", result.steps, result.wall_time_s,
+                           result.particle_steps_per_s, in.threads);
+  std::cout << "wrote " << in.dir.string() << "/{stress_strain.csv,contacts_at_peak.csv,summary.json,particles.csv,...}\n";
+  return config.load.mode == scenario::LoadMode::cycle && !(result.reached_peak && result.unloaded) ? 4 : 0;
+}
+
+}  // namespace pebbledem::cli

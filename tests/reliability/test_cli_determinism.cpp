@@ -1,0 +1,29 @@
+// Determinism at the command line: `pebbledem run` of the same config and packing writes the same
+// bytes on 1 and 2 OpenMP threads, and on a repeated run (the engine-level test with rebuilds and
+// re-sorts is tests/validation/test_determinism.cpp; this one covers the whole programme:
+// loading, peak, unloading, rows, snapshots, contacts at peak).
+#include <gtest/gtest.h>
+
+#include "process_runner.h"
+
+using namespace pebbledem::reliability;
+
+TEST(CliDeterminism, OneAndTwoThreadsAndRepeatedRunsWriteIdenticalOutputs) {
+  const fs::path scratch = scratch_dir("threads");
+  std::ofstream(scratch / "bed.toml") << small_bed_config();
+  const auto args = [&](const std::string& name, int threads) {
+    return std::vector<std::string>{"run", (scratch / "bed.toml").string(), "--packing", small_bed_packing().string(),
+                                    "--out", (scratch / name).string(), "--quiet", "--threads", std::to_string(threads)};
+  };
+  ASSERT_EQ(run(args("one", 1), scratch / "one.log", 1), 0) << slurp(scratch / "one.log");
+  ASSERT_EQ(run(args("two", 2), scratch / "two.log", 2), 0) << slurp(scratch / "two.log");
+  ASSERT_EQ(run(args("again", 1), scratch / "again.log", 1), 0) << slurp(scratch / "again.log");
+  std::size_t compared = 0;
+  const auto threads = differing_outputs(scratch / "one", scratch / "two", &compared);
+  EXPECT_TRUE(threads.empty()) << "1 vs 2 threads differ: " << ::testing::PrintToString(threads);
+  const auto repeated = differing_outputs(scratch / "one", scratch / "again");
+  EXPECT_TRUE(repeated.empty()) << "repeated runs differ: " << ::testing::PrintToString(repeated);
+  std::printf("[ measured ] %zu output files identical on 1 and 2 threads and on a repeat\n", compared);
+  EXPECT_GE(compared, 5u);
+  fs::remove_all(scratch);
+}

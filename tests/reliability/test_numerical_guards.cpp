@@ -1,0 +1,132 @@
+// Numerical guards (scenario/numerical_guards.h): each failure is provoked and must stop the run
+// with a message naming the step, the pebbles by id and the likely cause; through the CLI, the
+// last good state is left as a checkpoint for inspection. A normal run never trips them (the
+// kill/resume and determinism tests run the same bed to 1 MPa with the guards on).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/error.h"
+#include "io/checkpoint.h"
+#include "io/config_reader.h"
+#include "io/packing_csv.h"
+#include "process_runner.h"
+#include "scenario/compression.h"
+
+using namespace pebbledem;
+using namespace pebbledem::reliability;
+
+namespace {
+
+scenario::RunConfig bed_config(const std::string& extra = "") {
+  return io::parse_config(small_bed_config() + extra, "guard-test");
+}
+
+dem::ParticleStore bed_packing(const scenario::RunConfig& config) {
+  dem::ParticleStore store;
+  io::add_to_store(io::read_packing_csv(small_bed_packing(), io::packing_defaults(config)), store);
+  return store;
+}
+
+// Runs the programme and returns the SimulationError's message ("" if none).
+std::string failure_of(const scenario::RunConfig& config, dem::ParticleStore particles) {
+  auto setup = scenario::make_compression(config, std::move(particles));
+  scenario::CompressionObserver ignore;
+  scenario::ProgressReporter quiet("test", true);
+  try {
+    scenario::run_compression(setup, config, ignore, quiet);
+  } catch (const SimulationError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST(NumericalGuards, TimeStepTwentyTimesTooLarge) {
+  auto config = bed_config();
+  auto particles = bed_packing(config);
+  const double chosen = scenario::make_compression(config, particles).simulation.settings().timestep_s;
+  config.time.timestep_s = 20 * chosen;
+  const std::string message = failure_of(config, std::move(particles));
+  std::printf("[ measured ] %s\n", message.c_str());
+  EXPECT_TRUE(has(message, "step ")) << message;
+  EXPECT_TRUE(has(message, "pebble")) << message;
+  EXPECT_TRUE(has(message, "time step")) << message;
+  EXPECT_TRUE(has(message, "too large")) << message;
+}
+
+TEST(NumericalGuards, PlatenTooFast) {
+  auto config = bed_config("");
+  config.load.platen_velocity_m_s = 1000.0;
+  const std::string message = failure_of(config, bed_packing(config));
+  std::printf("[ measured ] %s\n", message.c_str());
+  EXPECT_TRUE(has(message, "overlap")) << message;
+  EXPECT_TRUE(has(message, "platen is too fast")) << message;
+}
+
+TEST(NumericalGuards, PebblePlacedOverlappingAWallIsRefusedAtTheStart) {
+  auto config = bed_config();
+  auto particles = bed_packing(config);
+  // The lowest pebble sunk to 70 % of its radius above the bottom wall (clear of its neighbours).
+  std::size_t low = 0;
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    if (particles.z[i] < particles.z[low]) low = i;
+  const auto id = std::to_string(particles.id[low]);
+  particles.z[low] = 0.7 * particles.radius[low];
+  const std::string message = failure_of(config, std::move(particles));
+  std::printf("[ measured ] %s\n", message.c_str());
+  EXPECT_TRUE(has(message, "step 0:")) << message;
+  EXPECT_TRUE(has(message, "pebble " + id + " overlaps the bottom wall by 30")) << message;
+  EXPECT_TRUE(has(message, "before the first step")) << message;
+}
+
+TEST(NumericalGuards, NonFiniteThroughWallOutOfBoxAndEnergy) {
+  auto config = bed_config();
+  auto setup = scenario::make_compression(config, bed_packing(config));
+  auto& sim = setup.simulation;
+  scenario::GuardLimits limits;
+  const double energy = scenario::available_energy(sim);
+  ASSERT_EQ(scenario::check_numerics(sim, limits, energy), "");
+  auto& p = sim.particles();
+  const std::size_t i = 11;
+  const auto id = std::to_string(p.id[i]);
+
+  const double saved_vx = p.vx[i];
+  p.vx[i] = std::nan("");
+  EXPECT_TRUE(has(scenario::check_numerics(sim, limits, energy), "non-finite position, velocity or force of pebble " + id));
+  p.vx[i] = 1e3;  // 0.08 J against ~1e-9 J put in
+  const std::string fast = scenario::check_numerics(sim, limits, energy);
+  EXPECT_TRUE(has(fast, "kinetic energy")) << fast;
+  EXPECT_TRUE(has(fast, "pebble " + id)) << fast;
+  p.vx[i] = saved_vx;
+
+  const double saved_z = p.z[i];
+  p.z[i] = -0.5 * p.radius[i];
+  EXPECT_TRUE(has(scenario::check_numerics(sim, limits, energy), "pebble " + id + " passed through the bottom wall"));
+  p.z[i] = 10.0;
+  EXPECT_TRUE(has(scenario::check_numerics(sim, limits, energy), "pebble " + id + " left the box"));
+  p.z[i] = saved_z;
+  EXPECT_EQ(scenario::check_numerics(sim, limits, energy), "");
+}
+
+TEST(NumericalGuards, CliLeavesTheLastGoodStateAsCheckpoint) {
+  const fs::path scratch = scratch_dir("guard");
+  // 20 x the step this bed's estimate gives (4.41e-8 s).
+  std::ofstream(scratch / "bed.toml") << small_bed_config() << "[time]\ntimestep_s = 8.8e-7\n";
+  const fs::path out = scratch / "out";
+  const int status = run({"run", (scratch / "bed.toml").string(), "--packing", small_bed_packing().string(), "--out",
+                          out.string(), "--quiet"},
+                         scratch / "log");
+  const std::string log = slurp(scratch / "log");
+  EXPECT_EQ(status, 3) << log;
+  EXPECT_TRUE(has(log, "error: simulation stopped: step ")) << log;
+  ASSERT_TRUE(fs::exists(out / "checkpoint.bin")) << log;
+  EXPECT_TRUE(fs::exists(out / "state_before_failure.csv"));
+  const auto checkpoint = io::read_checkpoint(out / "checkpoint.bin");
+  const auto failed_at = log.substr(log.find("stopped: step ") + 14);
+  EXPECT_LT(checkpoint.simulation.steps, std::stoull(failed_at)) << log;
+  fs::remove_all(scratch);
+}
