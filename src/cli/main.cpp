@@ -14,6 +14,17 @@ std::vector<CommandSpec>& command_registry() {
 }
 }  // namespace pebbledem::cli
 
+namespace {
+// Errors reach the user as one line whatever the message quotes from hostile input: control
+// characters (a newline in a file name, a TOML string) become spaces, and the length is capped.
+std::string one_line(const char* what) {
+  std::string out;
+  for (const char* c = what; *c && out.size() < 2000; ++c)
+    out.push_back(static_cast<unsigned char>(*c) < 0x20 || *c == 0x7f ? ' ' : *c);
+  return out;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace pebbledem;
   CLI::App app{"pebbledem: DEM of ceramic breeder pebble beds with a per-pebble Young's modulus"};
@@ -37,13 +48,13 @@ int main(int argc, char** argv) {
     for (auto& [command, action] : actions)
       if (command->parsed()) return action();
   } catch (const InputError& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    std::cerr << "error: " << one_line(e.what()) << "\n";
     return 2;
   } catch (const SimulationError& e) {
-    std::cerr << "error: simulation stopped: " << e.what() << "\n";
+    std::cerr << "error: simulation stopped: " << one_line(e.what()) << "\n";
     return 3;
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    std::cerr << "error: " << one_line(e.what()) << "\n";
     return 1;
   }
   return 1;

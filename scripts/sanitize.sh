@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# AddressSanitizer + UndefinedBehaviorSanitizer build (PEBBLEDEM_SANITIZE=ON, RelWithDebInfo with
+# line tables) of the library, the CLI and the whole test suite in build-asan-rel/, run through
+# CTest. Any sanitizer report aborts the test that triggered it. Tests too slow under ASan carry
+# the CTest label "slow_under_asan" (none at present; see docs/reliability.md) and are left out here:
+# they run in the plain build of scripts/run_tests.sh.
+# Usage: scripts/sanitize.sh [ctest options]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+# Needs the packages of scripts/setup.sh (.ci/run runs scripts/run_tests.sh, which installs them, first).
+jobs="${SANITIZE_BUILD_JOBS:-$(nproc)}"
+cmake -S . -B build-asan-rel -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" \
+      -DPEBBLEDEM_SANITIZE=ON -DPEBBLEDEM_BUILD_BENCH=OFF >/dev/null
+cmake --build build-asan-rel -j "$jobs"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+ctest --test-dir build-asan-rel --output-on-failure -j "$(nproc)" -LE slow_under_asan --timeout 600 "$@"
