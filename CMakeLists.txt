@@ -16,6 +16,10 @@ option(PEBBLEDEM_NATIVE "Tune for the build machine's CPU (-march=native)" OFF)
 option(PEBBLEDEM_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; scripts/fuzz.sh)" OFF)
 
 set(PEBBLEDEM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# Floating point (docs/performance.md): no fused multiply-adds, so that results are the same with
+# and without -march=native and in the vector and scalar paths of a loop; sqrt without errno, so
+# that the contact kernels vectorise. Neither changes a result of the default build.
+add_compile_options(-ffp-contract=off -fno-math-errno)
 if(PEBBLEDEM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

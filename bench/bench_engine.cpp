@@ -102,6 +102,23 @@ void BM_ContactKernel(benchmark::State& state) {
   add_scene_counters(state, sim);
 }
 
+// The kernel as the engine runs it: material terms mixed once per list build (PairConstants).
+void BM_ContactKernelPrecomputed(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  const dem::Simulation& sim = scene();
+  dem::PairContacts pairs = sim.pair_contacts();
+  dem::PairConstants constants;
+  constants.compute(sim.particles(), pairs);
+  const double dt = sim.settings().timestep_s;
+  for (auto _ : state) {
+    dem::compute_pair_forces(sim.particles(), sim.settings().forces, dt, pairs, constants);
+    benchmark::DoNotOptimize(pairs.force_x.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(pairs.size()));
+  add_scene_counters(state, sim);
+}
+
 void BM_WallContacts(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(0)));
   const dem::Simulation& sim = scene();
@@ -188,6 +205,7 @@ void BM_Step(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_ContactKernel)->Arg(1)->Arg(2)->UseRealTime();
+BENCHMARK(BM_ContactKernelPrecomputed)->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_WallContacts)->Arg(1)->UseRealTime();
 BENCHMARK(BM_Gather)->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_NeighborBuild)->Arg(1)->Arg(2)->UseRealTime();

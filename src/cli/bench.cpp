@@ -9,6 +9,7 @@
 // y extent widened), for the scaling study: the same bed, wider, not taller.
 #include <omp.h>
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -98,11 +99,21 @@ double peak_rss_bytes() {
 // Packs the configured bed once per configuration (the key covers everything that shapes the
 // packing) and keeps packing.csv in the cache folder.
 std::filesystem::path cached_packing(const scenario::RunConfig& config) {
-  scenario::RunConfig key_config = config;
-  key_config.source.clear();
-  key_config.load = {};
-  key_config.output = {};
-  const std::string key_text = io::describe_config(key_config);
+  // The key: the effective config's sections that shape the packing, and the time step keys of
+  // [time]; other keys (loading, outputs, new guards) may come and go without repacking.
+  std::string key_text;
+  {
+    std::stringstream in(io::describe_config(config));
+    std::string line, section;
+    while (std::getline(in, line)) {
+      if (line.rfind('[', 0) == 0) section = line;
+      const bool shaping = section == "[bed]" || section == "[material]" || section == "[modulus]" || section == "[contact]" ||
+                           section == "[walls]" || section == "[pack]";
+      const bool time_key = section == "[time]" && (line.rfind("timestep", 0) == 0 || line.rfind("safety_factor", 0) == 0 ||
+                                                    line.rfind("gravity", 0) == 0 || line.rfind("skin", 0) == 0);
+      if ((shaping || time_key || line == section) && line.rfind('#', 0) != 0) key_text += line + "\n";
+    }
+  }
   const std::uint64_t key = fnv1a(key_text.data(), key_text.size());
   const std::filesystem::path dir = std::filesystem::path(options.cache_dir) / fmt::format("pack-{:016x}", key);
   const std::filesystem::path csv = dir / "packing.csv";
@@ -191,9 +202,16 @@ dem::ParticleStore tile_packing(const dem::ParticleStore& s, int nx, int ny, dou
   return out;
 }
 
+double process_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 struct RunResult {
   int threads = 0;
   double wall_s = 0;
+  double cpu_s = 0;  // CPU time of the process (all threads) over the timed steps
   double neighbor_s = 0, forces_s = 0, integration_s = 0, output_s = 0;
   double particle_steps_per_s = 0;
   std::uint64_t rebuilds = 0;
@@ -212,33 +230,6 @@ std::uint64_t state_checksum(const dem::ParticleStore& s) {
     for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.fx, &s.fy, &s.fz})
       h = fnv1a(&(*v)[i], sizeof(double), h);
   return h;
-}
-
-template <typename T>
-double bytes_of(const std::vector<T>& v) {
-  return static_cast<double>(v.capacity() * sizeof(T));
-}
-
-// The engine's arrays that the bench can see (particles and contact lists): the bulk of its memory.
-double engine_bytes(const dem::Simulation& sim) {
-  const auto& s = sim.particles();
-  double b = 0;
-  for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.radius, &s.elastic_compliance,
-                        &s.shear_compliance, &s.mass, &s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz, &s.density,
-                        &s.youngs_modulus, &s.poisson_ratio, &s.crush_energy, &s.inv_mass, &s.inv_inertia})
-    b += bytes_of(*v);
-  b += bytes_of(s.owner) + bytes_of(s.id);
-  const auto& p = sim.pair_contacts();
-  for (const auto* v : {&p.shear_x, &p.shear_y, &p.shear_z, &p.force_x, &p.force_y, &p.force_z, &p.normal_force, &p.overlap,
-                        &p.arm_x, &p.arm_y, &p.arm_z, &p.roll_x, &p.roll_y, &p.roll_z})
-    b += bytes_of(*v);
-  b += bytes_of(p.first) + bytes_of(p.second) + bytes_of(p.gather_start) + bytes_of(p.gather_index);
-  const auto& w = sim.wall_contacts();
-  for (const auto* v : {&w.shear_x, &w.shear_y, &w.shear_z, &w.force_x, &w.force_y, &w.force_z, &w.normal_force, &w.overlap,
-                        &w.arm_x, &w.arm_y, &w.arm_z, &w.roll_x, &w.roll_y, &w.roll_z})
-    b += bytes_of(*v);
-  b += bytes_of(w.pebble) + bytes_of(w.wall) + bytes_of(w.gather_start) + bytes_of(w.gather_index);
-  return b;
 }
 
 RunResult run_once(const scenario::RunConfig& config, const dem::ParticleStore& packing, double platen_start_z, int threads,
@@ -274,6 +265,7 @@ RunResult run_once(const scenario::RunConfig& config, const dem::ParticleStore& 
   double output_s = 0;
   volatile double sink = 0;
   const double start = omp_get_wtime();
+  const double cpu_start = process_cpu_s();
   for (std::uint64_t m = 0; m < options.steps; ++m, ++k) {
     sim.step();
     if ((m + 1) % options.sample_every == 0) {
@@ -288,6 +280,7 @@ RunResult run_once(const scenario::RunConfig& config, const dem::ParticleStore& 
   RunResult r;
   r.threads = threads;
   r.wall_s = omp_get_wtime() - start;
+  r.cpu_s = process_cpu_s() - cpu_start;
   const dem::PhaseTimes& after = sim.phase_times();
   r.neighbor_s = after.neighbor_s - before.neighbor_s;
   r.forces_s = after.forces_s - before.forces_s;
@@ -300,7 +293,7 @@ RunResult run_once(const scenario::RunConfig& config, const dem::ParticleStore& 
   r.wall_candidates = sim.wall_contacts().size();
   r.platen_stress_Pa = sim.wall_loads()[static_cast<std::size_t>(frame.platen)].normal / frame.area_m2;
   r.checksum = state_checksum(sim.particles());
-  r.engine_bytes = engine_bytes(sim);
+  r.engine_bytes = static_cast<double>(sim.memory_bytes());
   return r;
 }
 
@@ -393,16 +386,17 @@ int bench_command() {
   j["peak_rss_bytes_per_pebble"] = rss_peak / n;
   j["peak_rss_above_start_bytes_per_pebble"] = (rss_peak - rss_start) / n;
 
-  std::cout << fmt::format("{:>7} {:>12} {:>10} {:>12} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>18}\n", "threads", "Mpst/s med",
-                           "min-max", "ns/pst/core", "neigh%", "forces%", "integr%", "output%", "other%", "rebuilds",
-                           "checksum");
+  std::cout << fmt::format("{:>7} {:>12} {:>10} {:>12} {:>12} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>18}\n", "threads",
+                           "Mpst/s med", "min-max", "ns/pst/core", "Mpst/CPU-s", "neigh%", "forces%", "integr%", "output%",
+                           "other%", "rebuilds", "checksum");
   bool deterministic = true;
   double base_rate = 0;
   for (std::size_t t = 0; t < thread_list.size(); ++t) {
     const auto& rs = results[t];
-    std::vector<double> rate, wall, nb, fo, in, ou;
+    std::vector<double> rate, wall, nb, fo, in, ou, cpu_rate;
     for (const auto& r : rs) {
       rate.push_back(r.particle_steps_per_s), wall.push_back(r.wall_s);
+      cpu_rate.push_back(static_cast<double>(options.steps) * n / r.cpu_s);
       nb.push_back(r.neighbor_s / r.wall_s), fo.push_back(r.forces_s / r.wall_s);
       in.push_back(r.integration_s / r.wall_s), ou.push_back(r.output_s / r.wall_s);
       if (r.checksum != results[0][0].checksum) deterministic = false;
@@ -411,15 +405,18 @@ int bench_command() {
     if (t == 0) base_rate = med;
     const double share_n = median(nb), share_f = median(fo), share_i = median(in), share_o = median(ou);
     const double other = 1.0 - share_n - share_f - share_i - share_o;
-    std::cout << fmt::format("{:>7} {:>12.4g} {:>4.3g}-{:<5.3g} {:>12.4g} {:>8.1f} {:>8.1f} {:>8.1f} {:>8.1f} {:>8.1f} {:>8} {:>18x}\n",
+    std::cout << fmt::format("{:>7} {:>12.4g} {:>4.3g}-{:<5.3g} {:>12.4g} {:>12.4g} {:>8.1f} {:>8.1f} {:>8.1f} {:>8.1f} {:>8.1f} {:>8} "
+                             "{:>18x}\n",
                              thread_list[t], med / 1e6, *std::min_element(rate.begin(), rate.end()) / 1e6,
-                             *std::max_element(rate.begin(), rate.end()) / 1e6, 1e9 * thread_list[t] / med, 100 * share_n,
+                             *std::max_element(rate.begin(), rate.end()) / 1e6, 1e9 * thread_list[t] / med, median(cpu_rate) / 1e6,
+                             100 * share_n,
                              100 * share_f, 100 * share_i, 100 * share_o, 100 * other, rs[0].rebuilds, rs[0].checksum);
     nlohmann::json e;
     e["threads"] = thread_list[t];
     e["particle_steps_per_s_median"] = med;
     e["particle_steps_per_s"] = rate;
     e["wall_s"] = wall;
+    e["particle_steps_per_cpu_s_median"] = median(cpu_rate);
     e["speedup_vs_first"] = med / base_rate;
     e["share_neighbor"] = share_n, e["share_forces"] = share_f, e["share_integration"] = share_i, e["share_output"] = share_o;
     e["rebuilds"] = rs[0].rebuilds;

@@ -1,7 +1,12 @@
 #include "dem/contact_forces.h"
 
+#include <omp.h>
+
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+
+#include "dem/simd.h"
 
 namespace pebbledem::dem {
 using physics::ContactGeometry;
@@ -9,62 +14,177 @@ using physics::ContactLaw;
 using physics::ContactPair;
 using physics::TangentialHistory;
 
-void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, double dt, PairContacts& c) {
-  const ContactLaw law{settings.friction, settings.damping_factor, settings.limit_force};
-  const bool rolling = settings.rolling_friction > 0.0 && !c.roll_x.empty();
-  const auto count = static_cast<std::ptrdiff_t>(c.size());
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t kk = 0; kk < count; ++kk) {
-    const auto k = static_cast<std::size_t>(kk);
-    const std::size_t i = c.first[k], j = c.second[k];
-    const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], dz = s.z[i] - s.z[j];
+namespace {
+
+// The pebble-pebble kernel on pairs [begin, end): branch-free (apart pairs run the same arithmetic
+// with zero overlap and are masked to exact zeros), over flat arrays, so that it vectorises; one
+// thread's share of the list per call.
+// Material terms of pair k: mixed from the pebbles (the same expressions as PairConstants).
+struct MixOnTheFly {
+  const double* __restrict radius;
+  const double* __restrict elastic;
+  const double* __restrict shear;
+  const double* __restrict mass;
+  PEBBLEDEM_ALWAYS_INLINE ContactPair operator()(std::size_t /*k*/, std::size_t i, std::size_t j) const {
+    return {1.0 / (elastic[i] + elastic[j]), 1.0 / (shear[i] + shear[j]), radius[i] * radius[j] / (radius[i] + radius[j]),
+            std::sqrt(mass[i] * mass[j] / (mass[i] + mass[j]))};
+  }
+};
+struct Precomputed {
+  const double* __restrict E_star;
+  const double* __restrict G_star;
+  const double* __restrict R_star;
+  const double* __restrict sqrt_m_star;
+  PEBBLEDEM_ALWAYS_INLINE ContactPair operator()(std::size_t k, std::size_t /*i*/, std::size_t /*j*/) const {
+    return {E_star[k], G_star[k], R_star[k], sqrt_m_star[k]};
+  }
+};
+
+template <class Mix>
+PEBBLEDEM_ALWAYS_INLINE void pair_kernel_body(std::size_t begin, std::size_t end, const ParticleStore& s, const ContactLaw law, double dt,
+                             PairContacts& c, const Mix mix) {
+  const double* __restrict x = s.x.data();
+  const double* __restrict y = s.y.data();
+  const double* __restrict z = s.z.data();
+  const double* __restrict vx = s.vx.data();
+  const double* __restrict vy = s.vy.data();
+  const double* __restrict vz = s.vz.data();
+  const double* __restrict wx = s.wx.data();
+  const double* __restrict wy = s.wy.data();
+  const double* __restrict wz = s.wz.data();
+  const double* __restrict radius = s.radius.data();
+  const std::uint32_t* __restrict first = c.first.data();
+  const std::uint32_t* __restrict second = c.second.data();
+  double* __restrict sx = c.shear_x.data();
+  double* __restrict sy = c.shear_y.data();
+  double* __restrict sz = c.shear_z.data();
+  double* __restrict fx = c.force_x.data();
+  double* __restrict fy = c.force_y.data();
+  double* __restrict fz = c.force_z.data();
+  double* __restrict fn = c.normal_force.data();
+  double* __restrict ov = c.overlap.data();
+  double* __restrict ax = c.arm_x.data();
+  double* __restrict ay = c.arm_y.data();
+  double* __restrict az = c.arm_z.data();
+#pragma omp simd
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::size_t i = first[k], j = second[k];
+    const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
     const double r2 = dx * dx + dy * dy + dz * dz;
-    const double reach = s.radius[i] + s.radius[j];
-    if (r2 >= reach * reach) {
-      // Apart: the spring is released (LIGGGHTS resets history when a contact opens).
-      c.shear_x[k] = c.shear_y[k] = c.shear_z[k] = 0.0;
-      c.force_x[k] = c.force_y[k] = c.force_z[k] = c.normal_force[k] = c.overlap[k] = 0.0;
-      c.arm_x[k] = c.arm_y[k] = c.arm_z[k] = 0.0;
-      if (rolling) c.roll_x[k] = c.roll_y[k] = c.roll_z[k] = 0.0;
-      continue;
-    }
+    const double reach = radius[i] + radius[j];
+    // Apart: the spring is released (LIGGGHTS resets history when a contact opens).
+    const bool touching = r2 < reach * reach;
     const double distance = std::sqrt(r2);
     const double inv_distance = 1.0 / distance;
     ContactGeometry g;
     g.nx = dx * inv_distance, g.ny = dy * inv_distance, g.nz = dz * inv_distance;
-    g.overlap = reach - distance;
+    g.overlap = touching ? reach - distance : 0.0;
     // Contact-point relative velocity: v_i - v_j + n x (c_i w_i + c_j w_j), with the lever arms
     // c = r - delta/2 to the middle of the overlap (LIGGGHTS' cri, crj). Both pebbles' contact
     // points then coincide, so the tangential force pair exerts no net moment and angular
     // momentum is conserved; arms of the full radii r lose O(delta/r) of it in every impact.
-    const double c_i = s.radius[i] - 0.5 * g.overlap, c_j = s.radius[j] - 0.5 * g.overlap;
-    const double ax = c_i * s.wx[i] + c_j * s.wx[j];
-    const double ay = c_i * s.wy[i] + c_j * s.wy[j];
-    const double az = c_i * s.wz[i] + c_j * s.wz[j];
-    g.vx = s.vx[i] - s.vx[j] + (g.ny * az - g.nz * ay);
-    g.vy = s.vy[i] - s.vy[j] + (g.nz * ax - g.nx * az);
-    g.vz = s.vz[i] - s.vz[j] + (g.nx * ay - g.ny * ax);
-    const ContactPair pair{1.0 / (s.elastic_compliance[i] + s.elastic_compliance[j]),
-                           1.0 / (s.shear_compliance[i] + s.shear_compliance[j]),
-                           s.radius[i] * s.radius[j] / reach, s.mass[i] * s.mass[j] / (s.mass[i] + s.mass[j])};
-    TangentialHistory xi{c.shear_x[k], c.shear_y[k], c.shear_z[k]};
+    const double c_i = radius[i] - 0.5 * g.overlap, c_j = radius[j] - 0.5 * g.overlap;
+    const double arm_x = c_i * wx[i] + c_j * wx[j];
+    const double arm_y = c_i * wy[i] + c_j * wy[j];
+    const double arm_z = c_i * wz[i] + c_j * wz[j];
+    g.vx = vx[i] - vx[j] + (g.ny * arm_z - g.nz * arm_y);
+    g.vy = vy[i] - vy[j] + (g.nz * arm_x - g.nx * arm_z);
+    g.vz = vz[i] - vz[j] + (g.nx * arm_y - g.ny * arm_x);
+    const ContactPair pair = mix(k, i, j);
+    TangentialHistory xi{sx[k], sy[k], sz[k]};
     const auto f = physics::evaluate_hertz_mindlin(g, pair, law, xi, dt);
-    c.shear_x[k] = xi.x, c.shear_y[k] = xi.y, c.shear_z[k] = xi.z;
-    c.normal_force[k] = f.normal;
-    c.overlap[k] = g.overlap;
-    c.force_x[k] = f.normal * g.nx + f.tx;
-    c.force_y[k] = f.normal * g.ny + f.ty;
-    c.force_z[k] = f.normal * g.nz + f.tz;
-    c.arm_x[k] = g.ny * f.tz - g.nz * f.ty;
-    c.arm_y[k] = g.nz * f.tx - g.nx * f.tz;
-    c.arm_z[k] = g.nx * f.ty - g.ny * f.tx;
-    if (rolling) {
-      const auto m = physics::rolling_resistance_torque(settings.rolling_friction, pair.R_star, f.normal,
+    sx[k] = touching ? xi.x : 0.0;
+    sy[k] = touching ? xi.y : 0.0;
+    sz[k] = touching ? xi.z : 0.0;
+    fn[k] = touching ? f.normal : 0.0;
+    ov[k] = g.overlap;
+    fx[k] = touching ? f.normal * g.nx + f.tx : 0.0;
+    fy[k] = touching ? f.normal * g.ny + f.ty : 0.0;
+    fz[k] = touching ? f.normal * g.nz + f.tz : 0.0;
+    ax[k] = touching ? g.ny * f.tz - g.nz * f.ty : 0.0;
+    ay[k] = touching ? g.nz * f.tx - g.nx * f.tz : 0.0;
+    az[k] = touching ? g.nx * f.ty - g.ny * f.tx : 0.0;
+  }
+}
+
+PEBBLEDEM_SIMD_CLONES
+void pair_kernel(std::size_t begin, std::size_t end, const ParticleStore& s, const ContactLaw law, double dt,
+                 PairContacts& c) {
+  pair_kernel_body(begin, end, s, law, dt, c,
+                   MixOnTheFly{s.radius.data(), s.elastic_compliance.data(), s.shear_compliance.data(), s.mass.data()});
+}
+
+PEBBLEDEM_SIMD_CLONES
+void pair_kernel(std::size_t begin, std::size_t end, const ParticleStore& s, const ContactLaw law, double dt,
+                 PairContacts& c, const PairConstants& m) {
+  pair_kernel_body(begin, end, s, law, dt, c,
+                   Precomputed{m.E_star.data(), m.G_star.data(), m.R_star.data(), m.sqrt_m_star.data()});
+}
+
+void rolling_torques(const ParticleStore& s, const ForceSettings& settings, PairContacts& c);
+
+}  // namespace
+
+void PairConstants::compute(const ParticleStore& s, const PairContacts& pairs) {
+  const std::size_t count = pairs.size();
+  for (auto* v : {&E_star, &G_star, &R_star, &sqrt_m_star}) v->resize(count);
+  const MixOnTheFly mix{s.radius.data(), s.elastic_compliance.data(), s.shear_compliance.data(), s.mass.data()};
+  const auto n = static_cast<std::ptrdiff_t>(count);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
+    const auto k = static_cast<std::size_t>(kk);
+    const ContactPair p = mix(k, pairs.first[k], pairs.second[k]);
+    E_star[k] = p.E_star, G_star[k] = p.G_star, R_star[k] = p.R_star, sqrt_m_star[k] = p.sqrt_m_star;
+  }
+}
+
+void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, double dt, PairContacts& c) {
+  const ContactLaw law{settings.friction, settings.damping_factor, settings.limit_force};
+  const std::size_t count = c.size();
+#pragma omp parallel
+  {
+    // Contiguous shares of the list; each pair's result does not depend on who computes it.
+    const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
+    pair_kernel(count * t / nt, count * (t + 1) / nt, s, law, dt, c);
+  }
+  rolling_torques(s, settings, c);
+}
+
+void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, double dt, PairContacts& c,
+                         const PairConstants& constants) {
+  const ContactLaw law{settings.friction, settings.damping_factor, settings.limit_force};
+  const std::size_t count = c.size();
+#pragma omp parallel
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
+    pair_kernel(count * t / nt, count * (t + 1) / nt, s, law, dt, c, constants);
+  }
+  rolling_torques(s, settings, c);
+}
+
+namespace {
+void rolling_torques(const ParticleStore& s, const ForceSettings& settings, PairContacts& c) {
+  const std::size_t count = c.size();
+  if (settings.rolling_friction > 0.0 && !c.roll_x.empty()) {
+    // Rolling resistance (off by default) from the normal forces just computed; apart pairs have
+    // F_n = 0 and so no torque.
+    const auto n = static_cast<std::ptrdiff_t>(count);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      const std::size_t i = c.first[k], j = c.second[k];
+      if (c.normal_force[k] == 0.0 && c.overlap[k] == 0.0) {
+        c.roll_x[k] = c.roll_y[k] = c.roll_z[k] = 0.0;
+        continue;
+      }
+      const double R_star = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
+      const auto m = physics::rolling_resistance_torque(settings.rolling_friction, R_star, c.normal_force[k],
                                                         s.wx[i] - s.wx[j], s.wy[i] - s.wy[j], s.wz[i] - s.wz[j]);
       c.roll_x[k] = m.x, c.roll_y[k] = m.y, c.roll_z[k] = m.z;
     }
   }
 }
+}  // namespace
 
 void compute_wall_forces(const ParticleStore& s, const std::vector<PlaneWall>& walls, const ForceSettings& settings,
                          double dt, WallContacts& c, std::vector<WallLoad>& loads) {
@@ -93,7 +213,7 @@ void compute_wall_forces(const ParticleStore& s, const std::vector<PlaneWall>& w
     g.vy = s.vy[i] - w.velocity * g.ny + arm * (g.nz * s.wx[i] - g.nx * s.wz[i]);
     g.vz = s.vz[i] - w.velocity * g.nz + arm * (g.nx * s.wy[i] - g.ny * s.wx[i]);
     const ContactPair pair{1.0 / (s.elastic_compliance[i] + w.elastic_compliance()),
-                           1.0 / (s.shear_compliance[i] + w.shear_compliance()), r, s.mass[i]};
+                           1.0 / (s.shear_compliance[i] + w.shear_compliance()), r, std::sqrt(s.mass[i])};
     const ContactLaw law{w.friction, settings.damping_factor, settings.limit_force};
     TangentialHistory xi{c.shear_x[k], c.shear_y[k], c.shear_z[k]};
     const auto f = physics::evaluate_hertz_mindlin(g, pair, law, xi, dt);

@@ -18,8 +18,22 @@ struct ForceSettings {
   double gravity_z = -9.81;  // [m/s2]
 };
 
-// Pebble-pebble contacts: updates history and per-pair results.
+// Per-pair material terms of the current Verlet list: E* = 1/(C_i + C_j), G*, R* and sqrt(m*), mixed
+// from the two pebbles' own values once per list build instead of at every step (four divisions
+// and a square root less per contact, and 6 fewer per-pebble values read). Derived data, not
+// state: rebuilt whenever the list or the pebbles' properties change (after changing a pebble's
+// E, nu, radius or density: ParticleStore::refresh_derived, then Simulation::invalidate_neighbors).
+struct PairConstants {
+  std::vector<double> E_star, G_star, R_star, sqrt_m_star;
+  void compute(const ParticleStore& store, const PairContacts& pairs);
+  std::size_t size() const { return E_star.size(); }
+};
+
+// Pebble-pebble contacts: updates history and per-pair results. The first form mixes the
+// material terms on the fly; the second takes them from `constants` (computed for these pairs).
 void compute_pair_forces(const ParticleStore& store, const ForceSettings& settings, double dt, PairContacts& pairs);
+void compute_pair_forces(const ParticleStore& store, const ForceSettings& settings, double dt, PairContacts& pairs,
+                         const PairConstants& constants);
 
 // Pebble-wall contacts: updates history and per-contact results, and sums each wall's load in a
 // fixed order into `loads` (one per wall).

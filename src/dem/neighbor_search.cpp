@@ -233,4 +233,11 @@ void NeighborSearch::build(const ParticleStore& s, const std::vector<PlaneWall>&
   }
 }
 
+std::size_t NeighborSearch::memory_bytes() const {
+  std::size_t b = (cell_start_.capacity() + cell_items_.capacity() + cell_of_.capacity()) * sizeof(std::uint32_t);
+  for (const auto& v : thread_first_) b += v.capacity() * sizeof(std::uint32_t);
+  for (const auto& v : thread_second_) b += v.capacity() * sizeof(std::uint32_t);
+  return b;
+}
+
 }  // namespace pebbledem::dem

@@ -32,6 +32,8 @@ class NeighborSearch {
   // `skin`, then restores the tangential history of contacts present in `history`.
   void build(const ParticleStore& store, const std::vector<PlaneWall>& walls, double skin, bool rolling,
              const HistorySnapshot& history, PairContacts& pairs, WallContacts& wall_contacts);
+  // Bytes held by the cell grid and the per-thread scratch lists (capacity).
+  std::size_t memory_bytes() const;
 
  private:
   void bin(const ParticleStore& store, double cell_size);

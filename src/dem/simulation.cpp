@@ -71,6 +71,7 @@ void Simulation::rebuild_neighbors() {
   for (int a = 0; a < 3; ++a) length0_[a] = domain_.length(a);
   max_displacement2_ = 0;
   force_rebuild_ = false;
+  pair_constants_valid_ = false;
   ++rebuilds_;
   times_.neighbor_s += omp_get_wtime() - start;
 }
@@ -85,7 +86,11 @@ void Simulation::compute_forces() {
   }
   const double start = omp_get_wtime();
   const double dt = settings_.timestep_s;
-  compute_pair_forces(particles_, settings_.forces, dt, pairs_);
+  if (!pair_constants_valid_ || pair_constants_.size() != pairs_.size()) {
+    pair_constants_.compute(particles_, pairs_);
+    pair_constants_valid_ = true;
+  }
+  compute_pair_forces(particles_, settings_.forces, dt, pairs_, pair_constants_);
   compute_wall_forces(particles_, walls_, settings_.forces, dt, wall_contacts_, wall_loads_);
   gather_forces(particles_, pairs_, wall_contacts_, settings_.forces);
   times_.forces_s += omp_get_wtime() - start;
@@ -135,6 +140,36 @@ void Simulation::rescale_periodic_axis(int axis, double new_length) {
   max_displacement2_ = max_d2;
   domain_.lo[axis] = centre - 0.5 * new_length;
   domain_.hi[axis] = centre + 0.5 * new_length;
+}
+
+namespace {
+template <class T>
+std::size_t bytes_of(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+template <class C>
+std::size_t contact_bytes(const C& c) {
+  std::size_t b = 0;
+  for (const auto* v : {&c.shear_x, &c.shear_y, &c.shear_z, &c.force_x, &c.force_y, &c.force_z, &c.normal_force, &c.overlap,
+                        &c.arm_x, &c.arm_y, &c.arm_z, &c.roll_x, &c.roll_y, &c.roll_z})
+    b += bytes_of(*v);
+  return b + bytes_of(c.gather_start) + bytes_of(c.gather_index);
+}
+}  // namespace
+
+std::size_t Simulation::memory_bytes() const {
+  const ParticleStore& s = particles_;
+  std::size_t b = 0;
+  for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.radius, &s.elastic_compliance,
+                        &s.shear_compliance, &s.mass, &s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz, &s.density,
+                        &s.youngs_modulus, &s.poisson_ratio, &s.crush_energy, &s.inv_mass, &s.inv_inertia, &x0_, &y0_, &z0_,
+                        &pair_constants_.E_star, &pair_constants_.G_star, &pair_constants_.R_star,
+                        &pair_constants_.sqrt_m_star})
+    b += bytes_of(*v);
+  b += bytes_of(s.owner) + bytes_of(s.id) + bytes_of(ghost_offsets_);
+  b += contact_bytes(pairs_) + bytes_of(pairs_.first) + bytes_of(pairs_.second);
+  b += contact_bytes(wall_contacts_) + bytes_of(wall_contacts_.pebble) + bytes_of(wall_contacts_.wall);
+  return b + search_.memory_bytes();
 }
 
 }  // namespace pebbledem::dem

@@ -64,6 +64,9 @@ class Simulation {
   std::uint64_t step_count() const { return steps_; }
   std::uint64_t rebuild_count() const { return rebuilds_; }
   const PhaseTimes& phase_times() const { return times_; }
+  // Bytes held by the engine's arrays (capacity, not size): pebbles, contact lists, derived
+  // per-pair terms, the search grid and the rebuild reference. For memory budgets (bench).
+  std::size_t memory_bytes() const;
 
   // Removes the owned pebbles flagged in `remove` (indexed like the store); the others keep their
   // ids and contact history.
@@ -89,6 +92,10 @@ class Simulation {
   PairContacts pairs_;
   WallContacts wall_contacts_;
   NeighborSearch search_;
+  // Derived from the pair list and the pebbles, not state (so not in SimulationState): recomputed
+  // after every rebuild and after a restore.
+  PairConstants pair_constants_;
+  bool pair_constants_valid_ = false;
   std::vector<ImageOffset> ghost_offsets_;
   std::vector<WallLoad> wall_loads_;
   std::optional<HistorySnapshot> pending_history_;

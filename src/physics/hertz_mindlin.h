@@ -19,10 +19,10 @@ struct ContactGeometry {
 };
 
 struct ContactPair {
-  double E_star;  // [Pa]
-  double G_star;  // [Pa]
-  double R_star;  // [m]
-  double m_star;  // [kg]
+  double E_star;       // [Pa]
+  double G_star;       // [Pa]
+  double R_star;       // [m]
+  double sqrt_m_star;  // square root of the reduced mass m* [kg^1/2] (the damping needs only it)
 };
 
 struct ContactLaw {
@@ -41,43 +41,42 @@ struct ContactForce {
 };
 
 // Evaluates the contact and advances the tangential history by one step of length dt.
+// Branch-free (both the sticking and the sliding force are computed and one is selected), so that
+// the contact loops that inline it vectorise; the arithmetic of the selected branch is exactly
+// that of the two-branch form, operation by operation, so results are unchanged.
 inline ContactForce evaluate_hertz_mindlin(const ContactGeometry& g, const ContactPair& p, const ContactLaw& law,
                                            TangentialHistory& xi, double dt) {
   const double contact_radius = std::sqrt(p.R_star * g.overlap);  // a = sqrt(R* delta)
   const double S_n = 2.0 * p.E_star * contact_radius;
   const double k_n = (2.0 / 3.0) * S_n;
   const double S_t = 8.0 * p.G_star * contact_radius;
-  const double damping_root = law.damping_factor * std::sqrt(p.m_star);
+  const double damping_root = law.damping_factor * p.sqrt_m_star;
 
   const double v_n = g.vx * g.nx + g.vy * g.ny + g.vz * g.nz;
-  double normal = k_n * g.overlap - damping_root * std::sqrt(S_n) * v_n;
-  if (law.limit_force && normal < 0.0) normal = 0.0;
+  const double damped = k_n * g.overlap - damping_root * std::sqrt(S_n) * v_n;
+  const double normal = law.limit_force && damped < 0.0 ? 0.0 : damped;
 
   const double vtx = g.vx - v_n * g.nx, vty = g.vy - v_n * g.ny, vtz = g.vz - v_n * g.nz;
   // Keep the spring in the current tangent plane, then add this step's slip.
   const double xi_n = xi.x * g.nx + xi.y * g.ny + xi.z * g.nz;
-  xi.x += vtx * dt - xi_n * g.nx;
-  xi.y += vty * dt - xi_n * g.ny;
-  xi.z += vtz * dt - xi_n * g.nz;
+  const double x1 = xi.x + (vtx * dt - xi_n * g.nx);
+  const double y1 = xi.y + (vty * dt - xi_n * g.ny);
+  const double z1 = xi.z + (vtz * dt - xi_n * g.nz);
 
-  const double spring2 = S_t * S_t * (xi.x * xi.x + xi.y * xi.y + xi.z * xi.z);
+  const double spring2 = S_t * S_t * (x1 * x1 + y1 * y1 + z1 * z1);
   const double coulomb = law.friction * std::fabs(normal);
+  // Sliding: the spring force is capped at mu |F_n| and the spring shortened to match (no
+  // damping). Sticking: spring plus tangential damping.
+  const bool sliding = spring2 > coulomb * coulomb;
+  const double scale = coulomb / std::sqrt(spring2);  // only used when sliding (spring2 > 0 then)
+  const double gamma_t = damping_root * std::sqrt(S_t);
+  xi.x = sliding ? x1 * scale : x1;
+  xi.y = sliding ? y1 * scale : y1;
+  xi.z = sliding ? z1 * scale : z1;
   ContactForce f{normal, 0, 0, 0};
-  if (spring2 > coulomb * coulomb) {
-    // Sliding: the spring force is capped at mu |F_n| and the spring shortened to match.
-    const double scale = coulomb / std::sqrt(spring2);
-    xi.x *= scale;
-    xi.y *= scale;
-    xi.z *= scale;
-    f.tx = -S_t * xi.x;
-    f.ty = -S_t * xi.y;
-    f.tz = -S_t * xi.z;
-  } else {
-    const double gamma_t = damping_root * std::sqrt(S_t);
-    f.tx = -S_t * xi.x - gamma_t * vtx;
-    f.ty = -S_t * xi.y - gamma_t * vty;
-    f.tz = -S_t * xi.z - gamma_t * vtz;
-  }
+  f.tx = sliding ? -S_t * xi.x : -S_t * xi.x - gamma_t * vtx;
+  f.ty = sliding ? -S_t * xi.y : -S_t * xi.y - gamma_t * vty;
+  f.tz = sliding ? -S_t * xi.z : -S_t * xi.z - gamma_t * vtz;
   return f;
 }
 

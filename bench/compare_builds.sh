@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# A/B timing of two builds on a shared, noisy machine: runs `pebbledem bench` from build A and
+# build B alternately (A B A B ...), one repeat each, and prints the median throughput of each
+# (wall clock and per CPU-second) and the ratio B/A. Changes of machine load hit both alike.
+#
+#   bench/compare_builds.sh BUILD_A BUILD_B [ROUNDS] [-- extra pebbledem bench options]
+#   e.g. bench/compare_builds.sh /tmp/base/build build-perf 5 -- --steps 2000 --threads 1
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+a=$1 b=$2 rounds=${3:-5}
+shift $(( $# >= 3 ? 3 : $# ))
+[[ ${1:-} == -- ]] && shift
+extra=("$@")
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+echo "A = $a, B = $b, $rounds rounds; load at start: $(uptime | sed 's/.*load average: //')"
+for r in $(seq 1 "$rounds"); do
+  for side in a b; do
+    dir=$a; [[ $side == b ]] && dir=$b
+    (cd "$here" && "$dir/pebbledem" bench --repeats 1 --warmup 0 -q --json "$tmp/$side.$r.json" "${extra[@]}" > "$tmp/$side.$r.txt")
+  done
+done
+echo "load at end: $(uptime | sed 's/.*load average: //')"
+python3 - "$tmp" "$rounds" <<'PY'
+import json, statistics, sys
+tmp, rounds = sys.argv[1], int(sys.argv[2])
+def load(side):
+    runs = [json.load(open(f"{tmp}/{side}.{r}.json")) for r in range(1, rounds + 1)]
+    out = {}
+    for k, run in enumerate(runs[0]["runs"]):
+        wall = [x["runs"][k]["particle_steps_per_s_median"] for x in runs]
+        cpu = [x["runs"][k]["particle_steps_per_cpu_s_median"] for x in runs]
+        out[run["threads"]] = (wall, cpu, [x["runs"][k]["checksum"] for x in runs])
+    return out
+A, B = load("a"), load("b")
+for t in A:
+    wa, ca, ka = A[t]; wb, cb, kb = B[t]
+    print(f"threads {t}: A {statistics.median(wa)/1e6:.3f} M pst/s ({statistics.median(ca)/1e6:.3f} per CPU-s), "
+          f"B {statistics.median(wb)/1e6:.3f} M pst/s ({statistics.median(cb)/1e6:.3f} per CPU-s); "
+          f"B/A wall {statistics.median(wb)/statistics.median(wa):.3f}, CPU {statistics.median(cb)/statistics.median(ca):.3f}; "
+          f"checksums {'equal' if set(ka) == set(kb) and len(set(ka)) == 1 else 'DIFFER: ' + ' '.join(sorted(set(ka + kb)))}")
+PY
