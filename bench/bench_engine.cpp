@@ -144,6 +144,31 @@ void BM_Gather(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(store.size()));
 }
 
+// One force evaluation as the engine runs it (kernels in tasks, the ordered sums by ScatterPlan);
+// the counters split it into contacts and sums.
+void BM_EvaluateForces(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  const dem::Simulation& sim = scene();
+  dem::ParticleStore store = sim.particles();
+  dem::ScatterPlan plan;
+  plan.build(store, sim.pair_contacts(), static_cast<std::size_t>(state.range(0)));
+  dem::PairContacts pairs = sim.pair_contacts();
+  dem::WallContacts walls = sim.wall_contacts();
+  dem::PairConstants constants;
+  constants.compute(store, pairs);
+  std::vector<dem::WallLoad> loads;
+  dem::ForcePhaseTimes t;
+  for (auto _ : state) {
+    dem::evaluate_forces(store, sim.domain(), nullptr, sim.walls(), sim.settings().forces, sim.settings().timestep_s, pairs,
+                         constants, walls, loads, plan, 0.0, t);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(store.size()));
+  const double n = static_cast<double>(state.iterations());
+  state.counters["contacts_us"] = 1e6 * t.contacts_s / n;
+  state.counters["sums_us"] = 1e6 * t.sums_s / n;
+}
+
 void BM_NeighborBuild(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(0)));
   const dem::Simulation& sim = scene();
@@ -208,6 +233,7 @@ BENCHMARK(BM_ContactKernel)->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_ContactKernelPrecomputed)->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_WallContacts)->Arg(1)->UseRealTime();
 BENCHMARK(BM_Gather)->Arg(1)->Arg(2)->UseRealTime();
+BENCHMARK(BM_EvaluateForces)->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_NeighborBuild)->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_HistorySnapshot)->UseRealTime();
 BENCHMARK(BM_Integrator)->Arg(1)->Arg(2)->UseRealTime();

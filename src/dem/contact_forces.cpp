@@ -2,10 +2,12 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 
+#include "dem/integrator.h"
 #include "dem/simd.h"
 
 namespace pebbledem::dem {
@@ -121,7 +123,8 @@ void pair_kernel(std::size_t begin, std::size_t end, const ParticleStore& s, con
                    Precomputed{m.E_star.data(), m.G_star.data(), m.R_star.data(), m.sqrt_m_star.data()});
 }
 
-void rolling_torques(const ParticleStore& s, const ForceSettings& settings, PairContacts& c);
+void rolling_torques(std::size_t begin, std::size_t end, const ParticleStore& s, const ForceSettings& settings,
+                     PairContacts& c);
 
 }  // namespace
 
@@ -147,8 +150,12 @@ void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, 
     const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
     pair_kernel(count * t / nt, count * (t + 1) / nt, s, law, dt, c);
   }
-  rolling_torques(s, settings, c);
+  if (settings.rolling_friction > 0.0 && !c.roll_x.empty()) {
+#pragma omp parallel for schedule(static)
+    for (std::size_t b = 0; b < count; b += 2048) rolling_torques(b, std::min(count, b + 2048), s, settings, c);
+  }
 }
+
 
 void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, double dt, PairContacts& c,
                          const PairConstants& constants) {
@@ -159,79 +166,79 @@ void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, 
     const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
     pair_kernel(count * t / nt, count * (t + 1) / nt, s, law, dt, c, constants);
   }
-  rolling_torques(s, settings, c);
+  if (settings.rolling_friction > 0.0 && !c.roll_x.empty()) {
+#pragma omp parallel for schedule(static)
+    for (std::size_t b = 0; b < count; b += 2048) rolling_torques(b, std::min(count, b + 2048), s, settings, c);
+  }
 }
 
+
 namespace {
-void rolling_torques(const ParticleStore& s, const ForceSettings& settings, PairContacts& c) {
-  const std::size_t count = c.size();
-  if (settings.rolling_friction > 0.0 && !c.roll_x.empty()) {
-    // Rolling resistance (off by default) from the normal forces just computed; apart pairs have
-    // F_n = 0 and so no torque.
-    const auto n = static_cast<std::ptrdiff_t>(count);
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
-      const auto k = static_cast<std::size_t>(kk);
-      const std::size_t i = c.first[k], j = c.second[k];
-      if (c.normal_force[k] == 0.0 && c.overlap[k] == 0.0) {
-        c.roll_x[k] = c.roll_y[k] = c.roll_z[k] = 0.0;
-        continue;
-      }
-      const double R_star = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
-      const auto m = physics::rolling_resistance_torque(settings.rolling_friction, R_star, c.normal_force[k],
-                                                        s.wx[i] - s.wx[j], s.wy[i] - s.wy[j], s.wz[i] - s.wz[j]);
-      c.roll_x[k] = m.x, c.roll_y[k] = m.y, c.roll_z[k] = m.z;
+// Rolling resistance (off by default) from the normal forces just computed for pairs
+// [begin, end); apart pairs have F_n = 0 and so no torque.
+void rolling_torques(std::size_t begin, std::size_t end, const ParticleStore& s, const ForceSettings& settings,
+                     PairContacts& c) {
+  if (!(settings.rolling_friction > 0.0) || c.roll_x.empty()) return;
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::size_t i = c.first[k], j = c.second[k];
+    if (c.normal_force[k] == 0.0 && c.overlap[k] == 0.0) {
+      c.roll_x[k] = c.roll_y[k] = c.roll_z[k] = 0.0;
+      continue;
     }
+    const double R_star = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
+    const auto m = physics::rolling_resistance_torque(settings.rolling_friction, R_star, c.normal_force[k], s.wx[i] - s.wx[j],
+                                                      s.wy[i] - s.wy[j], s.wz[i] - s.wz[j]);
+    c.roll_x[k] = m.x, c.roll_y[k] = m.y, c.roll_z[k] = m.z;
   }
 }
 }  // namespace
 
-void compute_wall_forces(const ParticleStore& s, const std::vector<PlaneWall>& walls, const ForceSettings& settings,
-                         double dt, WallContacts& c, std::vector<WallLoad>& loads) {
-  const bool rolling = settings.rolling_friction > 0.0 && !c.roll_x.empty();
-  const auto count = static_cast<std::ptrdiff_t>(c.size());
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t kk = 0; kk < count; ++kk) {
-    const auto k = static_cast<std::size_t>(kk);
-    const std::size_t i = c.pebble[k];
-    const PlaneWall& w = walls[c.wall[k]];
-    const double gap = w.distance(s.x[i], s.y[i], s.z[i]);
-    if (!w.active || gap >= s.radius[i]) {
-      c.shear_x[k] = c.shear_y[k] = c.shear_z[k] = 0.0;
-      c.force_x[k] = c.force_y[k] = c.force_z[k] = c.normal_force[k] = c.overlap[k] = 0.0;
-      c.arm_x[k] = c.arm_y[k] = c.arm_z[k] = 0.0;
-      if (rolling) c.roll_x[k] = c.roll_y[k] = c.roll_z[k] = 0.0;
-      continue;
-    }
-    ContactGeometry g;
-    g.nx = w.normal.x, g.ny = w.normal.y, g.nz = w.normal.z;
-    g.overlap = s.radius[i] - gap;
-    const double r = s.radius[i];
-    const double arm = r - 0.5 * g.overlap;  // lever arm as LIGGGHTS' wall contacts (cr = r - delta/2)
-    // The wall moves along its normal; its contact point does not rotate.
-    g.vx = s.vx[i] - w.velocity * g.nx + arm * (g.ny * s.wz[i] - g.nz * s.wy[i]);
-    g.vy = s.vy[i] - w.velocity * g.ny + arm * (g.nz * s.wx[i] - g.nx * s.wz[i]);
-    g.vz = s.vz[i] - w.velocity * g.nz + arm * (g.nx * s.wy[i] - g.ny * s.wx[i]);
-    const ContactPair pair{1.0 / (s.elastic_compliance[i] + w.elastic_compliance()),
-                           1.0 / (s.shear_compliance[i] + w.shear_compliance()), r, std::sqrt(s.mass[i])};
-    const ContactLaw law{w.friction, settings.damping_factor, settings.limit_force};
-    TangentialHistory xi{c.shear_x[k], c.shear_y[k], c.shear_z[k]};
-    const auto f = physics::evaluate_hertz_mindlin(g, pair, law, xi, dt);
-    c.shear_x[k] = xi.x, c.shear_y[k] = xi.y, c.shear_z[k] = xi.z;
-    c.normal_force[k] = f.normal;
-    c.overlap[k] = g.overlap;
-    c.force_x[k] = f.normal * g.nx + f.tx;
-    c.force_y[k] = f.normal * g.ny + f.ty;
-    c.force_z[k] = f.normal * g.nz + f.tz;
-    c.arm_x[k] = g.ny * f.tz - g.nz * f.ty;
-    c.arm_y[k] = g.nz * f.tx - g.nx * f.tz;
-    c.arm_z[k] = g.nx * f.ty - g.ny * f.tx;
-    if (rolling) {
-      const auto m = physics::rolling_resistance_torque(settings.rolling_friction, r, f.normal, s.wx[i], s.wy[i], s.wz[i]);
-      c.roll_x[k] = m.x, c.roll_y[k] = m.y, c.roll_z[k] = m.z;
-    }
+namespace {
+
+// One pebble-wall contact (the walls are few, so this stays a plain loop body).
+inline void wall_contact(std::size_t k, const ParticleStore& s, const std::vector<PlaneWall>& walls,
+                         const ForceSettings& settings, double dt, bool rolling, WallContacts& c) {
+  const std::size_t i = c.pebble[k];
+  const PlaneWall& w = walls[c.wall[k]];
+  const double gap = w.distance(s.x[i], s.y[i], s.z[i]);
+  if (!w.active || gap >= s.radius[i]) {
+    c.shear_x[k] = c.shear_y[k] = c.shear_z[k] = 0.0;
+    c.force_x[k] = c.force_y[k] = c.force_z[k] = c.normal_force[k] = c.overlap[k] = 0.0;
+    c.arm_x[k] = c.arm_y[k] = c.arm_z[k] = 0.0;
+    if (rolling) c.roll_x[k] = c.roll_y[k] = c.roll_z[k] = 0.0;
+    return;
   }
-  // Wall loads: a serial sum in contact order (few thousand terms), identical for any thread count.
+  ContactGeometry g;
+  g.nx = w.normal.x, g.ny = w.normal.y, g.nz = w.normal.z;
+  g.overlap = s.radius[i] - gap;
+  const double r = s.radius[i];
+  const double arm = r - 0.5 * g.overlap;  // lever arm as LIGGGHTS' wall contacts (cr = r - delta/2)
+  // The wall moves along its normal; its contact point does not rotate.
+  g.vx = s.vx[i] - w.velocity * g.nx + arm * (g.ny * s.wz[i] - g.nz * s.wy[i]);
+  g.vy = s.vy[i] - w.velocity * g.ny + arm * (g.nz * s.wx[i] - g.nx * s.wz[i]);
+  g.vz = s.vz[i] - w.velocity * g.nz + arm * (g.nx * s.wy[i] - g.ny * s.wx[i]);
+  const ContactPair pair{1.0 / (s.elastic_compliance[i] + w.elastic_compliance()),
+                         1.0 / (s.shear_compliance[i] + w.shear_compliance()), r, std::sqrt(s.mass[i])};
+  const ContactLaw law{w.friction, settings.damping_factor, settings.limit_force};
+  TangentialHistory xi{c.shear_x[k], c.shear_y[k], c.shear_z[k]};
+  const auto f = physics::evaluate_hertz_mindlin(g, pair, law, xi, dt);
+  c.shear_x[k] = xi.x, c.shear_y[k] = xi.y, c.shear_z[k] = xi.z;
+  c.normal_force[k] = f.normal;
+  c.overlap[k] = g.overlap;
+  c.force_x[k] = f.normal * g.nx + f.tx;
+  c.force_y[k] = f.normal * g.ny + f.ty;
+  c.force_z[k] = f.normal * g.nz + f.tz;
+  c.arm_x[k] = g.ny * f.tz - g.nz * f.ty;
+  c.arm_y[k] = g.nz * f.tx - g.nx * f.tz;
+  c.arm_z[k] = g.nx * f.ty - g.ny * f.tx;
+  if (rolling) {
+    const auto m = physics::rolling_resistance_torque(settings.rolling_friction, r, f.normal, s.wx[i], s.wy[i], s.wz[i]);
+    c.roll_x[k] = m.x, c.roll_y[k] = m.y, c.roll_z[k] = m.z;
+  }
+}
+
+// Wall loads: a serial sum in contact order (few thousand terms), identical for any thread count.
+void sum_wall_loads(const std::vector<PlaneWall>& walls, const WallContacts& c, std::vector<WallLoad>& loads) {
   loads.assign(walls.size(), WallLoad{});
   for (std::size_t k = 0; k < c.size(); ++k) {
     if (c.normal_force[k] == 0.0 && c.force_x[k] == 0.0) continue;
@@ -244,6 +251,17 @@ void compute_wall_forces(const ParticleStore& s, const std::vector<PlaneWall>& w
     load.tangential_z -= c.force_z[k] - along * n.z;
     ++load.contacts;
   }
+}
+
+}  // namespace
+
+void compute_wall_forces(const ParticleStore& s, const std::vector<PlaneWall>& walls, const ForceSettings& settings,
+                         double dt, WallContacts& c, std::vector<WallLoad>& loads) {
+  const bool rolling = settings.rolling_friction > 0.0 && !c.roll_x.empty();
+  const auto count = static_cast<std::ptrdiff_t>(c.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t kk = 0; kk < count; ++kk) wall_contact(static_cast<std::size_t>(kk), s, walls, settings, dt, rolling, c);
+  sum_wall_loads(walls, c, loads);
 }
 
 void gather_forces(ParticleStore& s, const PairContacts& pairs, const WallContacts& walls, const ForceSettings& settings) {
@@ -276,6 +294,156 @@ void gather_forces(ParticleStore& s, const PairContacts& pairs, const WallContac
     s.fx[p] = fx, s.fy[p] = fy, s.fz[p] = fz;
     s.tx[p] = tx, s.ty[p] = ty, s.tz[p] = tz;
   }
+}
+
+void ScatterPlan::build(const ParticleStore& s, const PairContacts& c, std::size_t parts) {
+  const std::size_t n = s.size(), count = c.size();
+  usable = std::is_sorted(c.first.begin(), c.first.end());
+  parts = std::max<std::size_t>(1, std::min(parts, std::max<std::size_t>(1, n)));
+  pebble_begin.assign(parts + 1, 0), pair_begin.assign(parts + 1, 0);
+  pebble_begin[parts] = static_cast<std::uint32_t>(n), pair_begin[parts] = static_cast<std::uint32_t>(count);
+  incoming_start.assign(parts + 1, 0), incoming.clear();
+  if (!usable) return;
+  // Equal shares of pairs, cut at pebble boundaries.
+  for (std::size_t u = 1; u < parts; ++u) {
+    const std::size_t k = count * u / parts;
+    const std::uint32_t p = k < count ? c.first[k] : static_cast<std::uint32_t>(n);
+    pebble_begin[u] = std::max(pebble_begin[u - 1], p);
+    pair_begin[u] = static_cast<std::uint32_t>(std::lower_bound(c.first.begin(), c.first.end(), pebble_begin[u]) - c.first.begin());
+  }
+  // Pairs whose second pebble lies in a later part than their first, grouped by that part in
+  // increasing pair index (a counting sort keeps the order).
+  const auto part_of = [&](std::uint32_t p) {
+    return static_cast<std::size_t>(std::upper_bound(pebble_begin.begin() + 1, pebble_begin.end() - 1, p) - (pebble_begin.begin() + 1));
+  };
+  std::vector<std::uint32_t> count_per(parts + 1, 0);
+  std::size_t own = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    while (own + 1 < parts && k >= pair_begin[own + 1]) ++own;
+    const std::size_t u = part_of(s.owner[c.second[k]]);
+    if (u != own) ++count_per[u + 1];
+  }
+  for (std::size_t u = 0; u < parts; ++u) count_per[u + 1] += count_per[u];
+  incoming_start = count_per;
+  incoming.resize(count_per[parts]);
+  own = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    while (own + 1 < parts && k >= pair_begin[own + 1]) ++own;
+    const std::size_t u = part_of(s.owner[c.second[k]]);
+    if (u != own) incoming[count_per[u]++] = static_cast<std::uint32_t>(k);
+  }
+}
+
+namespace {
+
+// The sums of part u (see ScatterPlan), then its walls, then (kick_half > 0) the half kick.
+void scatter_part(std::size_t u, ParticleStore& s, const PairContacts& c, const WallContacts& w, const ForceSettings& settings,
+                  const ScatterPlan& plan, double kick_half) {
+  const std::size_t pb = plan.pebble_begin[u], pe = plan.pebble_begin[u + 1];
+  const std::size_t kb = plan.pair_begin[u], ke = plan.pair_begin[u + 1];
+  const bool pair_rolling = !c.roll_x.empty(), wall_rolling = !w.roll_x.empty();
+  const double* __restrict radius = s.radius.data();
+  const std::uint32_t* __restrict owner = s.owner.data();
+  double* __restrict fx = s.fx.data();
+  double* __restrict fy = s.fy.data();
+  double* __restrict fz = s.fz.data();
+  double* __restrict tx = s.tx.data();
+  double* __restrict ty = s.ty.data();
+  double* __restrict tz = s.tz.data();
+  for (std::size_t p = pb; p < pe; ++p) {
+    fx[p] = 0, fy[p] = 0, fz[p] = s.mass[p] * settings.gravity_z;
+    tx[p] = 0, ty[p] = 0, tz[p] = 0;
+  }
+  // Terms on pebble j (second) of pair k: minus the force; torque -(r_j - delta/2)(n x F_t) as on
+  // the first (n and F_t both flip); minus the rolling torque.
+  const auto add_second = [&](std::size_t k, std::size_t j) {
+    fx[j] += -c.force_x[k], fy[j] += -c.force_y[k], fz[j] += -c.force_z[k];
+    const double arm = radius[j] - 0.5 * c.overlap[k];
+    tx[j] -= arm * c.arm_x[k], ty[j] -= arm * c.arm_y[k], tz[j] -= arm * c.arm_z[k];
+    if (pair_rolling) tx[j] += -c.roll_x[k], ty[j] += -c.roll_y[k], tz[j] += -c.roll_z[k];
+  };
+  for (std::uint32_t e = plan.incoming_start[u]; e < plan.incoming_start[u + 1]; ++e) {
+    const std::size_t k = plan.incoming[e];
+    add_second(k, owner[c.second[k]]);
+  }
+  for (std::size_t k = kb; k < ke;) {
+    const std::size_t i = c.first[k];
+    const double r = radius[i];
+    double ax = fx[i], ay = fy[i], az = fz[i], bx = tx[i], by = ty[i], bz = tz[i];
+    for (; k < ke && c.first[k] == i; ++k) {
+      ax += c.force_x[k], ay += c.force_y[k], az += c.force_z[k];
+      const double arm = r - 0.5 * c.overlap[k];
+      bx -= arm * c.arm_x[k], by -= arm * c.arm_y[k], bz -= arm * c.arm_z[k];
+      if (pair_rolling) bx += c.roll_x[k], by += c.roll_y[k], bz += c.roll_z[k];
+      const std::size_t j = owner[c.second[k]];  // j > i, never the pebble held in registers
+      if (j < pe) add_second(k, j);
+    }
+    fx[i] = ax, fy[i] = ay, fz[i] = az, tx[i] = bx, ty[i] = by, tz[i] = bz;
+  }
+  const double half = kick_half;
+  for (std::size_t p = pb; p < pe; ++p) {
+    const double r = radius[p];
+    double ax = fx[p], ay = fy[p], az = fz[p], bx = tx[p], by = ty[p], bz = tz[p];
+    for (std::uint32_t e = w.gather_start[p]; e < w.gather_start[p + 1]; ++e) {
+      const std::size_t k = w.gather_index[e];
+      ax += w.force_x[k], ay += w.force_y[k], az += w.force_z[k];
+      const double arm = r - 0.5 * w.overlap[k];
+      bx -= arm * w.arm_x[k], by -= arm * w.arm_y[k], bz -= arm * w.arm_z[k];
+      if (wall_rolling) bx += w.roll_x[k], by += w.roll_y[k], bz += w.roll_z[k];
+    }
+    fx[p] = ax, fy[p] = ay, fz[p] = az, tx[p] = bx, ty[p] = by, tz[p] = bz;
+    if (half > 0.0) {
+      // Second half kick of velocity Verlet, as dem::kick.
+      const double im = s.inv_mass[p], ii = s.inv_inertia[p];
+      s.vx[p] += half * ax * im, s.vy[p] += half * ay * im, s.vz[p] += half * az * im;
+      s.wx[p] += half * bx * ii, s.wy[p] += half * by * ii, s.wz[p] += half * bz * ii;
+    }
+  }
+}
+
+}  // namespace
+
+void evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<ImageOffset>* refresh_offsets,
+                     const std::vector<PlaneWall>& walls, const ForceSettings& settings, double dt, PairContacts& c,
+                     const PairConstants& constants, WallContacts& wc, std::vector<WallLoad>& loads, const ScatterPlan& plan,
+                     double kick_dt, ForcePhaseTimes& times) {
+  const ContactLaw law{settings.friction, settings.damping_factor, settings.limit_force};
+  const bool wall_rolling = settings.rolling_friction > 0.0 && !wc.roll_x.empty();
+  const std::size_t count = c.size(), wall_count = wc.size();
+  constexpr std::size_t kBlock = 2048;  // pairs per kernel task
+  const std::size_t blocks = (count + kBlock - 1) / kBlock;
+  const bool scatter = plan.usable && plan.pair_begin.back() == count && plan.pebble_begin.back() == s.size();
+  const auto parts = static_cast<std::ptrdiff_t>(scatter ? plan.parts() : 0);
+  double t0 = omp_get_wtime(), t1 = t0, t2 = t0;
+#pragma omp parallel
+  {
+    if (refresh_offsets) refresh_ghosts_shared(s, domain, *refresh_offsets);  // ends with a barrier
+#pragma omp master
+    t1 = omp_get_wtime();
+    // Kernel tasks go to whichever thread is free (a thread of a loaded machine that has lost its
+    // core holds up no one); a contact's result does not depend on who computes it.
+#pragma omp for schedule(dynamic, 1) nowait
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::size_t begin = b * kBlock, end = std::min(count, (b + 1) * kBlock);
+      pair_kernel(begin, end, s, law, dt, c, constants);
+      rolling_torques(begin, end, s, settings, c);
+    }
+#pragma omp for schedule(dynamic, 256)
+    for (std::size_t k = 0; k < wall_count; ++k) wall_contact(k, s, walls, settings, dt, wall_rolling, wc);
+    // Every contact is evaluated (the loop's barrier). The sums, and the wall loads beside them.
+#pragma omp master
+    t2 = omp_get_wtime();
+#pragma omp single nowait
+    sum_wall_loads(walls, wc, loads);
+#pragma omp for schedule(dynamic, 1)
+    for (std::ptrdiff_t u = 0; u < parts; ++u) scatter_part(static_cast<std::size_t>(u), s, c, wc, settings, plan, 0.5 * kick_dt);
+  }
+  if (!scatter) {
+    gather_forces(s, c, wc, settings);
+    if (kick_dt > 0) kick(s, kick_dt);
+  }
+  const double t3 = omp_get_wtime();
+  times.ghosts_s += t1 - t0, times.contacts_s += t2 - t1, times.sums_s += t3 - t2;
 }
 
 }  // namespace pebbledem::dem

@@ -51,11 +51,11 @@ std::vector<ImageOffset> build_periodic_ghosts(ParticleStore& store, const Domai
   return offsets;
 }
 
-void refresh_ghosts(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets) {
+void refresh_ghosts_shared(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets) {
   const std::size_t n = store.size();
   const double lx = domain.length(0), ly = domain.length(1), lz = domain.length(2);
   const auto count = static_cast<std::ptrdiff_t>(offsets.size());
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (std::ptrdiff_t k = 0; k < count; ++k) {
     const std::size_t g = n + static_cast<std::size_t>(k);
     const std::size_t o = store.owner[g];
@@ -66,6 +66,11 @@ void refresh_ghosts(ParticleStore& store, const Domain& domain, const std::vecto
     store.vx[g] = store.vx[o], store.vy[g] = store.vy[o], store.vz[g] = store.vz[o];
     store.wx[g] = store.wx[o], store.wy[g] = store.wy[o], store.wz[g] = store.wz[o];
   }
+}
+
+void refresh_ghosts(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets) {
+#pragma omp parallel
+  refresh_ghosts_shared(store, domain, offsets);
 }
 
 }  // namespace pebbledem::dem

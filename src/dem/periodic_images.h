@@ -23,5 +23,8 @@ std::vector<ImageOffset> build_periodic_ghosts(ParticleStore& store, const Domai
 
 // Refreshes ghost positions and velocities from their owners (every step between rebuilds).
 void refresh_ghosts(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets);
+// The same as a worksharing loop (omp for) for a caller already inside a parallel region; ends
+// with the loop's barrier. Outside a parallel region it runs on the calling thread.
+void refresh_ghosts_shared(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets);
 
 }  // namespace pebbledem::dem

@@ -76,38 +76,32 @@ void Simulation::rebuild_neighbors() {
   times_.neighbor_s += omp_get_wtime() - start;
 }
 
-void Simulation::compute_forces() {
-  if (needs_rebuild()) {
-    rebuild_neighbors();
-  } else {
+void Simulation::compute_forces(double kick_dt) {
+  const bool rebuild = needs_rebuild();
+  if (rebuild) rebuild_neighbors();
+  const std::size_t parts = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  if (!pair_constants_valid_ || pair_constants_.size() != pairs_.size() || scatter_plan_.parts() != parts) {
     const double start = omp_get_wtime();
-    refresh_ghosts(particles_, domain_, ghost_offsets_);
+    pair_constants_.compute(particles_, pairs_);
+    scatter_plan_.build(particles_, pairs_, parts);
+    pair_constants_valid_ = true;
     times_.neighbor_s += omp_get_wtime() - start;
   }
-  const double start = omp_get_wtime();
-  const double dt = settings_.timestep_s;
-  if (!pair_constants_valid_ || pair_constants_.size() != pairs_.size()) {
-    pair_constants_.compute(particles_, pairs_);
-    pair_constants_valid_ = true;
-  }
-  compute_pair_forces(particles_, settings_.forces, dt, pairs_, pair_constants_);
-  compute_wall_forces(particles_, walls_, settings_.forces, dt, wall_contacts_, wall_loads_);
-  gather_forces(particles_, pairs_, wall_contacts_, settings_.forces);
-  times_.forces_s += omp_get_wtime() - start;
+  ForcePhaseTimes t;
+  evaluate_forces(particles_, domain_, rebuild ? nullptr : &ghost_offsets_, walls_, settings_.forces, settings_.timestep_s,
+                  pairs_, pair_constants_, wall_contacts_, wall_loads_, scatter_plan_, kick_dt, t);
+  times_.neighbor_s += t.ghosts_s;
+  times_.forces_s += t.contacts_s + t.sums_s;  // the sums carry the fused second half kick
 }
 
 void Simulation::step() {
   const double dt = settings_.timestep_s;
-  double start = omp_get_wtime();
+  const double start = omp_get_wtime();
   max_displacement2_ = kick_drift(particles_, dt, x0_, y0_, z0_, max_displacement2_);
   for (auto& w : walls_) w.offset += w.velocity * dt;
   times_.integration_s += omp_get_wtime() - start;
 
-  compute_forces();
-
-  start = omp_get_wtime();
-  kick(particles_, dt);
-  times_.integration_s += omp_get_wtime() - start;
+  compute_forces(dt);  // forces, then the second half kick with them
   time_ += dt;
   ++steps_;
 }

@@ -76,13 +76,15 @@ class Simulation {
   // Recomputes the forces now (rebuilding the lists if needed), so that the next step's first half
   // kick uses them: after walls or pebbles were moved by hand. Advances the tangential springs by
   // one step's slip, as the force evaluation at construction does.
-  void recompute_forces() { compute_forces(); }
+  void recompute_forces() { compute_forces(0.0); }
   // Restores time and step count (checkpoint restart).
   void set_clock(double time, std::uint64_t steps) { time_ = time, steps_ = steps; }
 
  private:
   void rebuild_neighbors();
-  void compute_forces();
+  // Forces of the current positions; with kick_dt > 0 also the second half kick of a step of
+  // that length (fused with the sums of the forces).
+  void compute_forces(double kick_dt = 0.0);
   bool needs_rebuild() const;
 
   ParticleStore particles_;
@@ -95,6 +97,7 @@ class Simulation {
   // Derived from the pair list and the pebbles, not state (so not in SimulationState): recomputed
   // after every rebuild and after a restore.
   PairConstants pair_constants_;
+  ScatterPlan scatter_plan_;
   bool pair_constants_valid_ = false;
   std::vector<ImageOffset> ghost_offsets_;
   std::vector<WallLoad> wall_loads_;
