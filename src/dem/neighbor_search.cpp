@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+
+#include "common/error.h"
 
 namespace pebbledem::dem {
 namespace {
@@ -67,6 +70,13 @@ void NeighborSearch::bin(const ParticleStore& s, double cell_size) {
     lo[1] = std::min(lo[1], s.y[i]), hi[1] = std::max(hi[1], s.y[i]);
     lo[2] = std::min(lo[2], s.z[i]), hi[2] = std::max(hi[2], s.z[i]);
   }
+  // A run that has blown up: min/max skip NaN (which would then index outside the grid) and an
+  // infinite extent never fits the cell bound below (the loop would not end).
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.z[i]))
+      throw SimulationError("pebble " + std::to_string(s.id[s.owner[i]]) +
+                            " has a non-finite position at a neighbour-list rebuild: the run has blown up "
+                            "(time step too large for the stiffest contact?)");
   // Bound the grid's memory whatever the spread of the pebbles (a pebble flying off must not
   // allocate a huge grid): at most ~2 cells per pebble, cells grown if needed.
   const double max_cells = 2.0 * static_cast<double>(n) + 64.0;

@@ -112,11 +112,12 @@ class CompressionRun {
   dem::Simulation& simulation() { return sim_; }
   const analysis::OedometerFrame& frame() const { return frame_; }
 
-  // Called when a numerical guard stops the run, with the last state that passed the guards
-  // (at most guard_every steps earlier), before the SimulationError is thrown: the CLI writes
-  // it as a checkpoint for inspection.
+  // Called when a numerical guard stops the run, with the last state kept that passed the
+  // guards (at most good_state_every steps earlier), before the SimulationError is thrown: the
+  // CLI writes it as a checkpoint for inspection.
   std::function<void(const dem::SimulationState&, const CompressionState&)> on_guard_failure;
   static constexpr std::uint64_t guard_every = 50;
+  static constexpr std::uint64_t good_state_every = 200;
 
  private:
   void constants();

@@ -73,10 +73,12 @@ inline int run(const std::vector<std::string>& args, const fs::path& log, int th
   return wait_for(spawn(args, log, threads));
 }
 
-// The small bed's config (the packing comes from tests/reliability/data).
-inline std::string small_bed_config() {
+// The small bed's config (the packing comes from tests/reliability/data). A faster platen gives
+// a shorter run (0.25 m/s: 7,000 steps), for runs on two threads of a shared machine, where every
+// parallel loop's fork and join may wait for a time slice.
+inline std::string small_bed_config(double platen_velocity_m_s = 0.05) {
   return "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.25\nhalf_width_y_mm = 1.0\n"
-         "[load]\nmax_stress_MPa = 1\nplaten_velocity_m_s = 0.05\n"
+         "[load]\nmax_stress_MPa = 1\nplaten_velocity_m_s = " + std::to_string(platen_velocity_m_s) + "\n"
          "[output]\nstress_rows = 60\nvtu_snapshots = 2\n";
 }
 

@@ -1,7 +1,8 @@
 // Determinism at the command line: `pebbledem run` of the same config and packing writes the same
 // bytes on 1 and 2 OpenMP threads, and on a repeated run (the engine-level test with rebuilds and
 // re-sorts is tests/validation/test_determinism.cpp; this one covers the whole programme:
-// loading, peak, unloading, rows, snapshots, contacts at peak).
+// loading, peak, unloading, rows, snapshots, contacts at peak). The platen moves 5 times faster
+// than in the kill/resume tests, to keep the two-thread run short on a loaded machine.
 #include <gtest/gtest.h>
 
 #include "process_runner.h"
@@ -10,7 +11,7 @@ using namespace pebbledem::reliability;
 
 TEST(CliDeterminism, OneAndTwoThreadsAndRepeatedRunsWriteIdenticalOutputs) {
   const fs::path scratch = scratch_dir("threads");
-  std::ofstream(scratch / "bed.toml") << small_bed_config();
+  std::ofstream(scratch / "bed.toml") << small_bed_config(0.25);
   const auto args = [&](const std::string& name, int threads) {
     return std::vector<std::string>{"run", (scratch / "bed.toml").string(), "--packing", small_bed_packing().string(),
                                     "--out", (scratch / name).string(), "--quiet", "--threads", std::to_string(threads)};

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "common/error.h"
 #include "io/checkpoint.h"
@@ -129,4 +130,22 @@ TEST(NumericalGuards, CliLeavesTheLastGoodStateAsCheckpoint) {
   const auto failed_at = log.substr(log.find("stopped: step ") + 14);
   EXPECT_LT(checkpoint.simulation.steps, std::stoull(failed_at)) << log;
   fs::remove_all(scratch);
+}
+
+TEST(NumericalGuards, NeighbourSearchRefusesNonFinitePositionsInsteadOfHanging) {
+  // Before this check, an infinite coordinate made the grid sizing loop run forever and a NaN one
+  // indexed outside the grid.
+  auto config = bed_config();
+  auto setup = scenario::make_compression(config, bed_packing(config));
+  auto& sim = setup.simulation;
+  for (double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    sim.particles().x[3] = bad;
+    sim.invalidate_neighbors();
+    try {
+      sim.step();
+      ADD_FAILURE() << "no error for a coordinate of " << bad;
+    } catch (const SimulationError& e) {
+      EXPECT_TRUE(has(e.what(), "non-finite position")) << e.what();
+    }
+  }
 }
