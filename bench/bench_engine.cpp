@@ -144,14 +144,12 @@ void BM_Gather(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(store.size()));
 }
 
-// One force evaluation as the engine runs it (kernels in tasks, the ordered sums by ScatterPlan);
-// the counters split it into contacts and sums.
+// One force evaluation as the engine runs it (kernels in tasks, walls, the ordered sums); the
+// counters split it into contacts and sums.
 void BM_EvaluateForces(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(0)));
   const dem::Simulation& sim = scene();
   dem::ParticleStore store = sim.particles();
-  dem::ScatterPlan plan;
-  plan.build(store, sim.pair_contacts(), static_cast<std::size_t>(state.range(0)));
   dem::PairContacts pairs = sim.pair_contacts();
   dem::WallContacts walls = sim.wall_contacts();
   dem::PairConstants constants;
@@ -160,7 +158,7 @@ void BM_EvaluateForces(benchmark::State& state) {
   dem::ForcePhaseTimes t;
   for (auto _ : state) {
     dem::evaluate_forces(store, sim.domain(), nullptr, sim.walls(), sim.settings().forces, sim.settings().timestep_s, pairs,
-                         constants, walls, loads, plan, 0.0, t);
+                         constants, walls, loads, 0.0, t);
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(store.size()));

@@ -7,7 +7,6 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "dem/integrator.h"
 #include "dem/simd.h"
 
 namespace pebbledem::dem {
@@ -264,156 +263,62 @@ void compute_wall_forces(const ParticleStore& s, const std::vector<PlaneWall>& w
   sum_wall_loads(walls, c, loads);
 }
 
-void gather_forces(ParticleStore& s, const PairContacts& pairs, const WallContacts& walls, const ForceSettings& settings) {
-  const bool pair_rolling = !pairs.roll_x.empty();
-  const bool wall_rolling = !walls.roll_x.empty();
-  const auto n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t pp = 0; pp < n; ++pp) {
-    const auto p = static_cast<std::size_t>(pp);
-    const double r = s.radius[p];
-    double fx = 0, fy = 0, fz = s.mass[p] * settings.gravity_z;
-    double tx = 0, ty = 0, tz = 0;
-    for (std::uint32_t e = pairs.gather_start[p]; e < pairs.gather_start[p + 1]; ++e) {
-      const std::uint32_t entry = pairs.gather_index[e];
-      const std::size_t k = entry >> 1;
-      const double sign = (entry & 1u) ? -1.0 : 1.0;  // the second pebble feels the opposite force
-      fx += sign * pairs.force_x[k], fy += sign * pairs.force_y[k], fz += sign * pairs.force_z[k];
-      // Torque -(r - delta/2) (n x F_t) on both pebbles: n and F_t both flip for the second one.
-      const double arm = r - 0.5 * pairs.overlap[k];
-      tx -= arm * pairs.arm_x[k], ty -= arm * pairs.arm_y[k], tz -= arm * pairs.arm_z[k];
-      if (pair_rolling) tx += sign * pairs.roll_x[k], ty += sign * pairs.roll_y[k], tz += sign * pairs.roll_z[k];
-    }
-    for (std::uint32_t e = walls.gather_start[p]; e < walls.gather_start[p + 1]; ++e) {
-      const std::size_t k = walls.gather_index[e];
-      fx += walls.force_x[k], fy += walls.force_y[k], fz += walls.force_z[k];
-      const double arm = r - 0.5 * walls.overlap[k];
-      tx -= arm * walls.arm_x[k], ty -= arm * walls.arm_y[k], tz -= arm * walls.arm_z[k];
-      if (wall_rolling) tx += walls.roll_x[k], ty += walls.roll_y[k], tz += walls.roll_z[k];
-    }
-    s.fx[p] = fx, s.fy[p] = fy, s.fz[p] = fz;
-    s.tx[p] = tx, s.ty[p] = ty, s.tz[p] = tz;
-  }
-}
-
-void ScatterPlan::build(const ParticleStore& s, const PairContacts& c, std::size_t parts) {
-  const std::size_t n = s.size(), count = c.size();
-  usable = std::is_sorted(c.first.begin(), c.first.end());
-  parts = std::max<std::size_t>(1, std::min(parts, std::max<std::size_t>(1, n)));
-  pebble_begin.assign(parts + 1, 0), pair_begin.assign(parts + 1, 0);
-  pebble_begin[parts] = static_cast<std::uint32_t>(n), pair_begin[parts] = static_cast<std::uint32_t>(count);
-  incoming_start.assign(parts + 1, 0), incoming.clear();
-  if (!usable) return;
-  // Equal shares of pairs, cut at pebble boundaries.
-  for (std::size_t u = 1; u < parts; ++u) {
-    const std::size_t k = count * u / parts;
-    const std::uint32_t p = k < count ? c.first[k] : static_cast<std::uint32_t>(n);
-    pebble_begin[u] = std::max(pebble_begin[u - 1], p);
-    pair_begin[u] = static_cast<std::uint32_t>(std::lower_bound(c.first.begin(), c.first.end(), pebble_begin[u]) - c.first.begin());
-  }
-  // Pairs whose second pebble lies in a later part than their first, grouped by that part in
-  // increasing pair index (a counting sort keeps the order).
-  const auto part_of = [&](std::uint32_t p) {
-    return static_cast<std::size_t>(std::upper_bound(pebble_begin.begin() + 1, pebble_begin.end() - 1, p) - (pebble_begin.begin() + 1));
-  };
-  std::vector<std::uint32_t> count_per(parts + 1, 0);
-  std::size_t own = 0;
-  for (std::size_t k = 0; k < count; ++k) {
-    while (own + 1 < parts && k >= pair_begin[own + 1]) ++own;
-    const std::size_t u = part_of(s.owner[c.second[k]]);
-    if (u != own) ++count_per[u + 1];
-  }
-  for (std::size_t u = 0; u < parts; ++u) count_per[u + 1] += count_per[u];
-  incoming_start = count_per;
-  incoming.resize(count_per[parts]);
-  own = 0;
-  for (std::size_t k = 0; k < count; ++k) {
-    while (own + 1 < parts && k >= pair_begin[own + 1]) ++own;
-    const std::size_t u = part_of(s.owner[c.second[k]]);
-    if (u != own) incoming[count_per[u]++] = static_cast<std::uint32_t>(k);
-  }
-}
-
 namespace {
 
-// The sums of part u (see ScatterPlan), then its walls, then (kick_half > 0) the half kick.
-void scatter_part(std::size_t u, ParticleStore& s, const PairContacts& c, const WallContacts& w, const ForceSettings& settings,
-                  const ScatterPlan& plan, double kick_half) {
-  const std::size_t pb = plan.pebble_begin[u], pe = plan.pebble_begin[u + 1];
-  const std::size_t kb = plan.pair_begin[u], ke = plan.pair_begin[u + 1];
-  const bool pair_rolling = !c.roll_x.empty(), wall_rolling = !w.roll_x.empty();
-  const double* __restrict radius = s.radius.data();
-  const std::uint32_t* __restrict owner = s.owner.data();
-  double* __restrict fx = s.fx.data();
-  double* __restrict fy = s.fy.data();
-  double* __restrict fz = s.fz.data();
-  double* __restrict tx = s.tx.data();
-  double* __restrict ty = s.ty.data();
-  double* __restrict tz = s.tz.data();
-  for (std::size_t p = pb; p < pe; ++p) {
-    fx[p] = 0, fy[p] = 0, fz[p] = s.mass[p] * settings.gravity_z;
-    tx[p] = 0, ty[p] = 0, tz[p] = 0;
+// Pebble p's force and torque: gravity, its pair terms in gather order (increasing pair index),
+// its wall contacts; then, when half > 0, the second half kick of velocity Verlet (as dem::kick).
+PEBBLEDEM_ALWAYS_INLINE void gather_one(std::size_t p, ParticleStore& s, const PairContacts& pairs, const WallContacts& walls,
+                                        const ForceSettings& settings, bool pair_rolling, bool wall_rolling, double half) {
+  const double r = s.radius[p];
+  double fx = 0, fy = 0, fz = s.mass[p] * settings.gravity_z;
+  double tx = 0, ty = 0, tz = 0;
+  for (std::uint32_t e = pairs.gather_start[p]; e < pairs.gather_start[p + 1]; ++e) {
+    const std::uint32_t entry = pairs.gather_index[e];
+    const std::size_t k = entry >> 1;
+    const double sign = (entry & 1u) ? -1.0 : 1.0;  // the second pebble feels the opposite force
+    fx += sign * pairs.force_x[k], fy += sign * pairs.force_y[k], fz += sign * pairs.force_z[k];
+    // Torque -(r - delta/2) (n x F_t) on both pebbles: n and F_t both flip for the second one.
+    const double arm = r - 0.5 * pairs.overlap[k];
+    tx -= arm * pairs.arm_x[k], ty -= arm * pairs.arm_y[k], tz -= arm * pairs.arm_z[k];
+    if (pair_rolling) tx += sign * pairs.roll_x[k], ty += sign * pairs.roll_y[k], tz += sign * pairs.roll_z[k];
   }
-  // Terms on pebble j (second) of pair k: minus the force; torque -(r_j - delta/2)(n x F_t) as on
-  // the first (n and F_t both flip); minus the rolling torque.
-  const auto add_second = [&](std::size_t k, std::size_t j) {
-    fx[j] += -c.force_x[k], fy[j] += -c.force_y[k], fz[j] += -c.force_z[k];
-    const double arm = radius[j] - 0.5 * c.overlap[k];
-    tx[j] -= arm * c.arm_x[k], ty[j] -= arm * c.arm_y[k], tz[j] -= arm * c.arm_z[k];
-    if (pair_rolling) tx[j] += -c.roll_x[k], ty[j] += -c.roll_y[k], tz[j] += -c.roll_z[k];
-  };
-  for (std::uint32_t e = plan.incoming_start[u]; e < plan.incoming_start[u + 1]; ++e) {
-    const std::size_t k = plan.incoming[e];
-    add_second(k, owner[c.second[k]]);
+  for (std::uint32_t e = walls.gather_start[p]; e < walls.gather_start[p + 1]; ++e) {
+    const std::size_t k = walls.gather_index[e];
+    fx += walls.force_x[k], fy += walls.force_y[k], fz += walls.force_z[k];
+    const double arm = r - 0.5 * walls.overlap[k];
+    tx -= arm * walls.arm_x[k], ty -= arm * walls.arm_y[k], tz -= arm * walls.arm_z[k];
+    if (wall_rolling) tx += walls.roll_x[k], ty += walls.roll_y[k], tz += walls.roll_z[k];
   }
-  for (std::size_t k = kb; k < ke;) {
-    const std::size_t i = c.first[k];
-    const double r = radius[i];
-    double ax = fx[i], ay = fy[i], az = fz[i], bx = tx[i], by = ty[i], bz = tz[i];
-    for (; k < ke && c.first[k] == i; ++k) {
-      ax += c.force_x[k], ay += c.force_y[k], az += c.force_z[k];
-      const double arm = r - 0.5 * c.overlap[k];
-      bx -= arm * c.arm_x[k], by -= arm * c.arm_y[k], bz -= arm * c.arm_z[k];
-      if (pair_rolling) bx += c.roll_x[k], by += c.roll_y[k], bz += c.roll_z[k];
-      const std::size_t j = owner[c.second[k]];  // j > i, never the pebble held in registers
-      if (j < pe) add_second(k, j);
-    }
-    fx[i] = ax, fy[i] = ay, fz[i] = az, tx[i] = bx, ty[i] = by, tz[i] = bz;
-  }
-  const double half = kick_half;
-  for (std::size_t p = pb; p < pe; ++p) {
-    const double r = radius[p];
-    double ax = fx[p], ay = fy[p], az = fz[p], bx = tx[p], by = ty[p], bz = tz[p];
-    for (std::uint32_t e = w.gather_start[p]; e < w.gather_start[p + 1]; ++e) {
-      const std::size_t k = w.gather_index[e];
-      ax += w.force_x[k], ay += w.force_y[k], az += w.force_z[k];
-      const double arm = r - 0.5 * w.overlap[k];
-      bx -= arm * w.arm_x[k], by -= arm * w.arm_y[k], bz -= arm * w.arm_z[k];
-      if (wall_rolling) bx += w.roll_x[k], by += w.roll_y[k], bz += w.roll_z[k];
-    }
-    fx[p] = ax, fy[p] = ay, fz[p] = az, tx[p] = bx, ty[p] = by, tz[p] = bz;
-    if (half > 0.0) {
-      // Second half kick of velocity Verlet, as dem::kick.
-      const double im = s.inv_mass[p], ii = s.inv_inertia[p];
-      s.vx[p] += half * ax * im, s.vy[p] += half * ay * im, s.vz[p] += half * az * im;
-      s.wx[p] += half * bx * ii, s.wy[p] += half * by * ii, s.wz[p] += half * bz * ii;
-    }
+  s.fx[p] = fx, s.fy[p] = fy, s.fz[p] = fz;
+  s.tx[p] = tx, s.ty[p] = ty, s.tz[p] = tz;
+  if (half > 0.0) {
+    const double im = s.inv_mass[p], ii = s.inv_inertia[p];
+    s.vx[p] += half * fx * im, s.vy[p] += half * fy * im, s.vz[p] += half * fz * im;
+    s.wx[p] += half * tx * ii, s.wy[p] += half * ty * ii, s.wz[p] += half * tz * ii;
   }
 }
 
 }  // namespace
 
+void gather_forces(ParticleStore& s, const PairContacts& pairs, const WallContacts& walls, const ForceSettings& settings) {
+  const bool pair_rolling = !pairs.roll_x.empty(), wall_rolling = !walls.roll_x.empty();
+  const auto n = static_cast<std::ptrdiff_t>(s.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t p = 0; p < n; ++p)
+    gather_one(static_cast<std::size_t>(p), s, pairs, walls, settings, pair_rolling, wall_rolling, 0.0);
+}
+
 void evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<ImageOffset>* refresh_offsets,
                      const std::vector<PlaneWall>& walls, const ForceSettings& settings, double dt, PairContacts& c,
-                     const PairConstants& constants, WallContacts& wc, std::vector<WallLoad>& loads, const ScatterPlan& plan,
-                     double kick_dt, ForcePhaseTimes& times) {
+                     const PairConstants& constants, WallContacts& wc, std::vector<WallLoad>& loads, double kick_dt,
+                     ForcePhaseTimes& times) {
   const ContactLaw law{settings.friction, settings.damping_factor, settings.limit_force};
   const bool wall_rolling = settings.rolling_friction > 0.0 && !wc.roll_x.empty();
   const std::size_t count = c.size(), wall_count = wc.size();
   constexpr std::size_t kBlock = 2048;  // pairs per kernel task
   const std::size_t blocks = (count + kBlock - 1) / kBlock;
-  const bool scatter = plan.usable && plan.pair_begin.back() == count && plan.pebble_begin.back() == s.size();
-  const auto parts = static_cast<std::ptrdiff_t>(scatter ? plan.parts() : 0);
+  const std::size_t n = s.size();
+  const bool pair_rolling = !c.roll_x.empty(), gather_wall_rolling = !wc.roll_x.empty();
   double t0 = omp_get_wtime(), t1 = t0, t2 = t0;
 #pragma omp parallel
   {
@@ -435,12 +340,9 @@ void evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
     t2 = omp_get_wtime();
 #pragma omp single nowait
     sum_wall_loads(walls, wc, loads);
-#pragma omp for schedule(dynamic, 1)
-    for (std::ptrdiff_t u = 0; u < parts; ++u) scatter_part(static_cast<std::size_t>(u), s, c, wc, settings, plan, 0.5 * kick_dt);
-  }
-  if (!scatter) {
-    gather_forces(s, c, wc, settings);
-    if (kick_dt > 0) kick(s, kick_dt);
+    // Each pebble's sum in its fixed gather order, and the second half kick with it.
+#pragma omp for schedule(dynamic, 512)
+    for (std::size_t p = 0; p < n; ++p) gather_one(p, s, c, wc, settings, pair_rolling, gather_wall_rolling, 0.5 * kick_dt);
   }
   const double t3 = omp_get_wtime();
   times.ghosts_s += t1 - t0, times.contacts_s += t2 - t1, times.sums_s += t3 - t2;

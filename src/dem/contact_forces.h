@@ -46,32 +46,17 @@ void compute_wall_forces(const ParticleStore& store, const std::vector<PlaneWall
 void gather_forces(ParticleStore& store, const PairContacts& pairs, const WallContacts& walls,
                    const ForceSettings& settings);
 
-// The same sums by one walk over the pair list instead of the gather table. A pebble's sum in
-// gather order is gravity, then its pair terms in increasing pair index, then its wall contacts;
-// walking the list (sorted by first pebble, as built) and adding each pair to both pebbles at once
-// visits every pebble's terms in that order, so the results are the same bits, while the stored
-// per-pair results are read once, in sequence. Parallel over parts, contiguous pebble ranges with
-// their pairs (the first pebble in the range); a pair whose second pebble lies in a later part is
-// added by that part first (its pair index is below all of the part's own). Parts are independent.
-struct ScatterPlan {
-  std::vector<std::uint32_t> pebble_begin, pair_begin;  // per part, plus the end
-  std::vector<std::uint32_t> incoming_start, incoming;  // per part: pairs from earlier parts, increasing
-  bool usable = false;                                  // false if the list is not sorted by first pebble
-  std::size_t parts() const { return pebble_begin.empty() ? 0 : pebble_begin.size() - 1; }
-  void build(const ParticleStore& store, const PairContacts& pairs, std::size_t parts);
-};
-
 // One force evaluation in one parallel region: the ghost refresh (when `refresh_offsets` is given),
-// the pair and wall kernels, the ordered sums (ScatterPlan; gather_forces when the plan is not
-// usable) and, when kick_dt > 0, the second half kick of velocity Verlet fused with the sums. The
-// same bits as refresh_ghosts, compute_pair_forces, compute_wall_forces, gather_forces and kick
-// one after the other, for any number of threads.
+// the pair and wall kernels (in tasks that go to whichever thread is free), the ordered sums per
+// pebble and, when kick_dt > 0, the second half kick of velocity Verlet fused with them. The same
+// bits as refresh_ghosts, compute_pair_forces, compute_wall_forces, gather_forces and kick one
+// after the other, for any number of threads.
 struct ForcePhaseTimes {
   double ghosts_s = 0, contacts_s = 0, sums_s = 0;
 };
 void evaluate_forces(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>* refresh_offsets,
                      const std::vector<PlaneWall>& walls, const ForceSettings& settings, double dt, PairContacts& pairs,
                      const PairConstants& constants, WallContacts& wall_contacts, std::vector<WallLoad>& loads,
-                     const ScatterPlan& plan, double kick_dt, ForcePhaseTimes& times);
+                     double kick_dt, ForcePhaseTimes& times);
 
 }  // namespace pebbledem::dem

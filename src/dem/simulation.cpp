@@ -79,17 +79,15 @@ void Simulation::rebuild_neighbors() {
 void Simulation::compute_forces(double kick_dt) {
   const bool rebuild = needs_rebuild();
   if (rebuild) rebuild_neighbors();
-  const std::size_t parts = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
-  if (!pair_constants_valid_ || pair_constants_.size() != pairs_.size() || scatter_plan_.parts() != parts) {
+  if (!pair_constants_valid_ || pair_constants_.size() != pairs_.size()) {
     const double start = omp_get_wtime();
     pair_constants_.compute(particles_, pairs_);
-    scatter_plan_.build(particles_, pairs_, parts);
     pair_constants_valid_ = true;
     times_.neighbor_s += omp_get_wtime() - start;
   }
   ForcePhaseTimes t;
   evaluate_forces(particles_, domain_, rebuild ? nullptr : &ghost_offsets_, walls_, settings_.forces, settings_.timestep_s,
-                  pairs_, pair_constants_, wall_contacts_, wall_loads_, scatter_plan_, kick_dt, t);
+                  pairs_, pair_constants_, wall_contacts_, wall_loads_, kick_dt, t);
   times_.neighbor_s += t.ghosts_s;
   times_.forces_s += t.contacts_s + t.sums_s;  // the sums carry the fused second half kick
 }

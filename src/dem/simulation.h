@@ -97,7 +97,6 @@ class Simulation {
   // Derived from the pair list and the pebbles, not state (so not in SimulationState): recomputed
   // after every rebuild and after a restore.
   PairConstants pair_constants_;
-  ScatterPlan scatter_plan_;
   bool pair_constants_valid_ = false;
   std::vector<ImageOffset> ghost_offsets_;
   std::vector<WallLoad> wall_loads_;
