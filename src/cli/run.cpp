@@ -75,6 +75,11 @@ int resumed_run() {
   if (!packing_path.empty()) io::check_checkpoint_packing(checkpoint, io::packing_hash(load_packing(packing_path, config)), path);
   if (!options.out_dir.empty() && std::filesystem::path(options.out_dir) != dir)
     throw InputError("run --resume writes into the folder it resumes; leave out --out");
+  // Temporaries of files being written when the run was killed (AtomicFile: NAME.tmp.PID.N) are
+  // incomplete by construction; the resumed run writes those files again.
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
+    if (entry.path().filename().string().find(".tmp.") != std::string::npos) std::filesystem::remove(entry.path(), ec);
   const int threads = apply_threads(options);
   nlohmann::json summary = nlohmann::json::parse(checkpoint.summary_json, nullptr, false);
   if (!summary.is_object()) throw InputError(path + ": its summary is not a JSON object");

@@ -114,7 +114,8 @@ std::vector<T> decode(const Element& e) {
   std::memcpy(&count, bytes.data(), 8);
   EXPECT_EQ(count + 8, bytes.size()) << e.attributes.at("Name");
   std::vector<T> values((bytes.size() - 8) / sizeof(T));
-  std::memcpy(values.data(), bytes.data() + 8, values.size() * sizeof(T));
+  // memcpy from or to the null data() of an empty vector is undefined, even for 0 bytes (UBSan).
+  if (!values.empty()) std::memcpy(values.data(), bytes.data() + 8, values.size() * sizeof(T));
   return values;
 }
 
