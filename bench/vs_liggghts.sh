@@ -61,18 +61,18 @@ fi
 
 echo "== machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load: $(uptime | sed 's/.*load average: //')"
 
-# --- 1. pebbledem ---
-bench_args=(--threads "$threads" --repeats "$repeats" --steps "$steps" --warmup 0 --preload-Pa "$preload"
-            --trace "$out/pebbledem_trace.csv" --trace-every "$trace_every" --sample-every 1000000000
-            --json "$out/pebbledem.json")
+# --- 1. pebbledem, first run (its trace and start state feed the deck) ---
+bench_args=(--threads "$threads" --repeats 1 --steps "$steps" --warmup 0 --preload-Pa "$preload"
+            --trace-every "$trace_every" --sample-every 1000000000)
 [[ -n $config ]] && bench_args=("$config" "${bench_args[@]}")
-(cd "$here" && "$build/pebbledem" bench "${bench_args[@]}") | tee "$out/pebbledem.txt"
+(cd "$here" && "$build/pebbledem" bench "${bench_args[@]}" --trace "$out/pebbledem_trace.csv" --json "$out/pebbledem.1.json") \
+  | tee "$out/pebbledem.txt"
 
 # --- 2. the equivalent LIGGGHTS deck from our start state ---
 python3 - "$out" "$trace_every" "$steps" "$here" <<'EOF'
 import csv, json, os, sys
 out, trace_every, steps, here = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
-b = json.load(open(f"{out}/pebbledem.json"))
+b = json.load(open(f"{out}/pebbledem.1.json"))
 src = b["start_state"]
 if not os.path.isabs(src): src = os.path.join(here, src)
 rows = list(csv.DictReader(open(src)))
@@ -151,41 +151,58 @@ open(f"{out}/in.bed", "w").write(deck)
 json.dump({"platen_z_m": zp, "area_m2": 4 * hx * hy, "E_Pa": E}, open(f"{out}/deck.json", "w"))
 EOF
 
-# --- 3. LIGGGHTS runs ---
-for r in $(seq 1 "$repeats"); do
-  echo "== LIGGGHTS run $r of $repeats; load: $(uptime | sed 's/.*load average: //')" >&2
+# --- 3. LIGGGHTS runs, alternating with ours (a change of machine load hits both) ---
+run_liggghts() {  # $1: tag, $2: deck
   if [[ $threads -gt 1 ]]; then
-    (cd "$out" && mpirun --allow-run-as-root --oversubscribe -np "$threads" "$lig" -in in.bed -log "log.liggghts.$r" -echo none > "screen.liggghts.$r")
+    (cd "$out" && /usr/bin/time -f "%U %S" -o "time.$1" mpirun --allow-run-as-root --oversubscribe -np "$threads" "$lig" \
+       -in "$2" -log "log.liggghts.$1" -echo none > "screen.liggghts.$1")
   else
-    (cd "$out" && "$lig" -in in.bed -log "log.liggghts.$r" -echo none > "screen.liggghts.$r")
+    (cd "$out" && /usr/bin/time -f "%U %S" -o "time.$1" "$lig" -in "$2" -log "log.liggghts.$1" -echo none > "screen.liggghts.$1")
+  fi
+}
+sed "s/^run $steps\$/run 0/" "$out/in.bed" > "$out/in.setup"
+run_liggghts setup in.setup  # CPU time of reading, meshing and the first neighbour build, subtracted below
+for r in $(seq 1 "$repeats"); do
+  echo "== round $r of $repeats; load: $(uptime | sed 's/.*load average: //')" >&2
+  run_liggghts "$r" in.bed
+  if [[ $r -gt 1 ]]; then
+    (cd "$here" && "$build/pebbledem" bench "${bench_args[@]}" -q --json "$out/pebbledem.$r.json" > /dev/null)
   fi
 done
+echo "== load at the end: $(uptime | sed 's/.*load average: //')"
 
 # --- 4. compare ---
 python3 - "$out" "$repeats" <<'EOF'
 import csv, json, re, statistics, sys
 out, repeats = sys.argv[1], int(sys.argv[2])
-b = json.load(open(f"{out}/pebbledem.json"))
+b = json.load(open(f"{out}/pebbledem.1.json"))
+ours_runs = [json.load(open(f"{out}/pebbledem.{r}.json"))["runs"][0] for r in range(1, repeats + 1)]
 d = json.load(open(f"{out}/deck.json"))
-rates, thermo = [], []
+def cpu(tag):
+    u, s_ = open(f"{out}/time.{tag}").read().split()[:2]
+    return float(u) + float(s_)
+setup_cpu = cpu("setup")
+rates, cpu_rates, thermo = [], [], []
 for r in range(1, repeats + 1):
     text = open(f"{out}/log.liggghts.{r}").read()
     m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", text)
     t, procs, steps, atoms = float(m.group(1)), int(m.group(2)), int(m.group(3)), int(m.group(4))
     rates.append(steps * atoms / t)
+    cpu_rates.append(steps * atoms / max(1e-9, cpu(r) - setup_cpu))
     if r == 1:
         block = text[re.search(r"Step\s+Atoms\s+KinEng", text).start():m.start()]
         for line in block.splitlines()[1:]:
             f = line.split()
             if len(f) == 4 and f[0].isdigit(): thermo.append((int(f[0]), abs(float(f[3]))))
-lig = statistics.median(rates)
-ours_run = b["runs"][0]
-ours = ours_run["particle_steps_per_s_median"]
-threads = ours_run["threads"]
-print(f"\n== throughput, {b['pebbles']} pebbles, {b['steps']} steps, {threads} thread(s)/rank(s) (median of {repeats})")
-print(f"pebbledem  {ours / 1e6:8.3f} M particle-steps/s   runs: {' '.join(f'{x / 1e6:.3f}' for x in ours_run['particle_steps_per_s'])}")
-print(f"LIGGGHTS   {lig / 1e6:8.3f} M particle-steps/s   runs: {' '.join(f'{x / 1e6:.3f}' for x in rates)}")
-print(f"ratio pebbledem / LIGGGHTS: {ours / lig:.2f}")
+lig, lig_cpu = statistics.median(rates), statistics.median(cpu_rates)
+ours_rates = [x["particle_steps_per_s_median"] for x in ours_runs]
+ours_cpu_rates = [x["particle_steps_per_cpu_s_median"] for x in ours_runs]
+ours, ours_cpu = statistics.median(ours_rates), statistics.median(ours_cpu_rates)
+threads = ours_runs[0]["threads"]
+print(f"\n== throughput, {b['pebbles']} pebbles, {b['steps']} steps, {threads} thread(s)/rank(s), median of {repeats} alternating runs")
+print(f"pebbledem  {ours / 1e6:8.3f} M particle-steps/s wall ({ours_cpu / 1e6:.3f} per CPU-s)   runs: {' '.join(f'{x / 1e6:.3f}' for x in ours_rates)}")
+print(f"LIGGGHTS   {lig / 1e6:8.3f} M particle-steps/s wall ({lig_cpu / 1e6:.3f} per CPU-s, setup CPU {setup_cpu:.2f} s subtracted)   runs: {' '.join(f'{x / 1e6:.3f}' for x in rates)}")
+print(f"ratio pebbledem / LIGGGHTS: {ours / lig:.2f} (wall), {ours_cpu / lig_cpu:.2f} (CPU)")
 
 trace = {int(r["step"]): (float(r["travel_m"]), float(r["platen_stress_Pa"])) for r in csv.DictReader(open(f"{out}/pebbledem_trace.csv"))}
 H = d["platen_z_m"]
@@ -210,6 +227,7 @@ if diffs:
     print(f"after the first 10 % of the steps: max |diff| {100 * max(diffs):.2f} %, median {100 * statistics.median(diffs):.2f} %, "
           f"mean stress {mean_ours / 1e6:.4f} vs {mean_lig / 1e6:.4f} MPa ({100 * (mean_ours - mean_lig) / mean_lig:+.2f} %)")
 json.dump({"pebbledem_particle_steps_per_s": ours, "liggghts_particle_steps_per_s": lig, "liggghts_runs": rates,
-           "ratio": ours / lig, "threads": threads, "stress_rows": rows,
+           "pebbledem_runs": ours_rates, "pebbledem_per_cpu_s": ours_cpu, "liggghts_per_cpu_s": lig_cpu,
+           "ratio": ours / lig, "ratio_cpu": ours_cpu / lig_cpu, "threads": threads, "stress_rows": rows,
            "max_rel_diff_after_10pct": max(diffs) if diffs else None}, open(f"{out}/comparison.json", "w"), indent=1)
 EOF

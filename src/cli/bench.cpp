@@ -100,7 +100,7 @@ double peak_rss_bytes() {
 // packing) and keeps packing.csv in the cache folder.
 std::filesystem::path cached_packing(const scenario::RunConfig& config) {
   // The key: the effective config's sections that shape the packing, and the time step keys of
-  // [time]; other keys (loading, outputs, new guards) may come and go without repacking.
+  // [time]; other keys (loading, outputs, new guards, the skin) may change without repacking.
   std::string key_text;
   {
     std::stringstream in(io::describe_config(config));
@@ -109,8 +109,9 @@ std::filesystem::path cached_packing(const scenario::RunConfig& config) {
       if (line.rfind('[', 0) == 0) section = line;
       const bool shaping = section == "[bed]" || section == "[material]" || section == "[modulus]" || section == "[contact]" ||
                            section == "[walls]" || section == "[pack]";
+      // The Verlet skin is left out: it changes the cost of a run, not its physics.
       const bool time_key = section == "[time]" && (line.rfind("timestep", 0) == 0 || line.rfind("safety_factor", 0) == 0 ||
-                                                    line.rfind("gravity", 0) == 0 || line.rfind("skin", 0) == 0);
+                                                    line.rfind("gravity", 0) == 0);
       if ((shaping || time_key || line == section) && line.rfind('#', 0) != 0) key_text += line + "\n";
     }
   }
@@ -219,6 +220,8 @@ struct RunResult {
   double platen_stress_Pa = 0;
   std::uint64_t checksum = 0;
   double engine_bytes = 0;
+  double timestep_s = 0, skin_m = 0;
+  std::string timestep_description;
 };
 
 std::uint64_t state_checksum(const dem::ParticleStore& s) {
@@ -232,10 +235,10 @@ std::uint64_t state_checksum(const dem::ParticleStore& s) {
   return h;
 }
 
-RunResult run_once(const scenario::RunConfig& config, const dem::ParticleStore& packing, double platen_start_z, int threads,
+RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing, double platen_start_z, int threads,
                    std::ofstream* trace) {
   omp_set_num_threads(threads);
-  auto setup = scenario::make_compression(config, packing);
+  auto setup = scenario::make_compression(config, std::move(packing));
   dem::Simulation& sim = setup.simulation;
   const auto& frame = setup.frame;
   dem::PlaneWall& platen = sim.walls()[static_cast<std::size_t>(frame.platen)];
@@ -279,6 +282,8 @@ RunResult run_once(const scenario::RunConfig& config, const dem::ParticleStore& 
   }
   RunResult r;
   r.threads = threads;
+  r.timestep_s = sim.settings().timestep_s, r.skin_m = sim.settings().skin_m;
+  r.timestep_description = setup.timestep_description;
   r.wall_s = omp_get_wtime() - start;
   r.cpu_s = process_cpu_s() - cpu_start;
   const dem::PhaseTimes& after = sim.phase_times();
@@ -337,23 +342,22 @@ int bench_command() {
   }
   // Interleave thread counts across repeats so that a change of machine load hits all of them.
   std::vector<std::vector<RunResult>> results(thread_list.size());
-  double timestep = 0, skin = 0;
-  {
-    auto probe = scenario::make_compression(config, packing);
-    timestep = probe.simulation.settings().timestep_s;
-    skin = probe.simulation.settings().skin_m;
-    std::cout << probe.timestep_description << "\n";
-  }
   for (int rep = 0; rep < options.repeats; ++rep)
     for (std::size_t t = 0; t < thread_list.size(); ++t) {
       std::ofstream* trace = rep == 0 && t == 0 && trace_stream.is_open() ? &trace_stream : nullptr;
-      results[t].push_back(run_once(config, packing, start_state.platen_z_m, thread_list[t], trace));
+      // The last run takes the start state itself (no copy kept), so that a single run's peak
+      // memory is what a run of the engine needs (the bench's copy excluded).
+      const bool last = rep + 1 == options.repeats && t + 1 == thread_list.size();
+      results[t].push_back(run_once(config, last ? std::move(packing) : dem::ParticleStore(packing), start_state.platen_z_m,
+                                    thread_list[t], trace));
       const auto& r = results[t].back();
       if (!options.quiet)
         std::cerr << fmt::format("bench: repeat {} threads {}: {:.3f} s, {:.4g} M particle-steps/s\n", rep + 1, r.threads,
                                  r.wall_s, r.particle_steps_per_s / 1e6);
     }
   const double rss_peak = peak_rss_bytes();
+  const double timestep = results[0][0].timestep_s, skin = results[0][0].skin_m;
+  std::cout << results[0][0].timestep_description << "\n";
 
   nlohmann::json j;
   j["pebbles"] = packing.size();

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# The end-to-end benchmark of issue 5: the paper's 8,000-pebble bed A.1 (packed once and cached
+# under results/bench-cache/, then compressed once to the preload stress and cached too), then a
+# fixed number of compression steps with the platen moving at the paper's speed, on 1 and 2
+# threads, median of several alternating repeats. Prints particle-steps per second, the share of
+# time per phase, peak memory per pebble and the final-state checksum (the same for every thread
+# count), with the machine and its load.
+#
+#   bench/bed_compression.sh [BUILD_DIR] [-- extra pebbledem bench options]
+#   e.g. bench/bed_compression.sh build-perf -- --steps 5000 --repeats 5
+#
+# OMP_WAIT_POLICY defaults to passive here: on a machine shared with other work, threads that
+# spin at barriers lose their core to the other processes (docs/performance.md).
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build-perf}
+shift $(( $# >= 1 ? 1 : 0 ))
+[[ ${1:-} == -- ]] && shift
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
+mkdir -p "$here/results"
+echo "== $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; $(date -u +%FT%TZ); load: $(uptime | sed 's/.*load average: //')"
+(cd "$here" && "$build/pebbledem" bench --threads 1,2 --repeats 3 --steps 3000 --warmup 0 \
+   --json results/bed_compression.json "$@")
+echo "== load at the end: $(uptime | sed 's/.*load average: //')"
