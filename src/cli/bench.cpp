@@ -360,7 +360,7 @@ int bench_command() {
   std::cout << results[0][0].timestep_description << "\n";
 
   nlohmann::json j;
-  j["pebbles"] = packing.size();
+  j["pebbles"] = static_cast<std::size_t>(n);
   j["tile"] = tile;
   j["packing"] = packing_file.string();
   j["start_state"] = start_state.csv.string();

@@ -32,12 +32,12 @@ struct MixOnTheFly {
   }
 };
 struct Precomputed {
+  const double* __restrict radius;
   const double* __restrict E_star;
   const double* __restrict G_star;
-  const double* __restrict R_star;
   const double* __restrict sqrt_m_star;
-  PEBBLEDEM_ALWAYS_INLINE ContactPair operator()(std::size_t k, std::size_t /*i*/, std::size_t /*j*/) const {
-    return {E_star[k], G_star[k], R_star[k], sqrt_m_star[k]};
+  PEBBLEDEM_ALWAYS_INLINE ContactPair operator()(std::size_t k, std::size_t i, std::size_t j) const {
+    return {E_star[k], G_star[k], radius[i] * radius[j] / (radius[i] + radius[j]), sqrt_m_star[k]};
   }
 };
 
@@ -119,7 +119,7 @@ PEBBLEDEM_SIMD_CLONES
 void pair_kernel(std::size_t begin, std::size_t end, const ParticleStore& s, const ContactLaw law, double dt,
                  PairContacts& c, const PairConstants& m) {
   pair_kernel_body(begin, end, s, law, dt, c,
-                   Precomputed{m.E_star.data(), m.G_star.data(), m.R_star.data(), m.sqrt_m_star.data()});
+                   Precomputed{s.radius.data(), m.E_star.data(), m.G_star.data(), m.sqrt_m_star.data()});
 }
 
 void rolling_torques(std::size_t begin, std::size_t end, const ParticleStore& s, const ForceSettings& settings,
@@ -129,14 +129,14 @@ void rolling_torques(std::size_t begin, std::size_t end, const ParticleStore& s,
 
 void PairConstants::compute(const ParticleStore& s, const PairContacts& pairs) {
   const std::size_t count = pairs.size();
-  for (auto* v : {&E_star, &G_star, &R_star, &sqrt_m_star}) v->resize(count);
+  for (auto* v : {&E_star, &G_star, &sqrt_m_star}) v->resize(count);
   const MixOnTheFly mix{s.radius.data(), s.elastic_compliance.data(), s.shear_compliance.data(), s.mass.data()};
   const auto n = static_cast<std::ptrdiff_t>(count);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
     const auto k = static_cast<std::size_t>(kk);
     const ContactPair p = mix(k, pairs.first[k], pairs.second[k]);
-    E_star[k] = p.E_star, G_star[k] = p.G_star, R_star[k] = p.R_star, sqrt_m_star[k] = p.sqrt_m_star;
+    E_star[k] = p.E_star, G_star[k] = p.G_star, sqrt_m_star[k] = p.sqrt_m_star;
   }
 }
 

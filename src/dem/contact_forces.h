@@ -20,13 +20,14 @@ struct ForceSettings {
   double gravity_z = -9.81;  // [m/s2]
 };
 
-// Per-pair material terms of the current Verlet list: E* = 1/(C_i + C_j), G*, R* and sqrt(m*), mixed
-// from the two pebbles' own values once per list build instead of at every step (four divisions
-// and a square root less per contact, and 6 fewer per-pebble values read). Derived data, not
-// state: rebuilt whenever the list or the pebbles' properties change (after changing a pebble's
-// E, nu, radius or density: ParticleStore::refresh_derived, then Simulation::invalidate_neighbors).
+// Per-pair material terms of the current Verlet list: E* = 1/(C_i + C_j), G* and sqrt(m*), mixed
+// from the two pebbles' own values once per list build instead of at every step (three divisions
+// and a square root less per contact, and 6 fewer per-pebble values read; R* is left to the kernel,
+// which has both radii at hand: one division for 8 bytes a pair). Derived data, not state: rebuilt
+// whenever the list or the pebbles' properties change (after changing a pebble's E, nu, radius or
+// density: ParticleStore::refresh_derived, then Simulation::invalidate_neighbors).
 struct PairConstants {
-  std::vector<double> E_star, G_star, R_star, sqrt_m_star;
+  std::vector<double> E_star, G_star, sqrt_m_star;
   void compute(const ParticleStore& store, const PairContacts& pairs);
   std::size_t size() const { return E_star.size(); }
 };

@@ -153,17 +153,21 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
       }
     }
   }
-  std::size_t total = 0;
-  for (int t = 0; t < used_threads; ++t) total += thread_first_[static_cast<std::size_t>(t)].size();
-  pairs.resize(total, rolling_);
-  std::size_t at = 0;
-  for (int t = 0; t < used_threads; ++t) {
-    const auto& f = thread_first_[static_cast<std::size_t>(t)];
-    const auto& g = thread_second_[static_cast<std::size_t>(t)];
-    std::copy(f.begin(), f.end(), pairs.first.begin() + static_cast<std::ptrdiff_t>(at));
-    std::copy(g.begin(), g.end(), pairs.second.begin() + static_cast<std::ptrdiff_t>(at));
-    at += f.size();
+  // Concatenate in thread order into thread 0's lists and hand those to the pair list (a swap, no
+  // second copy of the indices), then free the scratch: memory peaks at rebuilds.
+  auto& first0 = thread_first_[0];
+  auto& second0 = thread_second_[0];
+  for (int t = 1; t < used_threads; ++t) {
+    auto& f = thread_first_[static_cast<std::size_t>(t)];
+    auto& g = thread_second_[static_cast<std::size_t>(t)];
+    first0.insert(first0.end(), f.begin(), f.end());
+    second0.insert(second0.end(), g.begin(), g.end());
+    std::vector<std::uint32_t>().swap(f), std::vector<std::uint32_t>().swap(g);
   }
+  const std::size_t total = first0.size();
+  pairs.first.swap(first0), pairs.second.swap(second0);
+  std::vector<std::uint32_t>().swap(first0), std::vector<std::uint32_t>().swap(second0);
+  pairs.resize(total, rolling_);
   // Per-pebble gather lists, filled in pair order (deterministic).
   std::vector<std::uint32_t> count(n + 1, 0);
   for (std::size_t k = 0; k < total; ++k) {
