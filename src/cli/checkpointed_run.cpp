@@ -96,13 +96,17 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
                            result.bed_height_at_contact_m * 1e3);
   const auto& config = *in.config;
   if (config.load.mode == scenario::LoadMode::cycle) {
-    std::cout << fmt::format("strain at {:.3g} MPa: {:.3f} % (from first contact {:.3f} %), residual strain {:.3f} %\n",
+    std::cout << fmt::format("strain at {:.3g} MPa: {:.3f} % (from first contact {:.3f} %), residual strain {:.3f} % (at the seating stress; {:.3f} % fully unloaded)\n",
                              result.peak_stress_Pa / 1e6, 100 * result.strain_at_peak, 100 * result.strain_at_peak_from_contact,
-                             100 * result.residual_strain);
+                             100 * result.residual_strain, 100 * result.strain_at_unloaded);
     std::cout << fmt::format("max contact force at peak {:.3g} N\n", result.max_contact_force_N);
   }
   std::cout << fmt::format("inertial number (max on loading above seating) {:.2e}: {}\n", result.max_inertial_number,
                            result.max_inertial_number < 1e-3 ? "quasi-static" : "NOT quasi-static (I >= 1e-3): lower the platen speed");
+  if (result.timestep_changes > 0)
+    std::cout << fmt::format("time step {:.3g} to {:.3g} s: lowered under load {} times by the contact-network check "
+                             "(smallest critical step {:.3g} s; docs/physics.md)\n",
+                             result.min_timestep_s, result.max_timestep_s, result.timestep_changes, result.min_critical_timestep_s);
   std::cout << fmt::format("{} steps in {:.1f} s: {:.3g} particle-steps/s on {} threads\n", result.steps, result.wall_time_s,
                            result.particle_steps_per_s, in.threads);
   std::cout << "wrote " << in.dir.string() << "/{stress_strain.csv,contacts_at_peak.csv,summary.json,particles.csv,...}\n";

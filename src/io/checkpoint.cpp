@@ -120,8 +120,11 @@ template <class A>
 void serialize(A& a, scenario::CompressionResult& r) {
   for (double* d : {&r.bed_height_at_contact_m, &r.bed_height_at_seating_m, &r.peak_stress_Pa, &r.strain_at_peak,
                     &r.strain_at_peak_from_contact, &r.residual_strain, &r.max_contact_force_N, &r.max_inertial_number,
-                    &r.simulated_time_s, &r.wall_time_s, &r.particle_steps_per_s})
+                    &r.simulated_time_s, &r.wall_time_s, &r.particle_steps_per_s, &r.min_timestep_s, &r.max_timestep_s,
+                    &r.min_critical_timestep_s, &r.strain_at_unloaded})
     serialize(a, *d);
+  serialize(a, r.residual_recorded);
+  serialize(a, r.timestep_changes);
   serialize(a, r.reached_peak), serialize(a, r.unloaded), serialize(a, r.peak), serialize(a, r.steps);
   serialize(a, r.crushed_pebbles), serialize(a, r.samples), serialize(a, r.snapshots);
 }
@@ -135,6 +138,7 @@ void serialize(A& a, scenario::CompressionState& s) {
   serialize(a, s.last_row_stress_Pa), serialize(a, s.last_row_z_m), serialize(a, s.before_seating);
   serialize(a, s.crushed_by_id), serialize(a, s.crushed_count), serialize(a, s.snapshot_times_s);
   serialize(a, s.wall_work_J), serialize(a, s.initial_energy_J), serialize(a, s.wall_time_s), serialize(a, s.finished);
+  serialize(a, s.base_timestep_s);
   serialize(a, s.result);
 }
 
@@ -190,7 +194,7 @@ std::string validate_programme(const Checkpoint& c) {
     return "the crushed flags do not cover the pebbles";
   if (s.snapshot_times_s.size() != s.result.snapshots) return "snapshot count and times disagree";
   if (!finite_all({s.mean_diameter_m, s.mean_density_kg_m3, s.bottom_m, s.height_at_contact_m, s.height_at_seating_m,
-                   s.hold_started_s, s.last_row_stress_Pa, s.last_row_z_m, s.wall_work_J, s.initial_energy_J, s.wall_time_s}))
+                   s.hold_started_s, s.last_row_stress_Pa, s.last_row_z_m, s.wall_work_J, s.initial_energy_J, s.wall_time_s, s.base_timestep_s}))
     return "non-finite programme values";
   for (const auto& sample : s.before_seating)
     if (!valid_phase(sample.phase)) return "a held-back row has an unknown phase";

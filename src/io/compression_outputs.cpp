@@ -151,7 +151,8 @@ void CompressionFiles::finish(const dem::Simulation& sim, const scenario::Compre
 
   summary["strain_at_peak"] = result.strain_at_peak;
   summary["strain_at_peak_from_contact"] = result.strain_at_peak_from_contact;
-  summary["residual_strain"] = result.residual_strain;
+  summary["residual_strain"] = result.residual_strain;  // at the seating stress on unloading
+  summary["strain_at_unloaded"] = result.strain_at_unloaded;
   summary["peak_stress_Pa"] = result.peak_stress_Pa;
   summary["max_contact_force_N"] = result.max_contact_force_N;
   summary["bed_height_at_contact_m"] = result.bed_height_at_contact_m;
@@ -163,6 +164,10 @@ void CompressionFiles::finish(const dem::Simulation& sim, const scenario::Compre
   summary["simulated_time_s"] = result.simulated_time_s;
   summary["wall_time_s"] = result.wall_time_s;
   summary["particle_steps_per_s"] = result.particle_steps_per_s;
+  summary["timestep_min_s"] = result.min_timestep_s;
+  summary["timestep_max_s"] = result.max_timestep_s;
+  summary["timestep_changes"] = result.timestep_changes;
+  summary["network_critical_timestep_min_s"] = result.min_critical_timestep_s;
   summary["stress_strain_rows"] = result.samples;
   summary["crushed_during_loading"] = result.crushed_pebbles;
   summary["vtu_snapshots"] = snapshots_.size();

@@ -187,6 +187,8 @@ std::vector<SectionSpec> build_schema() {
                    real("gravity", D::acceleration, non_negative(), PEBBLEDEM_FIELD(time.gravity_m_s2)),
                    real("skin_fraction", D::none, positive(), PEBBLEDEM_FIELD(time.skin_fraction)),
                    real("max_overlap_fraction", D::none, left_open(0.0, 1.0), PEBBLEDEM_FIELD(time.max_overlap_fraction)),
+                   integer("stability_check_steps", K::count, closed(0, 1'000'000'000), PEBBLEDEM_FIELD(time.stability_check_steps)),
+                   real("stability_safety_factor", D::none, left_open(0.0, 1.0), PEBBLEDEM_FIELD(time.stability_safety_factor)),
                }});
   s.push_back({"output",
                {

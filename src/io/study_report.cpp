@@ -159,8 +159,8 @@ void write_report(const fs::path& dir, const scenario::StudyConfig& study, const
         "(mean force = stress x area / contacts) and barely fall with E. Our set B beds therefore predict as many or more "
         "crushed pebbles than set A (table above), where the paper reports fewer; its Table 1 has no error bars, and "
         "the strength draws alone spread our numbers by the sd shown.\n";
-  md += "- **Residual strain.** Our dense frictionless-compacted beds unload almost elastically (residual strain near "
-        "zero or slightly negative: the bed ends above its 5 kPa seating height). The paper's 1.2 % residual strain "
+  md += "- **Residual strain.** Our dense frictionless-compacted beds unload almost elastically (small residual strain, "
+        "read where unloading crosses the 5 kPa seating stress). The paper's 1.2 % residual strain "
         "points to a looser initial packing that compacts irreversibly; `[pack] target_packing_fraction` and "
         "`method = \"pour\"` give looser beds.\n";
   write_file_atomically(dir / "report.md", md);

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "common/error.h"
+#include "dem/network_stability.h"
 #include "dem/timestep.h"
 #include "analysis/crush_prediction.h"
 #include "physics/damping.h"
@@ -83,6 +84,8 @@ CompressionRun::CompressionRun(CompressionSetup& setup, const RunConfig& config,
   if (platen && load.mode == LoadMode::cycle) sim_.walls()[frame_.platen].velocity = speed;
   st.last_row_z_m = platen ? platen_z(*platen) : 0.0;
   st.initial_energy_J = available_energy(sim_);
+  st.base_timestep_s = dt;
+  st.result.min_timestep_s = st.result.max_timestep_s = dt;
   constants();
 
   // The state at the start: a packing that already breaks a guard (pebbles placed overlapping or
@@ -208,6 +211,8 @@ void CompressionRun::step() {
   if (config_.strength.during_loading != CrushResponse::none && st.phase == "loading" && k % kCrushCheckEvery == 0)
     handle_crushing();
   if (k % guard_every == 0 || !forces_and_velocities_finite(sim_)) check_guards();
+  if (config_.time.stability_check_steps > 0 && load.mode != LoadMode::none && k % config_.time.stability_check_steps == 0)
+    check_network_stability();
 
   dem::PlaneWall* platen = frame_.platen >= 0 ? &sim_.walls()[frame_.platen] : nullptr;
   const double stress = platen ? platen_stress(sim_, frame_) : 0.0;
@@ -237,6 +242,10 @@ void CompressionRun::step() {
                                         "the bed is too soft or the target too high",
                                         st.height_at_contact_m - h, load.max_stress_Pa));
     if (load.mode == LoadMode::cycle) {
+      if (st.phase == "unloading" && !st.result.residual_recorded && stress <= load.seating_stress_Pa) {
+        st.result.residual_strain = (st.height_at_seating_m - h) / st.height_at_seating_m;
+        st.result.residual_recorded = true;
+      }
       if (st.phase == "loading" && stress >= load.max_stress_Pa) {
         CompressionSample peak = make_sample();
         auto& r = st.result;
@@ -257,7 +266,8 @@ void CompressionRun::step() {
       } else if (st.phase == "unloading" &&
                  (stress <= 1e-4 * load.max_stress_Pa || sim_.wall_loads()[frame_.platen].contacts == 0)) {
         const CompressionSample last = make_sample();
-        st.result.residual_strain = last.strain;
+        st.result.strain_at_unloaded = last.strain;
+        if (!st.result.residual_recorded) st.result.residual_strain = last.strain, st.result.residual_recorded = true;
         st.result.unloaded = true;
         emit(last);
         sample_now = false;
@@ -280,6 +290,36 @@ void CompressionRun::step() {
   }
   if (k % 500 == 0) report_progress(stress);
   if (k >= st.max_steps) st.finished = true;
+}
+
+// The a-priori step is chosen for one impact; a loaded pebble has many stiff, heavily damped
+// contacts at once and needs a smaller one (dem/network_stability.h). Between checks the load
+// changes by a fraction of a percent, which the safety factor covers.
+void CompressionRun::check_network_stability() {
+  CompressionState& st = state_;
+  const auto est = dem::estimate_network_stability(sim_.particles(), sim_.pair_contacts(), sim_.wall_contacts(), sim_.walls(),
+                                                   sim_.settings().forces);
+  if (!std::isfinite(est.critical_timestep_s)) return;
+  auto& r = st.result;
+  r.min_critical_timestep_s = r.min_critical_timestep_s > 0 ? std::min(r.min_critical_timestep_s, est.critical_timestep_s)
+                                                            : est.critical_timestep_s;
+  double& dt = sim_.settings().timestep_s;
+  if (config_.time.timestep_s > 0) {  // the user's step is kept, but not silently
+    if (dt > est.critical_timestep_s && !warned_unstable_) {
+      progress_.warn(fmt::format("warning: step {}: the time step {:.3g} s set by [time] timestep is above the critical step "
+                                    "{:.3g} s of the loaded contact network; expect a blow-up of the rotations (set timestep = 0 "
+                                    "to let pebbledem adapt it)",
+                                    sim_.step_count(), dt, est.critical_timestep_s));
+      warned_unstable_ = true;
+    }
+    return;
+  }
+  const double wanted = std::min(st.base_timestep_s, config_.time.stability_safety_factor * est.critical_timestep_s);
+  if (wanted == dt) return;
+  dt = wanted;
+  ++r.timestep_changes;
+  r.min_timestep_s = std::min(r.min_timestep_s, dt);
+  r.max_timestep_s = std::max(r.max_timestep_s, dt);
 }
 
 void CompressionRun::report_progress(double stress) {

@@ -41,7 +41,13 @@ struct CompressionResult {
   double peak_stress_Pa = 0;
   double strain_at_peak = 0;
   double strain_at_peak_from_contact = 0;
+  // Residual strain: where unloading crosses the seating stress again (the strain origin, as a lab
+  // oedometer reads it). Below the seating stress the bed springs back further, through contacts
+  // that carried almost nothing on loading; strain_at_unloaded is the value at the end of
+  // unloading (stress 1e-4 of the peak or the platen free), for the record.
   double residual_strain = 0;
+  double strain_at_unloaded = 0;
+  bool residual_recorded = false;
   double max_contact_force_N = 0;   // at peak
   double max_inertial_number = 0;   // loading branch, above the seating stress
   bool reached_peak = false;
@@ -52,6 +58,11 @@ struct CompressionResult {
   double wall_time_s = 0;
   double particle_steps_per_s = 0;
   std::size_t crushed_pebbles = 0;  // during loading (strength.during_loading != none)
+  // The time step over the run: the contact-network check lowers it under load ([time]
+  // stability_check_steps) and raises it back, never above the a-priori step.
+  double min_timestep_s = 0, max_timestep_s = 0;
+  std::uint64_t timestep_changes = 0;
+  double min_critical_timestep_s = 0;  // smallest critical step of the loaded network seen (0: never checked)
   std::size_t samples = 0;
   std::size_t snapshots = 0;
 };
@@ -89,6 +100,7 @@ struct CompressionState {
   double initial_energy_J = 0;        // kinetic + available potential energy at the start
   double wall_time_s = 0;             // spent in earlier sessions of a resumed run
   bool finished = false;
+  double base_timestep_s = 0;         // the a-priori step the network check never exceeds
   CompressionResult result;           // as far as it goes
 };
 
@@ -126,6 +138,7 @@ class CompressionRun {
   void handle_crushing();
   void check_guards();
   void report_progress(double stress);
+  void check_network_stability();
 
   dem::Simulation& sim_;
   const analysis::OedometerFrame& frame_;
@@ -137,6 +150,7 @@ class CompressionRun {
   // Derived from the config and the state's constants (not saved).
   double servo_gain_ = 0, max_travel_ = 0, stress_quantum_ = 0, travel_quantum_ = 0;
   GuardLimits limits_;
+  bool warned_unstable_ = false;  // the user's fixed step was found unstable (warned once)
   // The guards' last good state (buffers reused from check to check).
   dem::SimulationState good_sim_;
   CompressionState good_run_;

@@ -100,6 +100,12 @@ struct TimeConfig {
   // Numerical guard: an overlap above this fraction of the smaller radius stops the run (a time
   // step too large or a platen too fast). 10 %: set-B pebbles of 2 GPa reach 5 % at 6 MPa.
   double max_overlap_fraction = 0.1;
+  // Stability of the loaded contact network (dem/network_stability.h): every this many steps of a
+  // loading programme the step is set to min(the a-priori step, stability_safety_factor x the
+  // critical step of the current contacts). 0 switches it off. Only for a derived step
+  // (timestep_s = 0); a step set by the user is kept and a warning printed if it is unstable.
+  std::size_t stability_check_steps = 1000;
+  double stability_safety_factor = 0.8;
 };
 
 struct OutputConfig {

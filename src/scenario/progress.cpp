@@ -25,6 +25,10 @@ void ProgressReporter::update(const ProgressState& s, bool force) {
                    .c_str());
 }
 
+void ProgressReporter::warn(const std::string& message) const {
+  std::fprintf(stderr, "%s\n", fmt::format("[{}] {}", label_, message).c_str());
+}
+
 void ProgressReporter::finish(const std::string& message) {
   if (quiet_) return;
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();

@@ -20,6 +20,8 @@ class ProgressReporter {
   ProgressReporter(std::string label, bool quiet, double interval_s = 2.0);
   void update(const ProgressState& state, bool force = false);
   void finish(const std::string& message);
+  // A warning on stderr, printed even when quiet (it is not progress).
+  void warn(const std::string& message) const;
   bool quiet() const { return quiet_; }
 
  private:
