@@ -1,0 +1,72 @@
+// The contact-network time-step check on a loaded bed (docs/physics.md 3.2): the small bed (600
+// pebbles) taken to the paper's 6 MPa and back at the paper's platen speed, once with the
+// a-priori step kept ([time] stability_check_steps = 0) and once with the default check.
+//
+// Measured (Release, one thread, 28 s CPU): with the a-priori step 4.41e-8 s the rotations of
+// the most loaded pebbles go unstable on unloading, and the largest kinetic energy on unloading
+// is 50x that of the bed's own affine motion at 1 MPa (about 6e-9 J); with the check the step
+// drops to 2.7e-8 s under load and the ratio is 1.5. Bounds: above 15x without the check (the bed
+// is loaded enough for the instability to matter), below 4x with it.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+
+#include "scenario/compression.h"
+#include "scenario/packing.h"
+#include "small_bed.h"
+
+using namespace pebbledem;
+
+namespace {
+
+struct EnergyTrace : scenario::CompressionObserver {
+  double affine = 0;        // kinetic energy at the first loading row above 1 MPa (affine motion)
+  double max_unloading = 0;
+  void on_sample(const scenario::CompressionSample& s) override {
+    if (s.phase == "loading" && affine == 0 && s.bed.platen_stress_Pa > 1e6) affine = s.bed.kinetic_energy_J;
+    if (s.phase == "unloading") max_unloading = std::max(max_unloading, s.bed.kinetic_energy_J);
+  }
+};
+
+struct Outcome {
+  double energy_ratio;  // largest kinetic energy on unloading over the affine level
+  scenario::CompressionResult result;
+};
+
+Outcome cycle(const scenario::RunConfig& config, const dem::ParticleStore& packing) {
+  scenario::ProgressReporter quiet("test", true);
+  auto setup = scenario::make_compression(config, packing);
+  EnergyTrace trace;
+  auto result = scenario::run_compression(setup, config, trace, quiet);
+  return {trace.affine > 0 ? trace.max_unloading / trace.affine : 0.0, result};
+}
+
+}  // namespace
+
+TEST(LoadedNetworkStability, CheckKeepsTheUnloadingBedCalm) {
+  auto config = scenes::small_bed_config();
+  config.load.max_stress_Pa = 6e6;
+  config.load.platen_velocity_m_s = 0.02;
+  config.output.stress_rows = 400;
+  scenario::ProgressReporter quiet("test", true);
+  const auto packed = scenario::pack_bed(config, quiet);
+  ASSERT_TRUE(packed.settled);
+
+  auto fixed = config;
+  fixed.time.stability_check_steps = 0;
+  const Outcome without = cycle(fixed, packed.particles);
+  const Outcome with = cycle(config, packed.particles);
+  std::printf("[ measured ] unloading kinetic energy / affine level: %.1f with the a-priori step, %.1f with the check "
+              "(step %.3g to %.3g s, %llu changes, smallest critical %.3g s); strain at 6 MPa %.4f %% vs %.4f %%\n",
+              without.energy_ratio, with.energy_ratio, with.result.min_timestep_s, with.result.max_timestep_s,
+              static_cast<unsigned long long>(with.result.timestep_changes), with.result.min_critical_timestep_s,
+              100 * without.result.strain_at_peak, 100 * with.result.strain_at_peak);
+  ASSERT_TRUE(without.result.reached_peak && with.result.reached_peak && with.result.unloaded);
+  EXPECT_GT(without.energy_ratio, 15.0);
+  EXPECT_LT(with.energy_ratio, 4.0);
+  // The check lowers the step under load and never raises it above the a-priori one.
+  EXPECT_GT(with.result.timestep_changes, 0u);
+  EXPECT_LT(with.result.min_timestep_s, 0.8 * with.result.max_timestep_s);
+  EXPECT_DOUBLE_EQ(without.result.min_timestep_s, without.result.max_timestep_s);
+}
