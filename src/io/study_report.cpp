@@ -101,6 +101,70 @@ double set_mean(const std::vector<StudyBedResult>& results, const std::string& s
   return n ? sum / n : NAN;
 }
 
+// A bed's replicates (the same config on packing seeds seed, seed + 1, ...): means and sample
+// standard deviations over the seeds, so that packing variability is measured, not guessed.
+struct ReplicateStats {
+  std::string set;
+  std::vector<std::uint64_t> seeds;
+  std::vector<double> strain, crushed, draw_sd;
+};
+
+double mean_of(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? NAN : s / static_cast<double>(v.size());
+}
+
+double sd_of(const std::vector<double>& v) {
+  if (v.size() < 2) return NAN;
+  const double m = mean_of(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+std::string replicate_section(const std::vector<StudyBedResult>& results) {
+  std::map<std::string, ReplicateStats> by_label;
+  std::vector<std::string> order;
+  for (const auto& r : results) {
+    auto [it, fresh] = by_label.try_emplace(r.label);
+    if (fresh) order.push_back(r.label);
+    it->second.set = r.set;
+    it->second.seeds.push_back(r.seed);
+    it->second.strain.push_back(100 * r.strain_at_peak);
+    it->second.crushed.push_back(r.crush.mean_crushed_percent);
+    it->second.draw_sd.push_back(r.crush.sd_crushed_percent);
+  }
+  std::string md = "## Replicate beds: packing variability\n\n"
+                   "Each bed was packed and loaded on several packing seeds. Spread over the seeds (sample sd) against the "
+                   "spread of the W draws on one packing:\n\n"
+                   "| Bed | seeds | strain at peak [%] mean +- sd over seeds | predicted crushed [%] mean +- sd over seeds | "
+                   "sd over the W draws (mean) [%] |\n|---|---|---|---|---|\n";
+  for (const auto& label : order) {
+    const auto& s = by_label[label];
+    md += fmt::format("| {} | {} | {:.3f} +- {:.3f} | {:.3f} +- {:.3f} | {:.3f} |\n", label, s.seeds.size(), mean_of(s.strain),
+                      sd_of(s.strain), mean_of(s.crushed), sd_of(s.crushed), mean_of(s.draw_sd));
+  }
+  md += "\nDifferences between the paired beds, against the standard error of the difference of the seed means "
+        "(se = sqrt(sd_a^2/n_a + sd_b^2/n_b), packing and strength variability together):\n\n"
+        "| Pair | strain difference [%] (se) | resolved? | crushed difference [%] (se) | resolved? |\n|---|---|---|---|---|\n";
+  const auto se = [](const ReplicateStats& a, const ReplicateStats& b, const std::vector<double> ReplicateStats::*field) {
+    const auto& va = a.*field;
+    const auto& vb = b.*field;
+    return std::sqrt(sd_of(va) * sd_of(va) / static_cast<double>(va.size()) + sd_of(vb) * sd_of(vb) / static_cast<double>(vb.size()));
+  };
+  for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{{"A.1", "B.1"}, {"A.2", "B.2"}, {"A.3", "B.3"}}) {
+    if (!by_label.count(a) || !by_label.count(b)) continue;
+    const auto& ra = by_label[a];
+    const auto& rb = by_label[b];
+    const double ds = mean_of(ra.strain) - mean_of(rb.strain), dc = mean_of(ra.crushed) - mean_of(rb.crushed);
+    const double ss = se(ra, rb, &ReplicateStats::strain), sc = se(ra, rb, &ReplicateStats::crushed);
+    md += fmt::format("| {} - {} | {:+.3f} ({:.3f}) | {} | {:+.3f} ({:.3f}) | {} |\n", a, b, ds, ss,
+                      std::fabs(ds) > 2 * ss ? "yes (> 2 se)" : "no", dc, sc, std::fabs(dc) > 2 * sc ? "yes (> 2 se)" : "no");
+  }
+  return md + "\n";
+}
+
 void write_report(const fs::path& dir, const scenario::StudyConfig& study, const scenario::StudyOptions& options,
                   const std::vector<StudyBedResult>& results, double wall_time_s) {
   std::string md = "# " + (study.title.empty() ? std::string("Study") : study.title) + "\n\n";
@@ -123,10 +187,12 @@ void write_report(const fs::path& dir, const scenario::StudyConfig& study, const
   std::string table = read_text_file(dir / "table1.md");
   md += table + "\n";
   md += "The crushed percentage is the mean +- standard deviation over the W draws on the same peak contacts: it measures "
-        "the strength sampling only. Packing variability needs replicate beds (`[study] replicates`).\n\n";
+        "the strength sampling only.";
+  md += study.replicates > 1 ? " Packing variability: the replicate beds below.\n\n"
+                             : " Packing variability needs replicate beds (`[study] replicates`).\n\n";
   // Whether the A/B differences exceed the draw noise, pair by pair.
   std::map<std::string, const StudyBedResult*> by_label;
-  for (const auto& r : results) by_label[r.label] = &r;
+  for (const auto& r : results) by_label.try_emplace(r.label, &r);  // with replicates: the first seed
   md += "| Pair | crushed difference [%] | combined sd [%] | resolved by the draws? |\n|---|---|---|---|\n";
   for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{{"A.1", "B.1"}, {"A.2", "B.2"}, {"A.3", "B.3"}}) {
     if (!by_label.count(a) || !by_label.count(b)) continue;
@@ -136,7 +202,9 @@ void write_report(const fs::path& dir, const scenario::StudyConfig& study, const
     const double sd = std::hypot(ra.crush.sd_crushed_percent, rb.crush.sd_crushed_percent);
     md += fmt::format("| {} - {} | {:+.2f} | {:.2f} | {} |\n", a, b, diff, sd, std::fabs(diff) > 2 * sd ? "yes (> 2 sd)" : "no");
   }
-  md += "\n## Why our numbers differ from the paper's\n\n";
+  md += "\n";
+  if (study.replicates > 1) md += replicate_section(results);
+  md += "## Why our numbers differ from the paper's\n\n";
   const double mean_e_b = set_mean(results, "B", &StudyBedResult::realised_mean_E_Pa) / 1e9;
   const double truncated = set_mean(results, "B", &StudyBedResult::truncated_mass);
   md += fmt::format(
