@@ -124,6 +124,7 @@ void pair_kernel(std::size_t begin, std::size_t end, const ParticleStore& s, con
 
 void rolling_torques(std::size_t begin, std::size_t end, const ParticleStore& s, const ForceSettings& settings,
                      PairContacts& c);
+void first_runs(const PairContacts& pairs, std::size_t n, std::vector<std::uint32_t>& start);
 
 }  // namespace
 
@@ -138,6 +139,7 @@ void PairConstants::compute(const ParticleStore& s, const PairContacts& pairs) {
     const ContactPair p = mix(k, pairs.first[k], pairs.second[k]);
     E_star[k] = p.E_star, G_star[k] = p.G_star, sqrt_m_star[k] = p.sqrt_m_star;
   }
+  first_runs(pairs, s.size(), first_start);
 }
 
 void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, double dt, PairContacts& c) {
@@ -265,22 +267,36 @@ void compute_wall_forces(const ParticleStore& s, const std::vector<PlaneWall>& w
 
 namespace {
 
-// Pebble p's force and torque: gravity, its pair terms in gather order (increasing pair index),
-// its wall contacts; then, when half > 0, the second half kick of velocity Verlet (as dem::kick).
-PEBBLEDEM_ALWAYS_INLINE void gather_one(std::size_t p, ParticleStore& s, const PairContacts& pairs, const WallContacts& walls,
-                                        const ForceSettings& settings, bool pair_rolling, bool wall_rolling, double half) {
+// Pebble p's force and torque: gravity, its pair terms in increasing pair index (first the pairs
+// whose second it owns, through its gather list: those lie in earlier pebbles' runs; then its own
+// run as first), its wall contacts; then, when half > 0, the second half kick of velocity Verlet
+// (as dem::kick).
+PEBBLEDEM_ALWAYS_INLINE void gather_one(std::size_t p, ParticleStore& s, const PairContacts& pairs, const std::uint32_t* first_start,
+                                        const WallContacts& walls, const ForceSettings& settings, bool pair_rolling,
+                                        bool wall_rolling, double half) {
   const double r = s.radius[p];
+  const double* __restrict pfx = pairs.force_x.data();
+  const double* __restrict pfy = pairs.force_y.data();
+  const double* __restrict pfz = pairs.force_z.data();
+  const double* __restrict pov = pairs.overlap.data();
+  const double* __restrict pax = pairs.arm_x.data();
+  const double* __restrict pay = pairs.arm_y.data();
+  const double* __restrict paz = pairs.arm_z.data();
   double fx = 0, fy = 0, fz = s.mass[p] * settings.gravity_z;
   double tx = 0, ty = 0, tz = 0;
+  // Torque -(r - delta/2) (n x F_t) on both pebbles: n and F_t both flip for the second one.
   for (std::uint32_t e = pairs.gather_start[p]; e < pairs.gather_start[p + 1]; ++e) {
-    const std::uint32_t entry = pairs.gather_index[e];
-    const std::size_t k = entry >> 1;
-    const double sign = (entry & 1u) ? -1.0 : 1.0;  // the second pebble feels the opposite force
-    fx += sign * pairs.force_x[k], fy += sign * pairs.force_y[k], fz += sign * pairs.force_z[k];
-    // Torque -(r - delta/2) (n x F_t) on both pebbles: n and F_t both flip for the second one.
-    const double arm = r - 0.5 * pairs.overlap[k];
-    tx -= arm * pairs.arm_x[k], ty -= arm * pairs.arm_y[k], tz -= arm * pairs.arm_z[k];
-    if (pair_rolling) tx += sign * pairs.roll_x[k], ty += sign * pairs.roll_y[k], tz += sign * pairs.roll_z[k];
+    const std::size_t k = pairs.gather_index[e];
+    fx -= pfx[k], fy -= pfy[k], fz -= pfz[k];  // the second pebble feels the opposite force
+    const double arm = r - 0.5 * pov[k];
+    tx -= arm * pax[k], ty -= arm * pay[k], tz -= arm * paz[k];
+    if (pair_rolling) tx -= pairs.roll_x[k], ty -= pairs.roll_y[k], tz -= pairs.roll_z[k];
+  }
+  for (std::size_t k = first_start[p]; k < first_start[p + 1]; ++k) {
+    fx += pfx[k], fy += pfy[k], fz += pfz[k];
+    const double arm = r - 0.5 * pov[k];
+    tx -= arm * pax[k], ty -= arm * pay[k], tz -= arm * paz[k];
+    if (pair_rolling) tx += pairs.roll_x[k], ty += pairs.roll_y[k], tz += pairs.roll_z[k];
   }
   for (std::uint32_t e = walls.gather_start[p]; e < walls.gather_start[p + 1]; ++e) {
     const std::size_t k = walls.gather_index[e];
@@ -298,14 +314,22 @@ PEBBLEDEM_ALWAYS_INLINE void gather_one(std::size_t p, ParticleStore& s, const P
   }
 }
 
+void first_runs(const PairContacts& pairs, std::size_t n, std::vector<std::uint32_t>& start) {
+  start.assign(n + 1, 0);
+  for (std::size_t k = 0; k < pairs.size(); ++k) ++start[pairs.first[k] + 1];
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+}
+
 }  // namespace
 
 void gather_forces(ParticleStore& s, const PairContacts& pairs, const WallContacts& walls, const ForceSettings& settings) {
   const bool pair_rolling = !pairs.roll_x.empty(), wall_rolling = !walls.roll_x.empty();
+  std::vector<std::uint32_t> first_start;
+  first_runs(pairs, s.size(), first_start);
   const auto n = static_cast<std::ptrdiff_t>(s.size());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t p = 0; p < n; ++p)
-    gather_one(static_cast<std::size_t>(p), s, pairs, walls, settings, pair_rolling, wall_rolling, 0.0);
+    gather_one(static_cast<std::size_t>(p), s, pairs, first_start.data(), walls, settings, pair_rolling, wall_rolling, 0.0);
 }
 
 void evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<ImageOffset>* refresh_offsets,
@@ -342,7 +366,8 @@ void evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
     sum_wall_loads(walls, wc, loads);
     // Each pebble's sum in its fixed gather order, and the second half kick with it.
 #pragma omp for schedule(dynamic, 512)
-    for (std::size_t p = 0; p < n; ++p) gather_one(p, s, c, wc, settings, pair_rolling, gather_wall_rolling, 0.5 * kick_dt);
+    for (std::size_t p = 0; p < n; ++p)
+      gather_one(p, s, c, constants.first_start.data(), wc, settings, pair_rolling, gather_wall_rolling, 0.5 * kick_dt);
   }
   const double t3 = omp_get_wtime();
   times.ghosts_s += t1 - t0, times.contacts_s += t2 - t1, times.sums_s += t3 - t2;

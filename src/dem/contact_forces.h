@@ -1,6 +1,7 @@
 #pragma once
 // The force loops: evaluate every candidate contact (pebble-pebble and pebble-wall) with the
 // Hertz-Mindlin evaluator, store per-contact results, then gather them per pebble in a fixed order.
+#include <cstdint>
 #include <vector>
 
 #include "dem/contact_list.h"
@@ -28,6 +29,9 @@ struct ForceSettings {
 // density: ParticleStore::refresh_derived, then Simulation::invalidate_neighbors).
 struct PairConstants {
   std::vector<double> E_star, G_star, sqrt_m_star;
+  // The pairs of owned pebble p as `first`: [first_start[p], first_start[p + 1]) (the list is
+  // sorted by first), for the ordered sums per pebble.
+  std::vector<std::uint32_t> first_start;
   void compute(const ParticleStore& store, const PairContacts& pairs);
   std::size_t size() const { return E_star.size(); }
 };

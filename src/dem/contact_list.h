@@ -2,8 +2,9 @@
 // Candidate contacts from the Verlet list, with their history and last forces, in flat arrays.
 // Pebble-pebble pairs form a half list: each physical pair once, `first` an owned pebble, `second`
 // an owned pebble or a ghost image whose owner has a larger index. Forces are computed per pair,
-// stored, then summed per pebble through `gather` in a fixed order: parallel, no atomics, and the
-// same result for any number of threads. The stored forces also feed statistics and crushing.
+// stored, then summed per pebble in a fixed order (its `gather` list of pairs it is second of, then
+// its run of pairs as first): parallel, no atomics, and the same result for any number of threads.
+// The stored forces also feed statistics and crushing.
 #include <cstdint>
 #include <vector>
 
@@ -22,8 +23,9 @@ struct PairContacts {
   std::vector<double> arm_x, arm_y, arm_z;
   std::vector<double> roll_x, roll_y, roll_z;     // rolling torque on first (empty when disabled)
 
-  // Per owned pebble p, its pairs in a fixed order: gather_index[gather_start[p] .. [p+1]), each
-  // entry 2*pair + (1 if p is the pair's second's owner).
+  // Per owned pebble p, the pairs whose `second` it owns, in increasing pair order:
+  // gather_index[gather_start[p] .. gather_start[p + 1]). (The pairs it is `first` of are one
+  // contiguous run of the list, which is sorted by first: PairConstants::first_start.)
   std::vector<std::uint32_t> gather_start, gather_index;
 
   std::size_t size() const { return first.size(); }

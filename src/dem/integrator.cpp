@@ -1,36 +1,99 @@
 #include "dem/integrator.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cstddef>
 
+#include "dem/simd.h"
+
 namespace pebbledem::dem {
 
-double kick_drift(ParticleStore& s, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
-                  const std::vector<double>& z0, double max_d2) {
+// Both loops run over plain arrays through restrict pointers, so that they vectorise (the store's
+// vectors could alias as far as the compiler knows). The maximum is exact, so its order does not
+// matter; the updates are the same expressions per pebble in vector and scalar code.
+namespace {
+
+PEBBLEDEM_SIMD_CLONES
+double kick_drift_range(std::size_t begin, std::size_t end, ParticleStore& s, double dt, const double* __restrict x0,
+                        const double* __restrict y0, const double* __restrict z0, double max_d2) {
   const double half = 0.5 * dt;
-  const auto n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for schedule(static) reduction(max : max_d2)
-  for (std::ptrdiff_t pp = 0; pp < n; ++pp) {
-    const auto p = static_cast<std::size_t>(pp);
-    const double im = s.inv_mass[p], ii = s.inv_inertia[p];
-    s.vx[p] += half * s.fx[p] * im, s.vy[p] += half * s.fy[p] * im, s.vz[p] += half * s.fz[p] * im;
-    s.wx[p] += half * s.tx[p] * ii, s.wy[p] += half * s.ty[p] * ii, s.wz[p] += half * s.tz[p] * ii;
-    s.x[p] += dt * s.vx[p], s.y[p] += dt * s.vy[p], s.z[p] += dt * s.vz[p];
-    const double dx = s.x[p] - x0[p], dy = s.y[p] - y0[p], dz = s.z[p] - z0[p];
+  double* __restrict x = s.x.data();
+  double* __restrict y = s.y.data();
+  double* __restrict z = s.z.data();
+  double* __restrict vx = s.vx.data();
+  double* __restrict vy = s.vy.data();
+  double* __restrict vz = s.vz.data();
+  double* __restrict wx = s.wx.data();
+  double* __restrict wy = s.wy.data();
+  double* __restrict wz = s.wz.data();
+  const double* __restrict fx = s.fx.data();
+  const double* __restrict fy = s.fy.data();
+  const double* __restrict fz = s.fz.data();
+  const double* __restrict tx = s.tx.data();
+  const double* __restrict ty = s.ty.data();
+  const double* __restrict tz = s.tz.data();
+  const double* __restrict inv_mass = s.inv_mass.data();
+  const double* __restrict inv_inertia = s.inv_inertia.data();
+#pragma omp simd reduction(max : max_d2)
+  for (std::size_t p = begin; p < end; ++p) {
+    const double im = inv_mass[p], ii = inv_inertia[p];
+    const double ux = vx[p] + half * fx[p] * im, uy = vy[p] + half * fy[p] * im, uz = vz[p] + half * fz[p] * im;
+    vx[p] = ux, vy[p] = uy, vz[p] = uz;
+    wx[p] += half * tx[p] * ii, wy[p] += half * ty[p] * ii, wz[p] += half * tz[p] * ii;
+    const double px = x[p] + dt * ux, py = y[p] + dt * uy, pz = z[p] + dt * uz;
+    x[p] = px, y[p] = py, z[p] = pz;
+    const double dx = px - x0[p], dy = py - y0[p], dz = pz - z0[p];
     max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
   }
   return max_d2;
 }
 
-void kick(ParticleStore& s, double dt) {
+PEBBLEDEM_SIMD_CLONES
+void kick_range(std::size_t begin, std::size_t end, ParticleStore& s, double dt) {
   const double half = 0.5 * dt;
-  const auto n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t pp = 0; pp < n; ++pp) {
-    const auto p = static_cast<std::size_t>(pp);
-    const double im = s.inv_mass[p], ii = s.inv_inertia[p];
-    s.vx[p] += half * s.fx[p] * im, s.vy[p] += half * s.fy[p] * im, s.vz[p] += half * s.fz[p] * im;
-    s.wx[p] += half * s.tx[p] * ii, s.wy[p] += half * s.ty[p] * ii, s.wz[p] += half * s.tz[p] * ii;
+  double* __restrict vx = s.vx.data();
+  double* __restrict vy = s.vy.data();
+  double* __restrict vz = s.vz.data();
+  double* __restrict wx = s.wx.data();
+  double* __restrict wy = s.wy.data();
+  double* __restrict wz = s.wz.data();
+  const double* __restrict fx = s.fx.data();
+  const double* __restrict fy = s.fy.data();
+  const double* __restrict fz = s.fz.data();
+  const double* __restrict tx = s.tx.data();
+  const double* __restrict ty = s.ty.data();
+  const double* __restrict tz = s.tz.data();
+  const double* __restrict inv_mass = s.inv_mass.data();
+  const double* __restrict inv_inertia = s.inv_inertia.data();
+#pragma omp simd
+  for (std::size_t p = begin; p < end; ++p) {
+    const double im = inv_mass[p], ii = inv_inertia[p];
+    vx[p] += half * fx[p] * im, vy[p] += half * fy[p] * im, vz[p] += half * fz[p] * im;
+    wx[p] += half * tx[p] * ii, wy[p] += half * ty[p] * ii, wz[p] += half * tz[p] * ii;
+  }
+}
+
+}  // namespace
+
+double kick_drift(ParticleStore& s, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
+                  const std::vector<double>& z0, double max_d2) {
+  const std::size_t n = s.size();
+#pragma omp parallel reduction(max : max_d2)
+  {
+    // Contiguous shares, one per thread.
+    const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
+    max_d2 = std::max(max_d2, kick_drift_range(n * t / nt, n * (t + 1) / nt, s, dt, x0.data(), y0.data(), z0.data(), max_d2));
+  }
+  return max_d2;
+}
+
+void kick(ParticleStore& s, double dt) {
+  const std::size_t n = s.size();
+#pragma omp parallel
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
+    kick_range(n * t / nt, n * (t + 1) / nt, s, dt);
   }
 }
 

@@ -168,19 +168,15 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
   pairs.first.swap(first0), pairs.second.swap(second0);
   std::vector<std::uint32_t>().swap(first0), std::vector<std::uint32_t>().swap(second0);
   pairs.resize(total, rolling_);
-  // Per-pebble gather lists, filled in pair order (deterministic).
-  std::vector<std::uint32_t> count(n + 1, 0);
-  for (std::size_t k = 0; k < total; ++k) {
-    ++count[pairs.first[k] + 1];
-    ++count[s.owner[pairs.second[k]] + 1];
-  }
-  for (std::size_t i = 0; i < n; ++i) count[i + 1] += count[i];
-  pairs.gather_start = count;
-  pairs.gather_index.resize(2 * total);
-  for (std::size_t k = 0; k < total; ++k) {
-    pairs.gather_index[count[pairs.first[k]]++] = static_cast<std::uint32_t>(2 * k);
-    pairs.gather_index[count[s.owner[pairs.second[k]]]++] = static_cast<std::uint32_t>(2 * k + 1);
-  }
+  // Per-pebble gather lists of the pairs whose second each pebble owns, filled in pair order
+  // (deterministic).
+  std::vector<std::uint32_t>& start = pairs.gather_start;
+  start.assign(n + 1, 0);
+  for (std::size_t k = 0; k < total; ++k) ++start[s.owner[pairs.second[k]] + 1];
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  pairs.gather_index.resize(total);
+  for (std::size_t k = 0; k < total; ++k) pairs.gather_index[fill[s.owner[pairs.second[k]]]++] = static_cast<std::uint32_t>(k);
 }
 
 void NeighborSearch::build_wall_contacts(const ParticleStore& s, const std::vector<PlaneWall>& walls, double skin,

@@ -153,6 +153,7 @@ std::string validate_state(const SimulationState& s, std::size_t id_limit) {
   if (s.pairs.second.size() != n_pairs) return "pair lists disagree in size";
   if (auto e = check_contact_arrays(s.pairs, n_pairs, "pair"); !e.empty()) return e;
   if (!all_below(s.pairs.first, n) || !all_below(s.pairs.second, m)) return "a pair refers to a pebble that does not exist";
+  if (!std::is_sorted(s.pairs.first.begin(), s.pairs.first.end())) return "the pair list is not sorted by its first pebble";
   const std::size_t n_wc = s.wall_contacts.size();
   if (s.wall_contacts.wall.size() != n_wc) return "wall contact lists disagree in size";
   if (auto e = check_contact_arrays(s.wall_contacts, n_wc, "wall contact"); !e.empty()) return e;
@@ -160,8 +161,8 @@ std::string validate_state(const SimulationState& s, std::size_t id_limit) {
     return "a wall contact refers to a pebble or wall that does not exist";
   if (!s.force_rebuild) {
     // The next step reuses the lists: their gather tables must cover every pebble.
-    if (!valid_csr(s.pairs.gather_start, n, 2 * n_pairs) || s.pairs.gather_index.size() != 2 * n_pairs ||
-        !all_below(s.pairs.gather_index, 2 * n_pairs))
+    if (!valid_csr(s.pairs.gather_start, n, n_pairs) || s.pairs.gather_index.size() != n_pairs ||
+        !all_below(s.pairs.gather_index, n_pairs))
       return "pair gather table is inconsistent";
     if (!valid_csr(s.wall_contacts.gather_start, n, n_wc) || s.wall_contacts.gather_index.size() != n_wc ||
         !all_below(s.wall_contacts.gather_index, n_wc))
