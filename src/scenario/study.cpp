@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <numeric>
 
 #include <fmt/format.h>
 
@@ -65,6 +67,53 @@ class StudyObserver : public CompressionObserver {
   io::CompressionFiles& files_;
 };
 
+// Runs job(i) for every i of `order` on `threads` threads, `at_once` jobs side by side with
+// threads / at_once threads each, then the last r < at_once jobs side by side with threads / r
+// threads each where wide(i) (nested OpenMP; a bed's results do not depend on its thread count),
+// so that no core idles through the last beds: seven beds on two cores take 3 rounds of two beds
+// and one bed on both cores instead of 4 rounds. (Small beds gain nothing from a second thread:
+// `wide` says which are big enough.) The first error is rethrown once all jobs have ended.
+template <class Job, class Wide>
+void run_jobs(const std::vector<std::size_t>& order, int threads, int at_once, Wide&& wide, Job&& job) {
+  const std::size_t count = order.size();
+  if (count == 0) return;
+  const auto width = static_cast<std::size_t>(std::max(1, std::min(at_once, threads)));
+  const std::size_t remainder = count % width;
+  const std::size_t first_round = count - remainder;
+  std::exception_ptr error;
+  const auto guarded = [&](std::size_t k, int inner) {
+    omp_set_num_threads(inner);
+    try {
+      job(order[k]);
+    } catch (...) {
+#pragma omp critical(pebbledem_study_error)
+      if (!error) error = std::current_exception();
+    }
+  };
+  const int saved_levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(2);
+  if (first_round > 0) {
+    const int inner = std::max(1, threads / static_cast<int>(width));
+#pragma omp parallel for schedule(dynamic) num_threads(static_cast<int>(width))
+    for (std::size_t k = 0; k < first_round; ++k) guarded(k, inner);
+  }
+  if (remainder > 0) {
+    const int inner = std::max(1, threads / static_cast<int>(remainder));
+#pragma omp parallel for schedule(static, 1) num_threads(static_cast<int>(remainder))
+    for (std::size_t k = first_round; k < count; ++k) guarded(k, wide(order[k]) ? inner : 1);
+  }
+  omp_set_max_active_levels(saved_levels);
+  omp_set_num_threads(threads);
+  if (error) std::rethrow_exception(error);
+}
+
+// The expected cost of a bed's cycle, for the order of the jobs (longest first): pebbles times
+// the strain to the peak, which grows as (stress / E)^(2/3) for Hertzian contacts.
+double expected_cost(const RunConfig& c) {
+  const double E = c.modulus.distribution == ModulusDistribution::constant ? c.modulus.E_Pa : c.modulus.weibull_mean_Pa;
+  return static_cast<double>(c.bed.n_pebbles) * std::pow(c.load.max_stress_Pa / std::max(E, 1.0), 2.0 / 3.0);
+}
+
 }  // namespace
 
 std::vector<StudyBedResult> run_study(const StudyConfig& study, const StudyOptions& options, const std::string& out_dir) {
@@ -98,21 +147,31 @@ std::vector<StudyBedResult> run_study(const StudyConfig& study, const StudyOptio
     const auto key = packing_key(job.config);
     if (!packing_of.count(key)) packing_of[key] = packing_jobs.size(), packing_jobs.push_back(&job);
   }
-  const int cores = omp_get_max_threads();
-  const int parallel_beds = static_cast<int>(study.jobs ? study.jobs : static_cast<std::size_t>(cores));
+  const int threads = omp_get_max_threads();
+  const int at_once = static_cast<int>(study.jobs ? study.jobs : static_cast<std::size_t>(threads));
   std::vector<std::unique_ptr<PackResult>> packings(packing_jobs.size());
   fs::create_directories(fs::path(out_dir) / "packings");
-#pragma omp parallel for schedule(dynamic) num_threads(std::min<int>(parallel_beds, static_cast<int>(packing_jobs.size())))
-  for (std::size_t p = 0; p < packing_jobs.size(); ++p) {
+  std::vector<std::size_t> packing_order(packing_jobs.size());
+  std::iota(packing_order.begin(), packing_order.end(), std::size_t{0});
+  // A bed of a few thousand pebbles runs faster on two threads; below that the threads' overhead
+  // eats the gain (docs/performance.md).
+  constexpr std::size_t kWideBed = 4000;
+  run_jobs(packing_order, threads, at_once, [&](std::size_t p) { return packing_jobs[p]->config.bed.n_pebbles >= kWideBed; },
+           [&](std::size_t p) {
     const Job& job = *packing_jobs[p];
     ProgressReporter progress(fmt::format("pack {}", job.folder), options.quiet, 5.0);
     packings[p] = std::make_unique<PackResult>(pack_bed(job.config, progress));
     io::write_packing_csv(fs::path(out_dir) / "packings" / fmt::format("packing_{}.csv", p), packings[p]->particles);
-  }
+  });
 
   std::vector<StudyBedResult> results(jobs.size());
-#pragma omp parallel for schedule(dynamic) num_threads(std::min<int>(parallel_beds, static_cast<int>(jobs.size())))
-  for (std::size_t j = 0; j < jobs.size(); ++j) {
+  // Longest beds first, so that the short ones fill the last rounds.
+  std::vector<std::size_t> order(jobs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return expected_cost(jobs[a].config) > expected_cost(jobs[b].config); });
+  run_jobs(order, threads, at_once, [&](std::size_t j) { return jobs[j].config.bed.n_pebbles >= kWideBed; },
+           [&](std::size_t j) {
     const Job& job = jobs[j];
     const RunConfig& c = job.config;
     const PackResult& packed = *packings[packing_of.at(packing_key(c))];
@@ -169,7 +228,7 @@ std::vector<StudyBedResult> run_study(const StudyConfig& study, const StudyOptio
     r.wall_time_s = result.wall_time_s;
     r.steps = result.steps;
     r.crushed_during_loading = result.crushed_pebbles;
-  }
+  });
   return results;
 }
 
