@@ -4,6 +4,8 @@
 # difference in stress at equal strain (relative to the peak stress) and the difference in strain at
 # peak. Issue 3 asks for less than 2 %.
 # Usage: bench/quasi_static_check.sh [CONFIG] [PEBBLES] [OUT]   (defaults: examples/bed_a1.toml 1000 results/quasi-static)
+# PACKING=packing.csv starts both runs from that packing instead of packing the bed first;
+# PEBBLEDEM=path/to/pebbledem picks the binary.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 config=${1:-examples/bed_a1.toml}
@@ -21,10 +23,14 @@ sed -i -e "s/^n_pebbles *=.*/n_pebbles = $pebbles/" \
        -e "s/^half_width_y_mm *=.*/half_width_y_mm = $(awk -v f="$factor" 'BEGIN { print 3.75 * f }')/" \
        -e "s/^vtu_snapshots *=.*/vtu_snapshots = 0/" "$out/base.toml"
 sed -e "s/^platen_velocity_mm_s *=.*/platen_velocity_mm_s = $(awk -v v="$speed" 'BEGIN { print v / 2 }')/" "$out/base.toml" > "$out/half.toml"
-"$bin" pack "$out/base.toml" --out "$out/pack" --force --quiet
+packing=${PACKING:-}
+if [[ -z $packing ]]; then
+  "$bin" pack "$out/base.toml" --out "$out/pack" --force --quiet
+  packing=$out/pack/packing.csv
+fi
 for run in base half; do
   start=$(date +%s)
-  "$bin" run "$out/$run.toml" --packing "$out/pack/packing.csv" --out "$out/$run" --force --quiet > "$out/$run.log"
+  "$bin" run "$out/$run.toml" --packing "$packing" --out "$out/$run" --force --quiet > "$out/$run.log"
   echo "$run: $(grep -E '^strain at' "$out/$run.log") ($(( $(date +%s) - start )) s)"
 done
 # Loading branches: strain (column 3) -> platen stress (column 5); interpolate the half-speed curve

@@ -6,8 +6,13 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 
 #include "dem/simd.h"
+
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace pebbledem::dem {
 using physics::ContactGeometry;
@@ -18,44 +23,81 @@ using physics::TangentialHistory;
 namespace {
 
 // The pebble-pebble kernel on pairs [begin, end): branch-free (apart pairs run the same arithmetic
-// with zero overlap and are masked to exact zeros), over flat arrays, so that it vectorises; one
-// thread's share of the list per call.
-// Material terms of pair k: mixed from the pebbles (the same expressions as PairConstants).
-struct MixOnTheFly {
+// with zero overlap and are masked to exact zeros), over flat arrays, so that it vectorises.
+//
+// Its inputs per pair, the two pebbles' positions, radii, velocities and spins, come from an input
+// policy: SoAInput reads the store's arrays through the pair's indices (one scalar load per value
+// and lane: the compiler emulates the gathers); StagedInput reads a block of them that
+// stage_kinematics has laid out contiguously (from the interleaved copy, four values of a pebble per
+// load and a transpose). Both give the kernel the same values, so the same bits.
+struct Kin {
+  double x, y, z, r, vx, vy, vz, wx, wy, wz;
+};
+struct SoAInput {
+  const double* __restrict x;
+  const double* __restrict y;
+  const double* __restrict z;
   const double* __restrict radius;
+  const double* __restrict vx;
+  const double* __restrict vy;
+  const double* __restrict vz;
+  const double* __restrict wx;
+  const double* __restrict wy;
+  const double* __restrict wz;
+  const std::uint32_t* __restrict first;
+  const std::uint32_t* __restrict second;
+  explicit SoAInput(const ParticleStore& s, const PairContacts& c)
+      : x(s.x.data()), y(s.y.data()), z(s.z.data()), radius(s.radius.data()), vx(s.vx.data()), vy(s.vy.data()),
+        vz(s.vz.data()), wx(s.wx.data()), wy(s.wy.data()), wz(s.wz.data()), first(c.first.data()), second(c.second.data()) {}
+  PEBBLEDEM_ALWAYS_INLINE std::size_t index_i(std::size_t k) const { return first[k]; }
+  PEBBLEDEM_ALWAYS_INLINE std::size_t index_j(std::size_t k) const { return second[k]; }
+  PEBBLEDEM_ALWAYS_INLINE Kin at(std::size_t p) const {
+    return {x[p], y[p], z[p], radius[p], vx[p], vy[p], vz[p], wx[p], wy[p], wz[p]};
+  }
+  PEBBLEDEM_ALWAYS_INLINE Kin i(std::size_t k) const { return at(first[k]); }
+  PEBBLEDEM_ALWAYS_INLINE Kin j(std::size_t k) const { return at(second[k]); }
+};
+
+// Staged block: kStage pairs, 20 arrays of kStage values (10 for the first pebble, 10 for the
+// second, in the order of Kin).
+constexpr std::size_t kStage = 128;
+struct StagedInput {
+  const double* __restrict in;  // 20 * kStage
+  std::size_t base;             // pair index of the block's first pair
+  PEBBLEDEM_ALWAYS_INLINE std::size_t index_i(std::size_t) const { return 0; }
+  PEBBLEDEM_ALWAYS_INLINE std::size_t index_j(std::size_t) const { return 0; }
+  PEBBLEDEM_ALWAYS_INLINE Kin side(std::size_t k, std::size_t offset) const {
+    const double* __restrict a = in + offset * kStage + (k - base);
+    return {a[0], a[kStage], a[2 * kStage], a[3 * kStage], a[4 * kStage], a[5 * kStage], a[6 * kStage], a[7 * kStage],
+            a[8 * kStage], a[9 * kStage]};
+  }
+  PEBBLEDEM_ALWAYS_INLINE Kin i(std::size_t k) const { return side(k, 0); }
+  PEBBLEDEM_ALWAYS_INLINE Kin j(std::size_t k) const { return side(k, 10); }
+};
+
+// Material terms of pair k: mixed from the pebbles (the same expressions as PairConstants), or
+// taken from PairConstants with R* from the two radii.
+struct MixOnTheFly {
   const double* __restrict elastic;
   const double* __restrict shear;
   const double* __restrict mass;
-  PEBBLEDEM_ALWAYS_INLINE ContactPair operator()(std::size_t /*k*/, std::size_t i, std::size_t j) const {
-    return {1.0 / (elastic[i] + elastic[j]), 1.0 / (shear[i] + shear[j]), radius[i] * radius[j] / (radius[i] + radius[j]),
+  PEBBLEDEM_ALWAYS_INLINE ContactPair operator()(std::size_t /*k*/, std::size_t i, std::size_t j, double ri, double rj) const {
+    return {1.0 / (elastic[i] + elastic[j]), 1.0 / (shear[i] + shear[j]), ri * rj / (ri + rj),
             std::sqrt(mass[i] * mass[j] / (mass[i] + mass[j]))};
   }
 };
 struct Precomputed {
-  const double* __restrict radius;
   const double* __restrict E_star;
   const double* __restrict G_star;
   const double* __restrict sqrt_m_star;
-  PEBBLEDEM_ALWAYS_INLINE ContactPair operator()(std::size_t k, std::size_t i, std::size_t j) const {
-    return {E_star[k], G_star[k], radius[i] * radius[j] / (radius[i] + radius[j]), sqrt_m_star[k]};
+  PEBBLEDEM_ALWAYS_INLINE ContactPair operator()(std::size_t k, std::size_t, std::size_t, double ri, double rj) const {
+    return {E_star[k], G_star[k], ri * rj / (ri + rj), sqrt_m_star[k]};
   }
 };
 
-template <class Mix>
-PEBBLEDEM_ALWAYS_INLINE void pair_kernel_body(std::size_t begin, std::size_t end, const ParticleStore& s, const ContactLaw law, double dt,
-                             PairContacts& c, const Mix mix) {
-  const double* __restrict x = s.x.data();
-  const double* __restrict y = s.y.data();
-  const double* __restrict z = s.z.data();
-  const double* __restrict vx = s.vx.data();
-  const double* __restrict vy = s.vy.data();
-  const double* __restrict vz = s.vz.data();
-  const double* __restrict wx = s.wx.data();
-  const double* __restrict wy = s.wy.data();
-  const double* __restrict wz = s.wz.data();
-  const double* __restrict radius = s.radius.data();
-  const std::uint32_t* __restrict first = c.first.data();
-  const std::uint32_t* __restrict second = c.second.data();
+template <class In, class Mix>
+PEBBLEDEM_ALWAYS_INLINE void pair_kernel_body(std::size_t begin, std::size_t end, const In in, const ContactLaw law, double dt,
+                                              PairContacts& c, const Mix mix) {
   double* __restrict sx = c.shear_x.data();
   double* __restrict sy = c.shear_y.data();
   double* __restrict sz = c.shear_z.data();
@@ -69,10 +111,10 @@ PEBBLEDEM_ALWAYS_INLINE void pair_kernel_body(std::size_t begin, std::size_t end
   double* __restrict az = c.arm_z.data();
 #pragma omp simd
   for (std::size_t k = begin; k < end; ++k) {
-    const std::size_t i = first[k], j = second[k];
-    const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+    const Kin a = in.i(k), b = in.j(k);
+    const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
     const double r2 = dx * dx + dy * dy + dz * dz;
-    const double reach = radius[i] + radius[j];
+    const double reach = a.r + b.r;
     // Apart: the spring is released (LIGGGHTS resets history when a contact opens).
     const bool touching = r2 < reach * reach;
     const double distance = std::sqrt(r2);
@@ -84,14 +126,14 @@ PEBBLEDEM_ALWAYS_INLINE void pair_kernel_body(std::size_t begin, std::size_t end
     // c = r - delta/2 to the middle of the overlap (LIGGGHTS' cri, crj). Both pebbles' contact
     // points then coincide, so the tangential force pair exerts no net moment and angular
     // momentum is conserved; arms of the full radii r lose O(delta/r) of it in every impact.
-    const double c_i = radius[i] - 0.5 * g.overlap, c_j = radius[j] - 0.5 * g.overlap;
-    const double arm_x = c_i * wx[i] + c_j * wx[j];
-    const double arm_y = c_i * wy[i] + c_j * wy[j];
-    const double arm_z = c_i * wz[i] + c_j * wz[j];
-    g.vx = vx[i] - vx[j] + (g.ny * arm_z - g.nz * arm_y);
-    g.vy = vy[i] - vy[j] + (g.nz * arm_x - g.nx * arm_z);
-    g.vz = vz[i] - vz[j] + (g.nx * arm_y - g.ny * arm_x);
-    const ContactPair pair = mix(k, i, j);
+    const double c_i = a.r - 0.5 * g.overlap, c_j = b.r - 0.5 * g.overlap;
+    const double arm_x = c_i * a.wx + c_j * b.wx;
+    const double arm_y = c_i * a.wy + c_j * b.wy;
+    const double arm_z = c_i * a.wz + c_j * b.wz;
+    g.vx = a.vx - b.vx + (g.ny * arm_z - g.nz * arm_y);
+    g.vy = a.vy - b.vy + (g.nz * arm_x - g.nx * arm_z);
+    g.vz = a.vz - b.vz + (g.nx * arm_y - g.ny * arm_x);
+    const ContactPair pair = mix(k, in.index_i(k), in.index_j(k), a.r, b.r);
     TangentialHistory xi{sx[k], sy[k], sz[k]};
     const auto f = physics::evaluate_hertz_mindlin(g, pair, law, xi, dt);
     sx[k] = touching ? xi.x : 0.0;
@@ -111,15 +153,160 @@ PEBBLEDEM_ALWAYS_INLINE void pair_kernel_body(std::size_t begin, std::size_t end
 PEBBLEDEM_SIMD_CLONES
 void pair_kernel(std::size_t begin, std::size_t end, const ParticleStore& s, const ContactLaw law, double dt,
                  PairContacts& c) {
-  pair_kernel_body(begin, end, s, law, dt, c,
-                   MixOnTheFly{s.radius.data(), s.elastic_compliance.data(), s.shear_compliance.data(), s.mass.data()});
+  pair_kernel_body(begin, end, SoAInput(s, c), law, dt, c,
+                   MixOnTheFly{s.elastic_compliance.data(), s.shear_compliance.data(), s.mass.data()});
 }
 
 PEBBLEDEM_SIMD_CLONES
-void pair_kernel(std::size_t begin, std::size_t end, const ParticleStore& s, const ContactLaw law, double dt,
-                 PairContacts& c, const PairConstants& m) {
-  pair_kernel_body(begin, end, s, law, dt, c,
-                   Precomputed{s.radius.data(), m.E_star.data(), m.G_star.data(), m.sqrt_m_star.data()});
+void pair_kernel_staged(std::size_t begin, std::size_t end, const double* staged, const ContactLaw law, double dt,
+                        PairContacts& c, const PairConstants& m) {
+  pair_kernel_body(begin, end, StagedInput{staged, begin}, law, dt, c,
+                   Precomputed{m.E_star.data(), m.G_star.data(), m.sqrt_m_star.data()});
+}
+
+// --- The interleaved copy of the kinematics and the staging of a block of pairs ---
+// Pebble p (owned or ghost) at kin + 12 p: [x y z r] [vx vy vz 0] [wx wy wz 0], each group 32-byte
+// aligned, so that one 256-bit load brings a group.
+
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(PEBBLEDEM_NO_CLONES)
+#define PEBBLEDEM_STAGE_AVX512 1
+#endif
+
+// Scalar forms (any CPU).
+void fill_kinematics_scalar(const ParticleStore& s, std::size_t begin, std::size_t end, double* __restrict kin) {
+  for (std::size_t p = begin; p < end; ++p) {
+    double* q = kin + 12 * p;
+    q[0] = s.x[p], q[1] = s.y[p], q[2] = s.z[p], q[3] = s.radius[p];
+    q[4] = s.vx[p], q[5] = s.vy[p], q[6] = s.vz[p], q[7] = 0.0;
+    q[8] = s.wx[p], q[9] = s.wy[p], q[10] = s.wz[p], q[11] = 0.0;
+  }
+}
+void stage_scalar(const double* __restrict kin, const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
+                  std::size_t from, std::size_t to, std::size_t base, double* __restrict out) {
+  static constexpr int kOffset[10] = {0, 1, 2, 3, 4, 5, 6, 8, 9, 10};  // Kin order in a pebble's 12 values
+  for (std::size_t k = from; k < to; ++k) {
+    const double* a = kin + 12 * static_cast<std::size_t>(first[k]);
+    const double* b = kin + 12 * static_cast<std::size_t>(second[k]);
+    for (int v = 0; v < 10; ++v) {
+      out[v * kStage + (k - base)] = a[kOffset[v]];
+      out[(10 + v) * kStage + (k - base)] = b[kOffset[v]];
+    }
+  }
+}
+
+#ifdef PEBBLEDEM_STAGE_AVX512
+// GCC 12's AVX-512 headers trip -Wmaybe-uninitialized on their own undefined vectors.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// 8 pebbles' groups of four (rows) to four vectors of 8 (columns).
+__attribute__((target("avx512f"))) inline void transpose_rows(const double* kin, const std::uint32_t* idx, int group,
+                                                               double* o0, double* o1, double* o2, double* o3) {
+  const double* g = kin + 4 * group;
+  const double* r[8];
+  for (int l = 0; l < 8; ++l) r[l] = g + 12 * static_cast<std::size_t>(idx[l]);
+  // a0 b0 c0 d0 a4 b4 c4 d4, and so on
+  const __m512d t0 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(r[0])), _mm256_load_pd(r[4]), 1);
+  const __m512d t1 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(r[1])), _mm256_load_pd(r[5]), 1);
+  const __m512d t2 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(r[2])), _mm256_load_pd(r[6]), 1);
+  const __m512d t3 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(r[3])), _mm256_load_pd(r[7]), 1);
+  const __m512d u0 = _mm512_unpacklo_pd(t0, t1);  // a0 a1 c0 c1 a4 a5 c4 c5
+  const __m512d u1 = _mm512_unpackhi_pd(t0, t1);  // b0 b1 d0 d1 b4 b5 d4 d5
+  const __m512d u2 = _mm512_unpacklo_pd(t2, t3);  // a2 a3 c2 c3 a6 a7 c6 c7
+  const __m512d u3 = _mm512_unpackhi_pd(t2, t3);  // b2 b3 d2 d3 b6 b7 d6 d7
+  const __m512i lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0), hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+  _mm512_store_pd(o0, _mm512_permutex2var_pd(u0, lo, u2));
+  _mm512_store_pd(o1, _mm512_permutex2var_pd(u1, lo, u3));
+  _mm512_store_pd(o2, _mm512_permutex2var_pd(u0, hi, u2));
+  if (o3) _mm512_store_pd(o3, _mm512_permutex2var_pd(u1, hi, u3));
+}
+
+__attribute__((target("avx512f"))) void stage_avx512(const double* kin, const std::uint32_t* first, const std::uint32_t* second,
+                                                      std::size_t begin, std::size_t end, double* out) {
+  std::size_t k = begin;
+  for (; k + 8 <= end; k += 8) {
+    const std::size_t q = k - begin;
+    for (int side = 0; side < 2; ++side) {
+      const std::uint32_t* idx = (side ? second : first) + k;
+      double* o = out + 10 * side * kStage + q;
+      transpose_rows(kin, idx, 0, o, o + kStage, o + 2 * kStage, o + 3 * kStage);
+      transpose_rows(kin, idx, 1, o + 4 * kStage, o + 5 * kStage, o + 6 * kStage, nullptr);
+      transpose_rows(kin, idx, 2, o + 7 * kStage, o + 8 * kStage, o + 9 * kStage, nullptr);
+    }
+  }
+  stage_scalar(kin, first, second, k, end, begin, out);
+}
+
+// Four vectors of 8 pebbles' values (columns) to their groups of four (rows).
+__attribute__((target("avx512f"))) inline void transpose_columns(__m512d a, __m512d b, __m512d c, __m512d d, double* kin,
+                                                                  std::size_t p, int group) {
+  const __m512d u0 = _mm512_unpacklo_pd(a, b);  // a0 b0 a2 b2 a4 b4 a6 b6
+  const __m512d u1 = _mm512_unpackhi_pd(a, b);  // a1 b1 a3 b3 ...
+  const __m512d u2 = _mm512_unpacklo_pd(c, d);
+  const __m512d u3 = _mm512_unpackhi_pd(c, d);
+  const __m512i lo = _mm512_set_epi64(11, 10, 3, 2, 9, 8, 1, 0), hi = _mm512_set_epi64(15, 14, 7, 6, 13, 12, 5, 4);
+  const __m512d r02 = _mm512_permutex2var_pd(u0, lo, u2);  // pebbles 0 and 2
+  const __m512d r46 = _mm512_permutex2var_pd(u0, hi, u2);  // 4 and 6
+  const __m512d r13 = _mm512_permutex2var_pd(u1, lo, u3);  // 1 and 3
+  const __m512d r57 = _mm512_permutex2var_pd(u1, hi, u3);  // 5 and 7
+  double* g = kin + 12 * p + 4 * group;
+  _mm256_store_pd(g + 0 * 12, _mm512_castpd512_pd256(r02));
+  _mm256_store_pd(g + 2 * 12, _mm512_extractf64x4_pd(r02, 1));
+  _mm256_store_pd(g + 1 * 12, _mm512_castpd512_pd256(r13));
+  _mm256_store_pd(g + 3 * 12, _mm512_extractf64x4_pd(r13, 1));
+  _mm256_store_pd(g + 4 * 12, _mm512_castpd512_pd256(r46));
+  _mm256_store_pd(g + 6 * 12, _mm512_extractf64x4_pd(r46, 1));
+  _mm256_store_pd(g + 5 * 12, _mm512_castpd512_pd256(r57));
+  _mm256_store_pd(g + 7 * 12, _mm512_extractf64x4_pd(r57, 1));
+}
+
+__attribute__((target("avx512f"))) void fill_kinematics_avx512(const ParticleStore& s, std::size_t begin, std::size_t end,
+                                                                double* kin) {
+  std::size_t p = begin;
+  const __m512d zero = _mm512_setzero_pd();
+  for (; p + 8 <= end; p += 8) {
+    transpose_columns(_mm512_loadu_pd(&s.x[p]), _mm512_loadu_pd(&s.y[p]), _mm512_loadu_pd(&s.z[p]), _mm512_loadu_pd(&s.radius[p]),
+                      kin, p, 0);
+    transpose_columns(_mm512_loadu_pd(&s.vx[p]), _mm512_loadu_pd(&s.vy[p]), _mm512_loadu_pd(&s.vz[p]), zero, kin, p, 1);
+    transpose_columns(_mm512_loadu_pd(&s.wx[p]), _mm512_loadu_pd(&s.wy[p]), _mm512_loadu_pd(&s.wz[p]), zero, kin, p, 2);
+  }
+  fill_kinematics_scalar(s, p, end, kin);
+}
+#pragma GCC diagnostic pop
+#endif
+
+// AVX-512 where the CPU has it; PEBBLEDEM_NO_AVX512 in the environment forces the scalar staging
+// (to check that both give the same bits).
+bool use_avx512() {
+#ifdef PEBBLEDEM_STAGE_AVX512
+  static const bool yes = __builtin_cpu_supports("avx512f") && !std::getenv("PEBBLEDEM_NO_AVX512");
+  return yes;
+#else
+  return false;
+#endif
+}
+
+// The interleaved copy for pebbles [begin, end) (one thread's share).
+void fill_kinematics(const ParticleStore& s, std::size_t begin, std::size_t end, double* kin) {
+#ifdef PEBBLEDEM_STAGE_AVX512
+  if (use_avx512()) return fill_kinematics_avx512(s, begin, end, kin);
+#endif
+  fill_kinematics_scalar(s, begin, end, kin);
+}
+
+// The engine's kernel on pairs [begin, end): blocks of kStage pairs staged, then computed.
+void pair_kernel(std::size_t begin, std::size_t end, const double* kin, const ContactLaw law, double dt, PairContacts& c,
+                 const PairConstants& m) {
+  alignas(64) double staged[20 * kStage];
+  for (std::size_t b = begin; b < end; b += kStage) {
+    const std::size_t e = std::min(end, b + kStage);
+#ifdef PEBBLEDEM_STAGE_AVX512
+    if (use_avx512())
+      stage_avx512(kin, c.first.data(), c.second.data(), b, e, staged);
+    else
+#endif
+      stage_scalar(kin, c.first.data(), c.second.data(), b, e, b, staged);
+    pair_kernel_staged(b, e, staged, law, dt, c, m);
+  }
 }
 
 void rolling_torques(std::size_t begin, std::size_t end, const ParticleStore& s, const ForceSettings& settings,
@@ -128,15 +315,22 @@ void first_runs(const PairContacts& pairs, std::size_t n, std::vector<std::uint3
 
 }  // namespace
 
+double* KinematicsCopy::aligned(std::vector<double>& storage, std::size_t pebbles) {
+  storage.resize(12 * pebbles + 8);
+  const auto address = reinterpret_cast<std::uintptr_t>(storage.data());
+  return storage.data() + ((64 - address % 64) % 64) / sizeof(double);
+}
+
 void PairConstants::compute(const ParticleStore& s, const PairContacts& pairs) {
   const std::size_t count = pairs.size();
   for (auto* v : {&E_star, &G_star, &sqrt_m_star}) v->resize(count);
-  const MixOnTheFly mix{s.radius.data(), s.elastic_compliance.data(), s.shear_compliance.data(), s.mass.data()};
+  const MixOnTheFly mix{s.elastic_compliance.data(), s.shear_compliance.data(), s.mass.data()};
   const auto n = static_cast<std::ptrdiff_t>(count);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
     const auto k = static_cast<std::size_t>(kk);
-    const ContactPair p = mix(k, pairs.first[k], pairs.second[k]);
+    const std::size_t i = pairs.first[k], j = pairs.second[k];
+    const ContactPair p = mix(k, i, j, s.radius[i], s.radius[j]);
     E_star[k] = p.E_star, G_star[k] = p.G_star, sqrt_m_star[k] = p.sqrt_m_star;
   }
   first_runs(pairs, s.size(), first_start);
@@ -162,10 +356,15 @@ void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, 
                          const PairConstants& constants) {
   const ContactLaw law{settings.friction, settings.damping_factor, settings.limit_force};
   const std::size_t count = c.size();
+  std::vector<double> storage;
+  double* kin = KinematicsCopy::aligned(storage, s.extended_size());
 #pragma omp parallel
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
-    pair_kernel(count * t / nt, count * (t + 1) / nt, s, law, dt, c, constants);
+    const std::size_t m = s.extended_size();
+    fill_kinematics(s, m * t / nt, m * (t + 1) / nt, kin);
+#pragma omp barrier
+    pair_kernel(count * t / nt, count * (t + 1) / nt, kin, law, dt, c, constants);
   }
   if (settings.rolling_friction > 0.0 && !c.roll_x.empty()) {
 #pragma omp parallel for schedule(static)
@@ -334,7 +533,7 @@ void gather_forces(ParticleStore& s, const PairContacts& pairs, const WallContac
 
 void evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<ImageOffset>* refresh_offsets,
                      const std::vector<PlaneWall>& walls, const ForceSettings& settings, double dt, PairContacts& c,
-                     const PairConstants& constants, WallContacts& wc, std::vector<WallLoad>& loads, double kick_dt,
+                     PairConstants& constants, WallContacts& wc, std::vector<WallLoad>& loads, double kick_dt,
                      ForcePhaseTimes& times) {
   const ContactLaw law{settings.friction, settings.damping_factor, settings.limit_force};
   const bool wall_rolling = settings.rolling_friction > 0.0 && !wc.roll_x.empty();
@@ -343,10 +542,19 @@ void evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
   const std::size_t blocks = (count + kBlock - 1) / kBlock;
   const std::size_t n = s.size();
   const bool pair_rolling = !c.roll_x.empty(), gather_wall_rolling = !wc.roll_x.empty();
+  const std::size_t m = s.extended_size();
+  double* kin = KinematicsCopy::aligned(constants.kinematics, m);
   double t0 = omp_get_wtime(), t1 = t0, t2 = t0;
 #pragma omp parallel
   {
     if (refresh_offsets) refresh_ghosts_shared(s, domain, *refresh_offsets);  // ends with a barrier
+    {
+      // The interleaved copy of the kinematics for the kernel, refreshed at every evaluation (so
+      // that nothing that moves pebbles between steps can leave it stale).
+      const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
+      fill_kinematics(s, m * t / nt, m * (t + 1) / nt, kin);
+    }
+#pragma omp barrier
 #pragma omp master
     t1 = omp_get_wtime();
     // Kernel tasks go to whichever thread is free (a thread of a loaded machine that has lost its
@@ -354,7 +562,7 @@ void evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
 #pragma omp for schedule(dynamic, 1) nowait
     for (std::size_t b = 0; b < blocks; ++b) {
       const std::size_t begin = b * kBlock, end = std::min(count, (b + 1) * kBlock);
-      pair_kernel(begin, end, s, law, dt, c, constants);
+      pair_kernel(begin, end, kin, law, dt, c, constants);
       rolling_torques(begin, end, s, settings, c);
     }
 #pragma omp for schedule(dynamic, 256)

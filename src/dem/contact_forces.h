@@ -32,8 +32,19 @@ struct PairConstants {
   // The pairs of owned pebble p as `first`: [first_start[p], first_start[p + 1]) (the list is
   // sorted by first), for the ordered sums per pebble.
   std::vector<std::uint32_t> first_start;
+  // Scratch of evaluate_forces, per step: the kinematics copy (KinematicsCopy).
+  std::vector<double> kinematics;
   void compute(const ParticleStore& store, const PairContacts& pairs);
   std::size_t size() const { return E_star.size(); }
+};
+
+// The kernel's copy of every pebble's (owned and ghost) kinematics, interleaved: pebble p at 12 p,
+// [x y z r] [vx vy vz 0] [wx wy wz 0], each group 32-byte aligned, so that one 256-bit load brings
+// four of a pebble's values where the store's separate arrays need four scalar loads (the kernel's
+// gathers: docs/performance.md). 96 bytes a pebble, refreshed at every force evaluation.
+struct KinematicsCopy {
+  // The 64-byte aligned start of `storage`, resized for `pebbles`.
+  static double* aligned(std::vector<double>& storage, std::size_t pebbles);
 };
 
 // Pebble-pebble contacts: updates history and per-pair results. The first form mixes the
@@ -61,7 +72,7 @@ struct ForcePhaseTimes {
 };
 void evaluate_forces(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>* refresh_offsets,
                      const std::vector<PlaneWall>& walls, const ForceSettings& settings, double dt, PairContacts& pairs,
-                     const PairConstants& constants, WallContacts& wall_contacts, std::vector<WallLoad>& loads,
+                     PairConstants& constants, WallContacts& wall_contacts, std::vector<WallLoad>& loads,
                      double kick_dt, ForcePhaseTimes& times);
 
 }  // namespace pebbledem::dem

@@ -158,7 +158,7 @@ std::size_t Simulation::memory_bytes() const {
                         &pair_constants_.E_star, &pair_constants_.G_star, &pair_constants_.sqrt_m_star})
     b += bytes_of(*v);
   b += bytes_of(s.owner) + bytes_of(s.id) + bytes_of(ghost_offsets_);
-  b += bytes_of(pair_constants_.first_start);
+  b += bytes_of(pair_constants_.first_start) + bytes_of(pair_constants_.kinematics);
   b += contact_bytes(pairs_) + bytes_of(pairs_.first) + bytes_of(pairs_.second);
   b += contact_bytes(wall_contacts_) + bytes_of(wall_contacts_.pebble) + bytes_of(wall_contacts_.wall);
   return b + search_.memory_bytes();
