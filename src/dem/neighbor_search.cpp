@@ -123,6 +123,10 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
     auto& out_first = thread_first_[static_cast<std::size_t>(t)];
     auto& out_second = thread_second_[static_cast<std::size_t>(t)];
     out_first.clear(), out_second.clear();
+    // About the last list's share and a little more, so that the lists rarely grow by doubling
+    // (whose spare capacity the pair list would keep).
+    const std::size_t expected = last_total_ / static_cast<std::size_t>(nt) + last_total_ / (16 * static_cast<std::size_t>(nt)) + 64;
+    out_first.reserve(expected), out_second.reserve(expected);
     for (std::size_t p = begin; p < end; ++p) {
       const std::uint32_t c = cell_of_[p];
       const int cx = static_cast<int>(c % static_cast<std::uint32_t>(cells_[0]));
@@ -165,6 +169,8 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
     std::vector<std::uint32_t>().swap(f), std::vector<std::uint32_t>().swap(g);
   }
   const std::size_t total = first0.size();
+  last_total_ = total;
+  if (first0.capacity() > total + total / 8 + 64) first0.shrink_to_fit(), second0.shrink_to_fit();
   pairs.first.swap(first0), pairs.second.swap(second0);
   std::vector<std::uint32_t>().swap(first0), std::vector<std::uint32_t>().swap(second0);
   pairs.resize(total, rolling_);
@@ -205,6 +211,8 @@ void NeighborSearch::build(const ParticleStore& s, const std::vector<PlaneWall>&
   bin(s, 2.0 * max_radius + skin);
   build_pairs(s, skin, pairs);
   build_wall_contacts(s, walls, skin, wall_contacts);
+  // The grid is needed only here: give its ~16 B a pebble back until the next build.
+  for (auto* v : {&cell_start_, &cell_items_, &cell_of_}) std::vector<std::uint32_t>().swap(*v);
 
   // Restore history: look the pair up under its first pebble's id, or flipped under the other's.
   if (!history.pair_start.empty()) {

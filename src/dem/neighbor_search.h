@@ -48,6 +48,7 @@ class NeighborSearch {
   int cells_[3] = {1, 1, 1};
   std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;
   std::vector<std::vector<std::uint32_t>> thread_first_, thread_second_;
+  std::size_t last_total_ = 0;  // pairs in the last list
 };
 
 }  // namespace pebbledem::dem

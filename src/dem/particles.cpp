@@ -1,5 +1,6 @@
 #include "dem/particles.h"
 
+#include <algorithm>
 #include <cassert>
 #include <numbers>
 
@@ -46,6 +47,14 @@ void ParticleStore::clear_ghosts() {
 }
 
 void ParticleStore::add_ghost(std::size_t of, const Vec3& shift) {
+  // Grow the extended arrays by an eighth at a time, not by doubling: ghosts are a few percent to a
+  // few tens of percent of the pebbles, and a doubled capacity would hold ~100 B a pebble unused.
+  if (x.size() == x.capacity()) {
+    const std::size_t want = x.size() + std::max<std::size_t>(64, x.size() / 8);
+    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &elastic_compliance, &shear_compliance, &mass})
+      v->reserve(want);
+    owner.reserve(want);
+  }
   x.push_back(x[of] + shift.x), y.push_back(y[of] + shift.y), z.push_back(z[of] + shift.z);
   vx.push_back(vx[of]), vy.push_back(vy[of]), vz.push_back(vz[of]);
   wx.push_back(wx[of]), wy.push_back(wy[of]), wz.push_back(wz[of]);
