@@ -14,6 +14,9 @@ option(PEBBLEDEM_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(PEBBLEDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PEBBLEDEM_NATIVE "Tune for the build machine's CPU (-march=native)" OFF)
 option(PEBBLEDEM_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; scripts/fuzz.sh)" OFF)
+# MPI domain decomposition (docs/scaling.md): `mpirun -np N pebbledem run ...`. Off: no MPI code is
+# compiled (src/parallel/ builds its serial stubs) and the binary runs serially as always.
+option(PEBBLEDEM_MPI "Build with MPI domain decomposition (needs libopenmpi-dev)" OFF)
 
 set(PEBBLEDEM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 # Floating point (docs/performance.md): no fused multiply-adds, so that results are the same with
@@ -38,6 +41,9 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
+if(PEBBLEDEM_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 
 # The physics library: every folder of src/ except cli/, one purpose per file.
@@ -49,12 +55,17 @@ file(GLOB_RECURSE PEBBLEDEM_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/src/dem/*.cpp
   ${CMAKE_SOURCE_DIR}/src/scenario/*.cpp
   ${CMAKE_SOURCE_DIR}/src/analysis/*.cpp
-  ${CMAKE_SOURCE_DIR}/src/io/*.cpp)
+  ${CMAKE_SOURCE_DIR}/src/io/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/parallel/*.cpp)
 add_library(pebbledem_lib STATIC ${PEBBLEDEM_LIB_SOURCES})
 target_include_directories(pebbledem_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(pebbledem_lib PRIVATE ${PEBBLEDEM_WARNINGS})
 target_compile_definitions(pebbledem_lib PUBLIC PEBBLEDEM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(pebbledem_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
+if(PEBBLEDEM_MPI)
+  target_link_libraries(pebbledem_lib PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(pebbledem_lib PUBLIC PEBBLEDEM_HAVE_MPI=1)
+endif()
 
 # The single executable: each src/cli/*.cpp registers one subcommand with the registry.
 file(GLOB PEBBLEDEM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)

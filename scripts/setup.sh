@@ -6,7 +6,8 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake ninja-build pkg-config git
           libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
-          libgtest-dev googletest libbenchmark-dev libomp-dev gnuplot-nox)
+          libgtest-dev googletest libbenchmark-dev libomp-dev gnuplot-nox
+          libopenmpi-dev openmpi-bin)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -18,5 +19,7 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+# MPI domain decomposition on (mpirun -np N build/pebbledem run ...; docs/scaling.md); the same
+# binary runs serially without mpirun. -DPEBBLEDEM_MPI=OFF after the script's arguments builds without.
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPEBBLEDEM_MPI=ON "$@" >/dev/null
 cmake --build build -j "$(nproc)"

@@ -6,7 +6,9 @@ set(PEBBLEDEM_CRUSH_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data/crush-tests" CA
     "Real Zwick crush-test exports; tests that need them skip when the folder is absent")
 file(GLOB PEBBLEDEM_TEST_FOLDERS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(folder ${PEBBLEDEM_TEST_FOLDERS})
-  if(IS_DIRECTORY ${folder})
+  # tests/mpi/ runs under mpirun with its own main, tests/mpi_cli/ starts mpirun: both below, and
+  # only in an MPI build.
+  if(IS_DIRECTORY ${folder} AND NOT folder MATCHES "/mpi(_cli)?$")
     get_filename_component(name ${folder} NAME)
     file(GLOB sources CONFIGURE_DEPENDS ${folder}/*.cpp)
     if(sources)
@@ -23,3 +25,52 @@ foreach(folder ${PEBBLEDEM_TEST_FOLDERS})
     endif()
   endif()
 endforeach()
+
+# MPI correctness tests (docs/validation.md): one executable with its own main (MPI_Init, output
+# from rank 0, a failure on any rank fails all), run by CTest under `mpirun -np 2`. Each test is
+# its own CTest entry "mpi.<Suite>.<Name>" through --gtest_filter.
+if(PEBBLEDEM_MPI)
+  file(GLOB mpi_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
+  add_executable(test_mpi ${mpi_sources})
+  target_compile_options(test_mpi PRIVATE ${PEBBLEDEM_WARNINGS})
+  target_link_libraries(test_mpi PRIVATE pebbledem_lib GTest::gtest)
+  target_compile_definitions(test_mpi PRIVATE
+    PEBBLEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    PEBBLEDEM_BINARY="$<TARGET_FILE:pebbledem>"
+    PEBBLEDEM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_mpi pebbledem)
+  # OpenMPI refuses root without --allow-run-as-root, and 2 ranks on fewer cores without
+  # --oversubscribe; both are harmless otherwise.
+  set(PEBBLEDEM_MPIEXEC_FLAGS ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root ${MPIEXEC_PREFLAGS})
+  # The tests' names from their TEST(Suite, Name) lines.
+  set(mpi_tests)
+  foreach(source ${mpi_sources})
+    file(STRINGS ${source} lines REGEX "^TEST(_F)?\\(")
+    foreach(line ${lines})
+      string(REGEX REPLACE "^TEST(_F)?\\(([A-Za-z0-9_]+), *([A-Za-z0-9_]+)\\).*" "\\2.\\3" name "${line}")
+      list(APPEND mpi_tests ${name})
+    endforeach()
+  endforeach()
+  foreach(t ${mpi_tests})
+    add_test(NAME mpi.${t} COMMAND ${MPIEXEC_EXECUTABLE} ${PEBBLEDEM_MPIEXEC_FLAGS} $<TARGET_FILE:test_mpi>
+             ${MPIEXEC_POSTFLAGS} --gtest_filter=${t})
+    set_tests_properties(mpi.${t} PROPERTIES LABELS mpi PROCESSORS 2
+      ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;OMPI_MCA_mpi_yield_when_idle=1")
+  endforeach()
+endif()
+
+# The command line under mpirun (tests/mpi_cli/): an ordinary test executable that starts
+# `mpirun -np 2 pebbledem ...` itself.
+if(PEBBLEDEM_MPI)
+  file(GLOB mpi_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi_cli/*.cpp)
+  add_executable(test_mpi_cli ${mpi_cli_sources})
+  target_compile_options(test_mpi_cli PRIVATE ${PEBBLEDEM_WARNINGS})
+  target_link_libraries(test_mpi_cli PRIVATE GTest::gtest_main)
+  target_compile_definitions(test_mpi_cli PRIVATE
+    PEBBLEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    PEBBLEDEM_BINARY="$<TARGET_FILE:pebbledem>"
+    PEBBLEDEM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_mpi_cli pebbledem)
+  gtest_discover_tests(test_mpi_cli TEST_PREFIX "mpi." DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS mpi PROCESSORS 2 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
+endif()

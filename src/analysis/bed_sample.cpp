@@ -4,18 +4,32 @@
 #include <cmath>
 #include <numbers>
 
+#include "common/exact_sum.h"
+
 namespace pebbledem::analysis {
 
 double OedometerFrame::side_area_m2(double height) const { return side_length_m * height; }
 
+namespace {
+double kinetic_term(const dem::ParticleStore& s, std::size_t i) {
+  const double inertia = 1.0 / s.inv_inertia[i];
+  return 0.5 * s.mass[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i]) +
+         0.5 * inertia * (s.wx[i] * s.wx[i] + s.wy[i] * s.wy[i] + s.wz[i] * s.wz[i]);
+}
+}  // namespace
+
 double kinetic_energy(const dem::ParticleStore& s) {
-  double energy = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const double inertia = 1.0 / s.inv_inertia[i];
-    energy += 0.5 * s.mass[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i]) +
-              0.5 * inertia * (s.wx[i] * s.wx[i] + s.wy[i] * s.wy[i] + s.wz[i] * s.wz[i]);
-  }
-  return energy;
+  ExactSum energy;
+  for (std::size_t i = 0; i < s.size(); ++i) energy.add(kinetic_term(s, i));
+  return energy.value();
+}
+
+double kinetic_energy(const dem::Simulation& sim) {
+  const auto& s = sim.particles();
+  ExactSum energy[1];
+  for (std::size_t i = 0; i < s.size(); ++i) energy[0].add(kinetic_term(s, i));
+  if (auto* exchange = sim.exchange()) exchange->sum(energy, {});
+  return energy[0].value();
 }
 
 BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame) {
@@ -23,6 +37,7 @@ BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame) {
   const auto& pairs = sim.pair_contacts();
   const auto& walls = sim.walls();
   const auto& loads = sim.wall_loads();
+  dem::SubdomainExchange* exchange = sim.exchange();
   BedSample b;
   b.time_s = sim.time();
   const double bottom_z = frame.bottom >= 0 ? walls[frame.bottom].offset : 0.0;
@@ -31,6 +46,7 @@ BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame) {
     top_z = -walls[frame.platen].offset;  // platen normal is -z: plane -z = offset
   } else {
     for (std::size_t i = 0; i < s.size(); ++i) top_z = std::max(top_z, s.z[i] + s.radius[i]);
+    if (exchange) top_z = exchange->max(top_z);
   }
   b.platen_position_m = top_z;
   const double height = top_z - bottom_z;
@@ -44,21 +60,23 @@ BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame) {
   const double side_area = frame.side_area_m2(height);
   if (side_area > 0) b.side_wall_stress_Pa = side_normal / side_area, b.side_wall_shear_Pa = side_shear / side_area;
 
-  // Love-Weber: sigma = (1/V) [sum over pairs f (x) l + sum over wall contacts f (x) r n].
-  std::array<double, 6> sigma{};
+  // Love-Weber: sigma = (1/V) [sum over pairs f (x) l + sum over wall contacts f (x) r n]. Sums 0-5:
+  // the tensor, 6: touching pair normal forces, 7: pebble volume, 8: kinetic energy.
+  std::array<ExactSum, 9> sum;
   const auto add = [&](double fx, double fy, double fz, double lx, double ly, double lz) {
-    sigma[0] += fx * lx, sigma[1] += fy * ly, sigma[2] += fz * lz;
-    sigma[3] += 0.5 * (fx * ly + fy * lx), sigma[4] += 0.5 * (fx * lz + fz * lx), sigma[5] += 0.5 * (fy * lz + fz * ly);
+    sum[0].add(fx * lx), sum[1].add(fy * ly), sum[2].add(fz * lz);
+    sum[3].add(0.5 * (fx * ly + fy * lx)), sum[4].add(0.5 * (fx * lz + fz * lx)), sum[5].add(0.5 * (fy * lz + fz * ly));
   };
-  double force_sum = 0, force_max = 0;
-  std::size_t touching = 0;
+  double force_max = 0;
+  std::uint64_t count[2] = {0, s.size()};  // touching pairs, pebbles
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     if (pairs.normal_force[k] == 0.0) continue;
     const std::size_t i = pairs.first[k], j = pairs.second[k];
+    if (!pair_counted_here(s, i, j)) continue;
     add(pairs.force_x[k], pairs.force_y[k], pairs.force_z[k], s.x[i] - s.x[j], s.y[i] - s.y[j], s.z[i] - s.z[j]);
     if (pairs.normal_force[k] > 0) {
-      ++touching;
-      force_sum += pairs.normal_force[k];
+      ++count[0];
+      sum[6].add(pairs.normal_force[k]);
       force_max = std::max(force_max, pairs.normal_force[k]);
     }
   }
@@ -69,17 +87,22 @@ BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame) {
     const double r = s.radius[wc.pebble[k]];
     add(wc.force_x[k], wc.force_y[k], wc.force_z[k], r * n.x, r * n.y, r * n.z);
   }
-  if (volume > 0)
-    for (auto& c : sigma) c /= volume;
-  b.stress_Pa = sigma;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    sum[7].add(4.0 / 3.0 * std::numbers::pi * std::pow(s.radius[i], 3));
+    sum[8].add(kinetic_term(s, i));
+  }
+  if (exchange) {
+    exchange->sum(sum, count);
+    force_max = exchange->max(force_max);
+  }
+  for (int c = 0; c < 6; ++c) b.stress_Pa[static_cast<std::size_t>(c)] = volume > 0 ? sum[static_cast<std::size_t>(c)].value() / volume : sum[static_cast<std::size_t>(c)].value();
+  const std::uint64_t touching = count[0], pebbles = count[1];
   b.contacts = touching;
-  b.coordination_number = s.size() ? 2.0 * static_cast<double>(touching) / static_cast<double>(s.size()) : 0.0;
-  b.mean_contact_force_N = touching ? force_sum / static_cast<double>(touching) : 0.0;
+  b.coordination_number = pebbles ? 2.0 * static_cast<double>(touching) / static_cast<double>(pebbles) : 0.0;
+  b.mean_contact_force_N = touching ? sum[6].value() / static_cast<double>(touching) : 0.0;
   b.max_contact_force_N = force_max;
-  double pebble_volume = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) pebble_volume += 4.0 / 3.0 * std::numbers::pi * std::pow(s.radius[i], 3);
-  b.packing_fraction = volume > 0 ? pebble_volume / volume : 0.0;
-  b.kinetic_energy_J = kinetic_energy(s);
+  b.packing_fraction = volume > 0 ? sum[7].value() / volume : 0.0;
+  b.kinetic_energy_J = sum[8].value();
   return b;
 }
 
@@ -90,13 +113,15 @@ std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim) {
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     if (!(pairs.normal_force[k] > 0.0)) continue;
     const std::size_t i = pairs.first[k], j = pairs.second[k];
+    if (!pair_counted_here(s, i, j)) continue;
     const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], dz = s.z[i] - s.z[j];
     const double fn = pairs.normal_force[k];
     const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double ftx = pairs.force_x[k] - fn * dx / d, fty = pairs.force_y[k] - fn * dy / d, ftz = pairs.force_z[k] - fn * dz / d;
     ContactRecord r;
-    r.i = s.id[i];
-    r.j = s.id[s.owner[j]];
+    // i < j: the same record whichever pebble the list holds first (the values are symmetric).
+    r.i = std::min(s.pebble_id(i), s.pebble_id(j));
+    r.j = std::max(s.pebble_id(i), s.pebble_id(j));
     r.normal_force_N = fn;
     r.tangential_force_N = std::sqrt(ftx * ftx + fty * fty + ftz * ftz);
     r.overlap_m = s.radius[i] + s.radius[j] - d;
@@ -122,7 +147,17 @@ std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim) {
     r.R_star_m = s.radius[i];
     out.push_back(std::move(r));
   }
+  sort_contact_records(out);
   return out;
+}
+
+void sort_contact_records(std::vector<ContactRecord>& records) {
+  std::sort(records.begin(), records.end(), [](const ContactRecord& a, const ContactRecord& b) {
+    const bool wall_a = a.j < 0, wall_b = b.j < 0;  // pebble pairs first
+    if (wall_a != wall_b) return wall_b;
+    if (a.i != b.i) return a.i < b.i;
+    return wall_a ? a.wall < b.wall : a.j < b.j;
+  });
 }
 
 }  // namespace pebbledem::analysis

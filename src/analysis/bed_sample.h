@@ -2,6 +2,8 @@
 // Measurements of a bed between walls at one instant: wall stresses, the Love-Weber stress tensor
 // from the contacts, packing fraction, coordination number, contact-force statistics, kinetic
 // energy. Also the list of touching contacts (for contacts_at_peak.csv and crush prediction).
+// Sums are exact (common/exact_sum.h) and, in a run split between MPI ranks, taken over all ranks
+// (each pair counted once), so a measurement has the same bits on any number of ranks.
 #include <array>
 #include <string>
 #include <vector>
@@ -36,9 +38,20 @@ struct BedSample {
   std::size_t contacts = 0;
 };
 
+// Collective in a decomposed run: every rank calls it and gets the whole bed's values.
 BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame);
 
+// Of the pebbles in the store (one rank's in a decomposed run), summed exactly [J].
 double kinetic_energy(const dem::ParticleStore& particles);
+// Of the whole bed (collective in a decomposed run) [J].
+double kinetic_energy(const dem::Simulation& sim);
+
+// Whether this rank counts pair (first, second) of its list in bed-wide statistics: pairs across a
+// sub-domain face are in both ranks' lists; the rank of the lower-id pebble counts them. Always
+// true in a serial run.
+inline bool pair_counted_here(const dem::ParticleStore& s, std::size_t first, std::size_t second) {
+  return s.is_local(s.pebble_id(first) < s.pebble_id(second) ? first : second);
+}
 
 struct ContactRecord {
   std::uint32_t i = 0;        // pebble id
@@ -51,7 +64,11 @@ struct ContactRecord {
   double R_star_m = 0;
 };
 
-// Every touching contact (normal force > 0), pebble-pebble then pebble-wall, in list order.
+// Every touching contact (normal force > 0) this rank counts (all of them in a serial run):
+// pebble-pebble with i < j, sorted by (i, j), then pebble-wall sorted by (i, wall), so the list
+// does not depend on the order of pebbles in memory or of the contacts in the lists.
 std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim);
+// Sorts records as touching_contacts does (after gathering those of several ranks).
+void sort_contact_records(std::vector<ContactRecord>& records);
 
 }  // namespace pebbledem::analysis

@@ -6,6 +6,7 @@
 
 #include "cli/command_registry.h"
 #include "common/error.h"
+#include "parallel/mpi_session.h"
 
 namespace pebbledem::cli {
 std::vector<CommandSpec>& command_registry() {
@@ -27,6 +28,11 @@ std::string one_line(const char* what) {
 
 int main(int argc, char** argv) {
   using namespace pebbledem;
+  // MPI only when mpirun (or srun) started the process: otherwise the same binary runs serially.
+  parallel::MpiSession mpi(argc, argv);
+  // Errors every rank meets together (a bad input, a guard of the simulation) are printed once;
+  // any other error ends all ranks, so that none waits forever for a rank that has stopped.
+  const bool quiet_rank = parallel::world_rank() != 0;
   CLI::App app{"pebbledem: DEM of ceramic breeder pebble beds with a per-pebble Young's modulus"};
   app.set_version_flag("--version", std::string("pebbledem ") + PEBBLEDEM_VERSION);
   app.require_subcommand(1);
@@ -45,16 +51,19 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
+    if (const std::string problem = parallel::mpi_launch_problem(); !problem.empty()) throw InputError(problem);
     for (auto& [command, action] : actions)
       if (command->parsed()) return action();
   } catch (const InputError& e) {
-    std::cerr << "error: " << one_line(e.what()) << "\n";
+    if (!quiet_rank) std::cerr << "error: " << one_line(e.what()) << "\n";
     return 2;
   } catch (const SimulationError& e) {
-    std::cerr << "error: simulation stopped: " << one_line(e.what()) << "\n";
+    if (!quiet_rank) std::cerr << "error: simulation stopped: " << one_line(e.what()) << "\n";
     return 3;
   } catch (const std::exception& e) {
-    std::cerr << "error: " << one_line(e.what()) << "\n";
+    std::cerr << (parallel::world_size() > 1 ? "error (rank " + std::to_string(parallel::world_rank()) + "): " : "error: ")
+              << one_line(e.what()) << "\n";
+    if (parallel::world_size() > 1) parallel::abort_all(1);
     return 1;
   }
   return 1;

@@ -7,12 +7,14 @@
 
 #include "cli/checkpointed_run.h"
 #include "cli/command_registry.h"
+#include "cli/parallel_run.h"
 #include "cli/run_support.h"
 #include "common/error.h"
 #include "io/atomic_file.h"
 #include "io/checkpoint.h"
 #include "io/compression_outputs.h"
 #include "io/config_reader.h"
+#include "parallel/mpi_session.h"
 #include "scenario/compression.h"
 #include "scenario/packing.h"
 
@@ -100,7 +102,13 @@ int resumed_run() {
   return drive_checkpointed_run(run, in);
 }
 
-int run_command() { return resume_dir.empty() ? fresh_run() : resumed_run(); }
+int run_command() {
+  // Started by mpirun on several ranks: the decomposed run (cli/parallel_run.h).
+  if (parallel::world_size() > 1)
+    return resume_dir.empty() ? parallel_fresh_run(options, packing_path, checkpoint_every_steps)
+                              : parallel_resumed_run(options, packing_path, resume_dir, checkpoint_every_steps);
+  return resume_dir.empty() ? fresh_run() : resumed_run();
+}
 
 const CommandRegistration registration{
     {"run", 30,

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "dem/gather_table.h"
 
 namespace pebbledem::dem {
 namespace {
@@ -23,15 +24,17 @@ void csr_offsets(const std::vector<std::uint32_t>& keys, std::size_t n, std::vec
 HistorySnapshot take_history_snapshot(const ParticleStore& store, const PairContacts& pairs,
                                       const WallContacts& wall_contacts) {
   HistorySnapshot h;
-  // Ids are stable but need not be dense (crushed pebbles may have been removed).
+  // Ids are stable but need not be dense (crushed pebbles may have been removed); halo copies of
+  // other ranks' pebbles carry ids too.
   std::size_t n_ids = 0;
   for (auto id : store.id) n_ids = std::max<std::size_t>(n_ids, id + 1u);
+  for (auto id : store.ghost_id) n_ids = std::max<std::size_t>(n_ids, id + 1u);
   std::vector<std::uint32_t> keys, order;
   // Pairs that touch (non-zero spring) are the only history worth keeping.
   for (std::size_t k = 0; k < pairs.size(); ++k)
     if (pairs.shear_x[k] != 0.0 || pairs.shear_y[k] != 0.0 || pairs.shear_z[k] != 0.0) order.push_back(static_cast<std::uint32_t>(k));
   keys.reserve(order.size());
-  for (auto k : order) keys.push_back(store.id[pairs.first[k]]);
+  for (auto k : order) keys.push_back(store.pebble_id(pairs.first[k]));
   csr_offsets(keys, n_ids, h.pair_start);
   std::vector<std::uint32_t> fill(h.pair_start.begin(), h.pair_start.end() - 1);
   h.pair_other.resize(order.size());
@@ -39,7 +42,7 @@ HistorySnapshot take_history_snapshot(const ParticleStore& store, const PairCont
   for (std::size_t e = 0; e < order.size(); ++e) {
     const auto k = order[e];
     const auto slot = fill[keys[e]]++;
-    h.pair_other[slot] = store.id[store.owner[pairs.second[k]]];
+    h.pair_other[slot] = store.pebble_id(pairs.second[k]);
     h.pair_sx[slot] = pairs.shear_x[k], h.pair_sy[slot] = pairs.shear_y[k], h.pair_sz[slot] = pairs.shear_z[k];
   }
 
@@ -74,7 +77,7 @@ void NeighborSearch::bin(const ParticleStore& s, double cell_size) {
   // infinite extent never fits the cell bound below (the loop would not end).
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.z[i]))
-      throw SimulationError("pebble " + std::to_string(s.id[s.owner[i]]) +
+      throw SimulationError("pebble " + std::to_string(s.pebble_id(i)) +
                             " has a non-finite position at a neighbour-list rebuild: the run has blown up "
                             "(time step too large for the stiffest contact?)");
   // Bound the grid's memory whatever the spread of the pebbles (a pebble flying off must not
@@ -144,7 +147,11 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
             const std::size_t cell = (static_cast<std::size_t>(z) * cells_[1] + y) * cells_[0] + x;
             for (std::uint32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) {
               const std::uint32_t q = cell_items_[e];
-              if (s.owner[q] <= p) continue;  // each physical pair once; no self images
+              // Each physical pair once, from its lower-id pebble, raw (`first`), to the other or
+              // the image of it near (`second`): the frame of a pair across a periodic face and
+              // the side of every pair are then fixed by ids, not by memory order or by the split
+              // between ranks (pairs whose lower-id pebble is a halo copy: append_halo_first_pairs).
+              if ((q < n ? s.id[q] : s.ghost_id[q - n]) <= s.id[p]) continue;
               const double ddx = s.x[p] - s.x[q], ddy = s.y[p] - s.y[q], ddz = s.z[p] - s.z[q];
               const double reach = s.radius[p] + s.radius[q] + skin;
               if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) {
@@ -174,15 +181,43 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
   pairs.first.swap(first0), pairs.second.swap(second0);
   std::vector<std::uint32_t>().swap(first0), std::vector<std::uint32_t>().swap(second0);
   pairs.resize(total, rolling_);
-  // Per-pebble gather lists of the pairs whose second each pebble owns, filled in pair order
-  // (deterministic).
-  std::vector<std::uint32_t>& start = pairs.gather_start;
-  start.assign(n + 1, 0);
-  for (std::size_t k = 0; k < total; ++k) ++start[s.owner[pairs.second[k]] + 1];
-  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  pairs.gather_index.resize(total);
-  for (std::size_t k = 0; k < total; ++k) pairs.gather_index[fill[s.owner[pairs.second[k]]]++] = static_cast<std::uint32_t>(k);
+  append_halo_first_pairs(s, skin, pairs);
+  // Each pebble's run sorted by partner id, and its gather list (the pairs it is second of) too:
+  // the order of its sum is then fixed by ids alone (dem/gather_table.h).
+  build_gather_table(s, pairs);
+}
+
+// Pairs whose lower-id pebble is a halo copy h of another rank's pebble and whose other pebble is
+// local (owned, or an image of an owned one): `first` is h, so that they are in the frame and the
+// orientation the serial run and h's own rank use. The owned pebbles' scan above leaves them out.
+// Appended after the owned pebbles' runs (the list stays sorted by first). None in a serial run.
+void NeighborSearch::append_halo_first_pairs(const ParticleStore& s, double skin, PairContacts& pairs) {
+  const std::size_t n = s.size(), m = s.extended_size();
+  std::vector<std::uint32_t> first, second;
+  for (std::size_t h = n; h < m; ++h) {
+    if (s.owner[h] != h) continue;
+    const std::uint32_t c = cell_of_[h];
+    const int cx = static_cast<int>(c % static_cast<std::uint32_t>(cells_[0]));
+    const int cy = static_cast<int>((c / static_cast<std::uint32_t>(cells_[0])) % static_cast<std::uint32_t>(cells_[1]));
+    const int cz = static_cast<int>(c / static_cast<std::uint32_t>(cells_[0] * cells_[1]));
+    for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, cells_[2] - 1); ++z)
+      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, cells_[1] - 1); ++y)
+        for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, cells_[0] - 1); ++x) {
+          const std::size_t cell = (static_cast<std::size_t>(z) * cells_[1] + y) * cells_[0] + x;
+          for (std::uint32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) {
+            const std::uint32_t q = cell_items_[e];
+            if (s.owner[q] >= n || s.pebble_id(q) <= s.ghost_id[h - n]) continue;
+            const double ddx = s.x[h] - s.x[q], ddy = s.y[h] - s.y[q], ddz = s.z[h] - s.z[q];
+            const double reach = s.radius[h] + s.radius[q] + skin;
+            if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) first.push_back(static_cast<std::uint32_t>(h)), second.push_back(q);
+          }
+        }
+  }
+  if (first.empty()) return;
+  const std::size_t total = pairs.size() + first.size();
+  pairs.first.insert(pairs.first.end(), first.begin(), first.end());
+  pairs.second.insert(pairs.second.end(), second.begin(), second.end());
+  pairs.resize(total, rolling_);
 }
 
 void NeighborSearch::build_wall_contacts(const ParticleStore& s, const std::vector<PlaneWall>& walls, double skin,
@@ -205,8 +240,8 @@ void NeighborSearch::build_wall_contacts(const ParticleStore& s, const std::vect
 
 void NeighborSearch::build(const ParticleStore& s, const std::vector<PlaneWall>& walls, double skin, bool rolling,
                            const HistorySnapshot& history, PairContacts& pairs, WallContacts& wall_contacts) {
-  double max_radius = 0.0;
-  for (std::size_t i = 0; i < s.size(); ++i) max_radius = std::max(max_radius, s.radius[i]);
+  double max_radius = 0.0;  // over ghosts too: a halo copy may be larger than any owned pebble
+  for (std::size_t i = 0; i < s.extended_size(); ++i) max_radius = std::max(max_radius, s.radius[i]);
   rolling_ = rolling;
   bin(s, 2.0 * max_radius + skin);
   build_pairs(s, skin, pairs);
@@ -221,7 +256,7 @@ void NeighborSearch::build(const ParticleStore& s, const std::vector<PlaneWall>&
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t kk = 0; kk < count; ++kk) {
       const auto k = static_cast<std::size_t>(kk);
-      const std::uint32_t a = s.id[pairs.first[k]], b = s.id[s.owner[pairs.second[k]]];
+      const std::uint32_t a = s.pebble_id(pairs.first[k]), b = s.pebble_id(pairs.second[k]);
       if (a >= n_ids || b >= n_ids) continue;
       for (std::uint32_t e = history.pair_start[a]; e < history.pair_start[a + 1]; ++e)
         if (history.pair_other[e] == b) {

@@ -38,6 +38,7 @@ class NeighborSearch {
  private:
   void bin(const ParticleStore& store, double cell_size);
   void build_pairs(const ParticleStore& store, double skin, PairContacts& pairs);
+  void append_halo_first_pairs(const ParticleStore& store, double skin, PairContacts& pairs);
   void build_wall_contacts(const ParticleStore& store, const std::vector<PlaneWall>& walls, double skin,
                            WallContacts& wall_contacts);
 

@@ -44,6 +44,7 @@ void ParticleStore::clear_ghosts() {
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &elastic_compliance, &shear_compliance, &mass})
     v->resize(n);
   owner.resize(n);
+  ghost_id.clear();
 }
 
 void ParticleStore::add_ghost(std::size_t of, const Vec3& shift) {
@@ -63,6 +64,26 @@ void ParticleStore::add_ghost(std::size_t of, const Vec3& shift) {
   shear_compliance.push_back(shear_compliance[of]);
   mass.push_back(mass[of]);
   owner.push_back(owner[of]);
+  ghost_id.push_back(pebble_id(of));
+}
+
+void ParticleStore::add_halo(std::uint32_t pebble, const Vec3& p, const Vec3& v, const Vec3& w, double radius_m,
+                             double elastic_compliance_1_Pa, double shear_compliance_1_Pa, double mass_kg) {
+  owner.push_back(static_cast<std::uint32_t>(x.size()));
+  x.push_back(p.x), y.push_back(p.y), z.push_back(p.z);
+  vx.push_back(v.x), vy.push_back(v.y), vz.push_back(v.z);
+  wx.push_back(w.x), wy.push_back(w.y), wz.push_back(w.z);
+  radius.push_back(radius_m);
+  elastic_compliance.push_back(elastic_compliance_1_Pa);
+  shear_compliance.push_back(shear_compliance_1_Pa);
+  mass.push_back(mass_kg);
+  ghost_id.push_back(pebble);
+}
+
+void ParticleStore::derive_ghost_ids() {
+  const std::size_t n = size();
+  ghost_id.resize(extended_size() - n);
+  for (std::size_t e = n; e < extended_size(); ++e) ghost_id[e - n] = owner[e] < n ? id[owner[e]] : ghost_id[e - n];
 }
 
 namespace {
@@ -83,6 +104,8 @@ void ParticleStore::permute(const std::vector<std::uint32_t>& order) {
     apply_order(*v, order, scratch);
   std::vector<std::uint32_t> scratch_u;
   apply_order(id, order, scratch_u);
+  // `order` may keep a subset (removal, migration to another rank): owner follows the new size.
+  owner.resize(order.size());
   for (std::size_t k = 0; k < owner.size(); ++k) owner[k] = static_cast<std::uint32_t>(k);
 }
 

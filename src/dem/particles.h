@@ -3,9 +3,10 @@
 // modulus, Poisson ratio and crush strain energy, so pair properties are mixed per contact and a
 // modulus per pebble costs the same as one modulus for all (no table of types).
 //
-// The arrays hold `size()` owned pebbles first, then ghost images (periodic copies, and in a later
-// MPI build halo copies from neighbouring ranks) up to `extended_size()`. Ghosts carry the owner's
-// index in `owner` and are refreshed from it every step.
+// The arrays hold `size()` owned pebbles first, then ghosts up to `extended_size()`: halo copies of
+// pebbles owned by other ranks of a decomposed run (src/parallel/), then periodic images of owned
+// pebbles and of halo copies. A ghost's `owner` is the entry it is copied from; a halo copy is its
+// own source (refreshed by the halo exchange), an image is refreshed from its source every step.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -28,7 +29,10 @@ struct ParticleStore {
   std::vector<double> elastic_compliance;  // [1/Pa]
   std::vector<double> shear_compliance;    // [1/Pa]
   std::vector<double> mass;                // [kg]
-  std::vector<std::uint32_t> owner;        // index of the owned pebble this entry images (itself if owned)
+  // Per entry: the entry this one images: itself for an owned pebble and for a halo copy (index >=
+  // size()), the owned pebble or halo copy for a periodic image. owner < size() means local.
+  std::vector<std::uint32_t> owner;
+  std::vector<std::uint32_t> ghost_id;  // per ghost (entry size() + k): the stable id of its pebble
 
   // --- per owned pebble only ---
   std::vector<std::uint32_t> id;  // stable id (input order), survives re-sorting
@@ -43,6 +47,10 @@ struct ParticleStore {
 
   std::size_t size() const { return id.size(); }
   std::size_t extended_size() const { return x.size(); }
+  // The stable id of the pebble entry e (owned or ghost) stands for.
+  std::uint32_t pebble_id(std::size_t e) const { return e < size() ? id[e] : ghost_id[e - size()]; }
+  // True when entry e is an owned pebble or a periodic image of one (not a copy from another rank).
+  bool is_local(std::size_t e) const { return owner[e] < size(); }
 
   // Appends an owned pebble (before any ghosts exist) and derives mass, inertia and compliances.
   std::size_t add(const Vec3& position, double radius_m, double density_kg_m3, double E_Pa, double nu,
@@ -51,9 +59,16 @@ struct ParticleStore {
   void refresh_derived(std::size_t i);
   // Drops all ghosts (extended arrays shrink back to size()).
   void clear_ghosts();
-  // Appends a ghost image of owned pebble `of` shifted by `shift`.
+  // Appends a ghost image of entry `of` (owned pebble or halo copy) shifted by `shift`.
   void add_ghost(std::size_t of, const Vec3& shift);
-  // Reorders owned pebbles by `order` (new position k holds old order[k]); requires no ghosts.
+  // Appends a halo copy of a pebble owned by another rank (its own source; mass > 0, radius > 0).
+  void add_halo(std::uint32_t pebble, const Vec3& position, const Vec3& velocity, const Vec3& spin, double radius_m,
+                double elastic_compliance_1_Pa, double shear_compliance_1_Pa, double mass_kg);
+  // Fills ghost_id from owner for ghosts that are all periodic images of owned pebbles (a state
+  // saved before ghost ids existed, or read from a checkpoint that does not store them).
+  void derive_ghost_ids();
+  // Reorders owned pebbles by `order` (new position k holds old order[k]; a subset drops the rest);
+  // requires no ghosts.
   void permute(const std::vector<std::uint32_t>& order);
   void reserve(std::size_t n);
 };

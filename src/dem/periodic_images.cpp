@@ -25,6 +25,11 @@ void wrap_into_box(ParticleStore& store, const Domain& domain) {
 std::vector<ImageOffset> build_periodic_ghosts(ParticleStore& store, const Domain& domain, double cutoff) {
   store.clear_ghosts();
   std::vector<ImageOffset> offsets;
+  append_periodic_ghosts(store, domain, cutoff, offsets);
+  return offsets;
+}
+
+void append_periodic_ghosts(ParticleStore& store, const Domain& domain, double cutoff, std::vector<ImageOffset>& offsets) {
   std::vector<double>* coordinate[3] = {&store.x, &store.y, &store.z};
   for (int axis = 0; axis < 3; ++axis) {
     if (!domain.periodic[axis]) continue;
@@ -48,7 +53,6 @@ std::vector<ImageOffset> build_periodic_ghosts(ParticleStore& store, const Domai
       offsets.push_back(offset);
     }
   }
-  return offsets;
 }
 
 void refresh_ghosts_shared(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets) {
@@ -59,6 +63,7 @@ void refresh_ghosts_shared(ParticleStore& store, const Domain& domain, const std
   for (std::ptrdiff_t k = 0; k < count; ++k) {
     const std::size_t g = n + static_cast<std::size_t>(k);
     const std::size_t o = store.owner[g];
+    if (o == g) continue;  // a halo copy: refreshed by the halo exchange
     const auto& off = offsets[static_cast<std::size_t>(k)];
     store.x[g] = store.x[o] + off[0] * lx;
     store.y[g] = store.y[o] + off[1] * ly;

@@ -20,8 +20,12 @@ void wrap_into_box(ParticleStore& store, const Domain& domain);
 // of images near edges and corners too). Returns each ghost's offset, ghost k at size() + k.
 // Throws SimulationError if a periodic length is not above 2 * cutoff (a pair would see two images).
 std::vector<ImageOffset> build_periodic_ghosts(ParticleStore& store, const Domain& domain, double cutoff);
+// The same on top of the ghosts already there (halo copies from other ranks, offset 0 in
+// `offsets`, one per existing ghost): those get images too, appended to the store and `offsets`.
+void append_periodic_ghosts(ParticleStore& store, const Domain& domain, double cutoff, std::vector<ImageOffset>& offsets);
 
-// Refreshes ghost positions and velocities from their owners (every step between rebuilds).
+// Refreshes ghost positions and velocities from their owners (every step between rebuilds). Halo
+// copies (their own source) are left alone: the halo exchange refreshes them first.
 void refresh_ghosts(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets);
 // The same as a worksharing loop (omp for) for a caller already inside a parallel region; ends
 // with the loop's barrier. Outside a parallel region it runs on the calling thread.

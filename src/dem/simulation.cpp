@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "dem/integrator.h"
+#include "dem/wall_load_sum.h"
 
 namespace pebbledem::dem {
 
@@ -35,14 +36,19 @@ bool Simulation::needs_rebuild() const {
   return 2.0 * moved + box_changed >= skin || moved + wall_moved >= skin;
 }
 
-void Simulation::rebuild_neighbors() {
+void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   const double start = omp_get_wtime();
   HistorySnapshot history = pending_history_ ? std::move(*pending_history_)
                                              : take_history_snapshot(particles_, pairs_, wall_contacts_);
   pending_history_.reset();
   particles_.clear_ghosts();
-  wrap_into_box(particles_, domain_);
-  if (settings_.sort_every_rebuilds > 0 && rebuilds_ % settings_.sort_every_rebuilds == 0) {
+  if (!keep_reference) wrap_into_box(particles_, domain_);
+  if (exchange_) {
+    const RebuildReference reference{&x0_, &y0_, &z0_};
+    exchange_->migrate(particles_, history, keep_reference ? &reference : nullptr, replicated);
+  }
+  if (!keep_reference && particles_.size() > 1 && settings_.sort_every_rebuilds > 0 &&
+      rebuilds_ % settings_.sort_every_rebuilds == 0) {
     // Spatial sort: pebbles close in space close in memory, so the force loops hit the cache.
     const std::size_t n = particles_.size();
     const double cell = 2.0 * settings_.skin_m + 2.0 * *std::max_element(particles_.radius.begin(), particles_.radius.end());
@@ -60,9 +66,18 @@ void Simulation::rebuild_neighbors() {
   }
   double cutoff = 0;
   for (std::size_t i = 0; i < particles_.size(); ++i) cutoff = std::max(cutoff, 2.0 * particles_.radius[i]);
-  ghost_offsets_ = build_periodic_ghosts(particles_, domain_, cutoff + settings_.skin_m);
+  if (exchange_) cutoff = exchange_->max(cutoff);  // the same halo width on every rank
+  ghost_offsets_.clear();
+  if (exchange_) exchange_->build_halo(particles_, cutoff + settings_.skin_m, ghost_offsets_);
+  append_periodic_ghosts(particles_, domain_, cutoff + settings_.skin_m, ghost_offsets_);
   search_.build(particles_, walls_, settings_.skin_m, settings_.forces.rolling_friction > 0.0, history, pairs_,
                 wall_contacts_);
+  force_rebuild_ = false;
+  pair_constants_valid_ = false;
+  if (keep_reference) {
+    times_.neighbor_s += omp_get_wtime() - start;
+    return;
+  }
   x0_ = std::vector<double>(particles_.x.begin(), particles_.x.begin() + static_cast<std::ptrdiff_t>(particles_.size()));
   y0_ = std::vector<double>(particles_.y.begin(), particles_.y.begin() + static_cast<std::ptrdiff_t>(particles_.size()));
   z0_ = std::vector<double>(particles_.z.begin(), particles_.z.begin() + static_cast<std::ptrdiff_t>(particles_.size()));
@@ -79,6 +94,11 @@ void Simulation::rebuild_neighbors() {
 void Simulation::compute_forces(double kick_dt) {
   const bool rebuild = needs_rebuild();
   if (rebuild) rebuild_neighbors();
+  else if (exchange_) {
+    const double start = omp_get_wtime();
+    exchange_->refresh_halo(particles_);
+    times_.neighbor_s += omp_get_wtime() - start;
+  }
   if (!pair_constants_valid_ || pair_constants_.size() != pairs_.size()) {
     const double start = omp_get_wtime();
     pair_constants_.compute(particles_, pairs_);
@@ -90,12 +110,20 @@ void Simulation::compute_forces(double kick_dt) {
                   pairs_, pair_constants_, wall_contacts_, wall_loads_, kick_dt, t);
   times_.neighbor_s += t.ghosts_s;
   times_.forces_s += t.contacts_s + t.sums_s;  // the sums carry the fused second half kick
+  // The wall loads again, exactly and over all ranks: they steer the loading programme.
+  sum_wall_loads_exactly(walls_, wall_contacts_, exchange_, wall_loads_);
+}
+
+void Simulation::redistribute(SubdomainExchange* exchange, bool replicated) {
+  exchange_ = exchange;
+  rebuild_neighbors(true, replicated);
 }
 
 void Simulation::step() {
   const double dt = settings_.timestep_s;
   const double start = omp_get_wtime();
   max_displacement2_ = kick_drift(particles_, dt, x0_, y0_, z0_, max_displacement2_);
+  if (exchange_) max_displacement2_ = exchange_->max(max_displacement2_);  // all ranks rebuild together
   for (auto& w : walls_) w.offset += w.velocity * dt;
   times_.integration_s += omp_get_wtime() - start;
 

@@ -12,6 +12,7 @@
 #include "dem/neighbor_search.h"
 #include "dem/particles.h"
 #include "dem/periodic_images.h"
+#include "dem/subdomain_exchange.h"
 #include "dem/walls.h"
 
 namespace pebbledem::dem {
@@ -80,8 +81,18 @@ class Simulation {
   // Restores time and step count (checkpoint restart).
   void set_clock(double time, std::uint64_t steps) { time_ = time, steps_ = steps; }
 
+  // Splits the bed between MPI ranks (src/parallel/): from now on this Simulation holds one rank's
+  // sub-domain and `exchange` (which must outlive it) supplies halos, migration and reductions.
+  // With `replicated`, every rank holds the whole bed now (a fresh start, a gathered checkpoint)
+  // and keeps its own part. With a null exchange, only the lists are rebuilt (a state saved
+  // without them). Either way the lists are rebuilt now, without wrapping periodic positions and
+  // keeping the rebuild reference, so the run goes on exactly as it would have.
+  void redistribute(SubdomainExchange* exchange, bool replicated);
+  SubdomainExchange* exchange() const { return exchange_; }
+
  private:
-  void rebuild_neighbors();
+  // keep_reference: a rebuild of the lists only (redistribute), see there.
+  void rebuild_neighbors(bool keep_reference = false, bool replicated = false);
   // Forces of the current positions; with kick_dt > 0 also the second half kick of a step of
   // that length (fused with the sums of the forces).
   void compute_forces(double kick_dt = 0.0);
@@ -110,6 +121,7 @@ class Simulation {
   double time_ = 0;
   std::uint64_t steps_ = 0, rebuilds_ = 0;
   PhaseTimes times_;
+  SubdomainExchange* exchange_ = nullptr;  // not state: a decomposed run attaches it
 };
 
 }  // namespace pebbledem::dem

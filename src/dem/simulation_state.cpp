@@ -27,7 +27,21 @@ Simulation::Simulation(SimulationState s)
       time_(s.time),
       steps_(s.steps),
       rebuilds_(s.rebuilds),
-      times_(s.times) {}
+      times_(s.times) {
+  // Checkpoints do not store ghost ids: every ghost of a saved serial state images an owned pebble.
+  if (particles_.ghost_id.size() != particles_.extended_size() - particles_.size()) particles_.derive_ghost_ids();
+  // A list-free state (is_list_free, tested on the members: s has been moved from).
+  const std::size_t n = particles_.size();
+  if (force_rebuild_ && pending_history_ && pairs_.size() == 0 && wall_contacts_.size() == 0 &&
+      particles_.extended_size() == n && x0_.size() == n && y0_.size() == n && z0_.size() == n)
+    rebuild_neighbors(true, false);
+}
+
+bool is_list_free(const SimulationState& s) {
+  const std::size_t n = s.particles.size();
+  return s.force_rebuild && s.pending_history.has_value() && s.pairs.size() == 0 && s.wall_contacts.size() == 0 &&
+         s.particles.extended_size() == n && s.x0.size() == n && s.y0.size() == n && s.z0.size() == n;
+}
 
 // Copy-assignment member by member, so that a state kept in memory (the numerical guards' last
 // good state) reuses its vectors' capacity instead of allocating at every save.

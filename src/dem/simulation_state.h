@@ -41,6 +41,13 @@ inline SimulationState save_state(const Simulation& sim) {
   return s;
 }
 
+// A state without neighbour lists (parallel/state_transfer.h gathers one from a run split between
+// MPI ranks): force_rebuild set, a pending contact history, no contacts, no ghosts, and a rebuild
+// reference for every pebble. The restoring constructor rebuilds its lists at once, without
+// wrapping periodic positions or resetting the reference, so the run goes on bit for bit. (After
+// remove_particles the reference still has the old size: that state takes a full rebuild.)
+bool is_list_free(const SimulationState& state);
+
 // Checks that a state (read from a file) can be stepped without reading out of bounds, looping
 // or allocating without bound: array sizes agree, every index points inside its array, CSR
 // offsets are monotone, values are finite and physical, ids are unique and below `id_limit`.

@@ -213,6 +213,7 @@ std::string hashed_config_text(const scenario::RunConfig& config) {
   scenario::RunConfig c = config;
   c.source.clear();
   c.output.checkpoint_interval_s = 0;
+  c.parallel = scenario::ParallelConfig{};  // the split between ranks changes no result
   return describe_config(c);
 }
 

@@ -1,6 +1,7 @@
 #include "io/compression_outputs.h"
 
 #include <algorithm>
+#include <numeric>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -45,8 +46,11 @@ CompressionFiles::CompressionFiles(fs::path dir, bool write_vtu, std::size_t row
   if (ec) throw std::runtime_error("cannot truncate " + partial_path_.string() + ": " + ec.message());
   stress_strain_.open(partial_path_, std::ios::out | std::ios::app);
   if (!stress_strain_) throw std::runtime_error("cannot write " + partial_path_.string());
-  for (std::size_t k = 0; k < snapshot_times.size(); ++k)
-    snapshots_.push_back({snapshot_times[k], fmt::format("particles_{:04d}.vtu", k)});
+  for (std::size_t k = 0; k < snapshot_times.size(); ++k) {
+    // A snapshot of a run split between MPI ranks is a .pvtu over per-rank pieces.
+    const std::string pvtu = fmt::format("particles_{:04d}.pvtu", k);
+    snapshots_.push_back({snapshot_times[k], fs::exists(dir_ / pvtu, ec) ? pvtu : fmt::format("particles_{:04d}.vtu", k)});
+  }
 }
 
 void CompressionFiles::sync() {
@@ -98,9 +102,9 @@ std::vector<double> max_contact_force_per_pebble(const dem::Simulation& sim) {
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const double f = pairs.normal_force[k];
     if (f <= 0) continue;
-    fmax[pairs.first[k]] = std::max(fmax[pairs.first[k]], f);
-    const std::size_t other = s.owner[pairs.second[k]];
-    fmax[other] = std::max(fmax[other], f);
+    // Only this rank's pebbles (in a decomposed run a side may be a halo copy of another's).
+    if (const std::size_t first = pairs.first[k]; first < s.size()) fmax[first] = std::max(fmax[first], f);
+    if (const std::size_t other = s.owner[pairs.second[k]]; other < s.size()) fmax[other] = std::max(fmax[other], f);
   }
   const auto& wc = sim.wall_contacts();
   for (std::size_t k = 0; k < wc.size(); ++k) fmax[wc.pebble[k]] = std::max(fmax[wc.pebble[k]], wc.normal_force[k]);
@@ -119,7 +123,11 @@ void CompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index
   std::vector<double> E(s.youngs_modulus.begin(), s.youngs_modulus.end());
   const std::string name = fmt::format("particles_{:04d}.vtu", index);
   write_particles_vtu(dir_ / name, s, {{"youngs_modulus_Pa", E}, {"max_contact_force_N", fmax}});
-  snapshots_.push_back({sim.time(), name});
+  record_snapshot(sim.time(), name);
+}
+
+void CompressionFiles::record_snapshot(double time_s, const std::string& file) {
+  snapshots_.push_back({time_s, file});
   write_pvd(dir_ / "particles.pvd", snapshots_);
   stress_strain_.flush();
 }
@@ -130,6 +138,11 @@ void CompressionFiles::finish(const dem::Simulation& sim, const scenario::Compre
   finished_ = true;
   dem::ParticleStore final_state = sim.particles();
   final_state.clear_ghosts();
+  // By id: the same file whatever the order of the pebbles in memory (or their split between ranks).
+  std::vector<std::uint32_t> by_id(final_state.size());
+  std::iota(by_id.begin(), by_id.end(), 0u);
+  std::sort(by_id.begin(), by_id.end(), [&](std::uint32_t a, std::uint32_t b) { return final_state.id[a] < final_state.id[b]; });
+  final_state.permute(by_id);
   write_packing_csv(dir_ / "particles.csv", final_state);
 
   // Stress-strain plot: platen and bottom stress against strain from seating.

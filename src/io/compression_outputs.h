@@ -35,6 +35,8 @@ class CompressionFiles : public scenario::CompressionObserver {
 
   // Flushes stress_strain.csv.partial to disk (before a checkpoint that counts its rows).
   void sync();
+  // Adds a snapshot written elsewhere (the .pvtu of a run split between MPI ranks) to particles.pvd.
+  void record_snapshot(double time_s, const std::string& file);
 
   static std::string csv_header();
   static std::string csv_row(const scenario::CompressionSample& sample);

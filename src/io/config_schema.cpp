@@ -196,6 +196,10 @@ std::vector<SectionSpec> build_schema() {
                    integer("vtu_snapshots", K::count, closed(0, 100'000), PEBBLEDEM_FIELD(output.vtu_snapshots)),
                    real("checkpoint_interval", D::time, non_negative(), PEBBLEDEM_FIELD(output.checkpoint_interval_s)),
                }});
+  s.push_back({"parallel",
+               {
+                   real("max_imbalance", D::none, at_least(1.0), PEBBLEDEM_FIELD(parallel.max_imbalance)),
+               }});
   return s;
 }
 

@@ -114,6 +114,14 @@ struct OutputConfig {
   double checkpoint_interval_s = 600.0;  // wall-clock seconds between checkpoints (0: none)
 };
 
+// A run split between MPI ranks (mpirun -np N pebbledem run ...; docs/scaling.md). Changes only
+// the speed, never the results, so it is left out of the configuration hash a resume checks.
+struct ParallelConfig {
+  // Sub-domain boundaries move (to pebble-count quantiles) when the largest rank's pebble count
+  // passes this multiple of the mean: 1.1 = 10 % more pebbles than the average rank.
+  double max_imbalance = 1.1;
+};
+
 struct RunConfig {
   std::string source;  // file the config came from (for messages and summary.json)
   BedConfig bed;
@@ -126,6 +134,7 @@ struct RunConfig {
   LoadConfig load;
   TimeConfig time;
   OutputConfig output;
+  ParallelConfig parallel;
 };
 
 }  // namespace pebbledem::scenario

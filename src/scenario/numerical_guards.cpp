@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "analysis/bed_sample.h"
+#include "common/exact_sum.h"
 #include "dem/timestep.h"
 
 namespace pebbledem::scenario {
@@ -31,6 +32,8 @@ bool forces_and_velocities_finite(const dem::Simulation& sim) {
   double sum = 0;
   for (const auto* v : {&s.fx, &s.fy, &s.fz, &s.vx, &s.vy, &s.vz})
     for (std::size_t i = 0; i < n; ++i) sum += (*v)[i];
+  // Every rank must take the same branch (the guards that follow are collective).
+  if (auto* exchange = sim.exchange()) return !exchange->any(!std::isfinite(sum));
   return std::isfinite(sum);
 }
 
@@ -38,9 +41,10 @@ double available_energy(const dem::Simulation& sim) {
   const auto& s = sim.particles();
   const double g = std::fabs(sim.settings().forces.gravity_z);
   const double floor_z = sim.domain().lo[2];
-  double potential = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) potential += s.mass[i] * g * std::max(0.0, s.z[i] - floor_z);
-  return analysis::kinetic_energy(s) + potential;
+  ExactSum potential[1];
+  for (std::size_t i = 0; i < s.size(); ++i) potential[0].add(s.mass[i] * g * std::max(0.0, s.z[i] - floor_z));
+  if (auto* exchange = sim.exchange()) exchange->sum(potential, {});
+  return analysis::kinetic_energy(sim) + potential[0].value();
 }
 
 std::string likely_cause(const dem::Simulation& sim, const GuardLimits& limits) {
@@ -77,7 +81,10 @@ std::string likely_cause(const dem::Simulation& sim, const GuardLimits& limits) 
                      100.0 * dt / limit, limit, s.id[softest], s.youngs_modulus[softest]);
 }
 
-std::string check_numerics(const dem::Simulation& sim, const GuardLimits& limits, double energy_in_J) {
+namespace {
+
+// The checks on this rank's pebbles and contacts; `kinetic` is the whole bed's kinetic energy.
+std::string local_problem(const dem::Simulation& sim, const GuardLimits& limits, double energy_in_J, double kinetic) {
   const auto& s = sim.particles();
   const std::size_t n = s.size();
   const auto fail = [&](const std::string& what) {
@@ -122,12 +129,14 @@ std::string check_numerics(const dem::Simulation& sim, const GuardLimits& limits
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const double delta = pairs.overlap[k];
     if (delta <= 0) continue;
-    const std::size_t i = pairs.first[k], j = s.owner[pairs.second[k]];
-    if (exempt(i) || exempt(j)) continue;
+    // The pair's two entries (a halo copy of another rank's pebble has a radius but no modulus
+    // here: its own rank exempts it or not).
+    const std::size_t i = pairs.first[k], j = pairs.second[k];
+    if ((s.is_local(i) && exempt(s.owner[i])) || (s.is_local(j) && exempt(s.owner[j]))) continue;
     const double fraction = delta / std::min(s.radius[i], s.radius[j]);
     if (fraction > limits.max_overlap_fraction && fraction > worst) {
       worst = fraction;
-      worst_what = fmt::format("pebbles {} and {} overlap", s.id[i], s.id[j]);
+      worst_what = fmt::format("pebbles {} and {} overlap", s.pebble_id(i), s.pebble_id(j));
     }
   }
   const auto& wc = sim.wall_contacts();
@@ -144,7 +153,6 @@ std::string check_numerics(const dem::Simulation& sim, const GuardLimits& limits
     return fail(fmt::format("{} by {:.3g} % of the radius (limit [time] max_overlap_fraction = {:.3g} %)", worst_what,
                             100.0 * worst, 100.0 * limits.max_overlap_fraction));
 
-  const double kinetic = analysis::kinetic_energy(s);
   const double budget = limits.energy_factor * energy_in_J + 1e-18;
   if (!(kinetic <= budget)) {
     std::size_t fastest = 0;
@@ -155,9 +163,19 @@ std::string check_numerics(const dem::Simulation& sim, const GuardLimits& limits
     }
     return fail(fmt::format("kinetic energy {:.3g} J is above {:g} x the energy put in ({:.3g} J; fastest: pebble {} at "
                             "{:.3g} m/s)",
-                            kinetic, limits.energy_factor, energy_in_J, s.id[fastest], std::sqrt(v2max)));
+                            kinetic, limits.energy_factor, energy_in_J, n ? s.id[fastest] : 0u, std::sqrt(std::max(0.0, v2max))));
   }
   return {};
+}
+
+}  // namespace
+
+std::string check_numerics(const dem::Simulation& sim, const GuardLimits& limits, double energy_in_J) {
+  const double kinetic = analysis::kinetic_energy(sim);  // collective in a decomposed run
+  std::string problem = local_problem(sim, limits, energy_in_J, kinetic);
+  // The same verdict and message on every rank: the lowest rank's problem.
+  if (auto* exchange = sim.exchange()) problem = exchange->first_message(problem);
+  return problem;
 }
 
 }  // namespace pebbledem::scenario

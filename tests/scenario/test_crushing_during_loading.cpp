@@ -24,9 +24,10 @@ scenario::CompressionResult compress(scenario::RunConfig config, const dem::Part
 TEST(CrushingDuringLoading, WeakPebblesSoftenAndTheBedGivesWay) {
   auto config = scenes::small_bed_config(400);
   config.load.max_stress_Pa = 1e6;
-  // Weak pebbles: W scale 1 uJ puts the critical force of a 90 GPa pebble pair near 1.5 N (its weak
-  // tail below 0.7 N), at the top of the contact forces of a bed at 1 MPa: a few pebbles crush.
-  config.strength.weibull_scale_J = 1.0e-6;
+  // Weak pebbles: W scale 0.5 uJ puts the critical force of a 90 GPa pebble pair near 1 N (its weak
+  // tail below 0.5 N), at the top of the contact forces of a bed at 1 MPa (0.8 N): a few pebbles
+  // crush. (At 1 uJ the weakest contact of this packing stays 1.35 x below its critical force.)
+  config.strength.weibull_scale_J = 0.5e-6;
   scenario::ProgressReporter quiet("test", true);
   const auto packed = scenario::pack_bed(config, quiet);
 

@@ -1,0 +1,288 @@
+#include "cli/parallel_run.h"
+
+#include <omp.h>
+
+#include <csignal>
+#include <iostream>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "common/error.h"
+#include "io/atomic_file.h"
+#include "io/checkpoint.h"
+#include "io/compression_outputs.h"
+#include "io/config_reader.h"
+#include "io/packing_csv.h"
+#include "parallel/halo_exchange.h"
+#include "parallel/mpi_session.h"
+#include "parallel/parallel_outputs.h"
+#include "parallel/state_transfer.h"
+#include "scenario/compression.h"
+#include "scenario/packing.h"
+
+namespace pebbledem::cli {
+
+std::string describe_packing(const scenario::PackResult& p);
+void write_packing_outputs(const std::filesystem::path& dir, const scenario::PackResult& p, nlohmann::json summary);
+
+namespace {
+
+volatile std::sig_atomic_t stop_signal = 0;
+extern "C" void on_parallel_stop_signal(int sig) { stop_signal = sig; }
+
+// Stop signals and the wall clock are looked at every so many steps, and agreed on by all ranks
+// (a signal reaches the ranks at different steps; rank 0's clock decides).
+constexpr std::uint64_t kAgreeEvery = 64;
+
+bool root() { return parallel::world_rank() == 0; }
+
+// Everything a decomposed run needs besides the programme, on every rank; `files` on rank 0 only.
+struct ParallelRun {
+  std::filesystem::path dir;
+  const scenario::RunConfig* config = nullptr;
+  scenario::CompressionSetup* setup = nullptr;
+  std::unique_ptr<io::CompressionFiles> files;
+  std::unique_ptr<parallel::ParallelCompressionFiles> observer;
+  std::unique_ptr<parallel::HaloExchange> exchange;
+  nlohmann::json summary;
+  std::uint64_t packing_hash = 0;
+  std::uint64_t checkpoint_every_steps = 0;
+  int threads = 1;
+  bool quiet = false;
+};
+
+void refuse_unsupported(const scenario::RunConfig& config) {
+  if (config.strength.during_loading != scenario::CrushResponse::none)
+    throw InputError(config.source + ": [strength] during_loading is not supported on more than one MPI rank yet; run it "
+                                     "serially or set during_loading = \"none\"");
+}
+
+// Splits the bed (every rank holds all of it now) and records how.
+void split(ParallelRun& r) {
+  auto& sim = r.setup->simulation;
+  double max_radius = 0;
+  for (double radius : sim.particles().radius) max_radius = std::max(max_radius, radius);
+  r.exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2.0 * max_radius + sim.settings().skin_m,
+                                                        r.config->parallel.max_imbalance);
+  sim.redistribute(r.exchange.get(), true);
+  r.summary["mpi_ranks"] = parallel::world_size();
+  r.summary["decomposition"] = r.exchange->decomposition().describe();
+  if (root()) std::cout << fmt::format("split between {} MPI ranks: {}\n", parallel::world_size(), r.exchange->decomposition().describe());
+}
+
+io::Checkpoint make_checkpoint(const ParallelRun& r, dem::SimulationState whole, const scenario::CompressionState& programme) {
+  io::Checkpoint c;
+  c.config_hash = io::config_hash(*r.config);
+  c.packing_hash = r.packing_hash;
+  c.config_text = io::hashed_config_text(*r.config);
+  c.summary_json = r.summary.dump();
+  c.simulation = std::move(whole);
+  c.frame = r.setup->frame;
+  c.timestep_description = r.setup->timestep_description;
+  c.compression = programme;
+  return c;
+}
+
+// The loop of cli/checkpointed_run.cpp with every decision agreed between ranks and checkpoints
+// gathered on rank 0.
+int drive(scenario::CompressionRun& run, ParallelRun& r) {
+  const std::filesystem::path path = r.dir / io::kCheckpointName;
+  const double session_start = omp_get_wtime();
+  const auto save = [&](const dem::SimulationState* good, scenario::CompressionState programme) {
+    programme.wall_time_s += omp_get_wtime() - session_start;
+    if (r.files) r.files->sync();  // the rows the checkpoint counts are on disk before it is
+    dem::SimulationState local;
+    if (good) local = *good;
+    else run.simulation().save_state(local);
+    dem::SimulationState whole = parallel::gather_state(local);
+    if (root()) io::write_checkpoint(path, make_checkpoint(r, std::move(whole), programme));
+    return whole;
+  };
+  run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {
+    dem::SimulationState whole = save(&good, programme);
+    if (!root()) return;
+    io::write_packing_csv(r.dir / "state_before_failure.csv", whole.particles);
+    std::cerr << fmt::format("the last state that passed the guards (step {}) is in {} and state_before_failure.csv\n",
+                             good.steps, path.string());
+  };
+
+  stop_signal = 0;
+  std::signal(SIGINT, on_parallel_stop_signal);
+  std::signal(SIGTERM, on_parallel_stop_signal);
+  const double interval = r.config->output.checkpoint_interval_s;
+  double next_checkpoint = omp_get_wtime() + interval;
+  while (!run.finished()) {
+    run.step();
+    const std::uint64_t k = run.state().iteration;
+    bool by_clock = false;
+    if (k % kAgreeEvery == 0) {
+      const int sig = static_cast<int>(r.exchange->max(static_cast<double>(stop_signal)));
+      if (sig) {
+        save(nullptr, run.state());
+        if (root())
+          std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: mpirun -np N "
+                                   "pebbledem run --resume {}\n",
+                                   sig == SIGINT ? "SIGINT" : "SIGTERM", run.simulation().step_count(), path.string(), r.dir.string());
+        return 128 + sig;
+      }
+      by_clock = interval > 0 && r.exchange->max(root() && omp_get_wtime() >= next_checkpoint ? 1.0 : 0.0) > 0;
+    }
+    const bool by_steps = r.checkpoint_every_steps > 0 && k % r.checkpoint_every_steps == 0;
+    if ((by_steps || by_clock) && !run.finished()) {
+      save(nullptr, run.state());
+      next_checkpoint = omp_get_wtime() + interval;
+    }
+  }
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+
+  const auto result = run.finish();
+  const auto& stats = r.exchange->statistics();
+  const std::uint64_t migrated = r.exchange->sum(stats.migrated_pebbles);
+  const std::uint64_t halo = r.exchange->sum(stats.halo_copies);
+  dem::SimulationState local;
+  run.simulation().save_state(local);
+  dem::SimulationState whole = parallel::gather_state(local);
+  if (!root()) return 0;
+  const dem::Simulation gathered(std::move(whole));
+  double height = 0, total = 0, bulk = 0;
+  scenario::measure_packing(gathered.particles(), r.setup->frame.area_m2, height, total, bulk);
+  r.summary["final_packing_fraction_bulk"] = bulk;
+  r.summary["rebalances"] = stats.rebalances;
+  r.summary["migrated_pebbles"] = migrated;
+  r.summary["halo_copies_at_last_rebuild"] = halo;
+  r.summary["rank0_halo_seconds"] = stats.halo_seconds;
+  r.summary["rank0_reduction_seconds"] = stats.reduction_seconds;
+  r.files->finish(gathered, result, r.summary);
+  std::error_code ec;
+  std::filesystem::remove(path, ec);  // the outputs are complete: nothing left to resume
+
+  std::cout << fmt::format("bed height at seating {:.4g} mm (first contact {:.4g} mm)\n", result.bed_height_at_seating_m * 1e3,
+                           result.bed_height_at_contact_m * 1e3);
+  const auto& config = *r.config;
+  if (config.load.mode == scenario::LoadMode::cycle) {
+    std::cout << fmt::format("strain at {:.3g} MPa: {:.3f} % (from first contact {:.3f} %), residual strain {:.3f} %\n",
+                             result.peak_stress_Pa / 1e6, 100 * result.strain_at_peak, 100 * result.strain_at_peak_from_contact,
+                             100 * result.residual_strain);
+    std::cout << fmt::format("max contact force at peak {:.3g} N\n", result.max_contact_force_N);
+  }
+  std::cout << fmt::format("inertial number (max on loading above seating) {:.2e}: {}\n", result.max_inertial_number,
+                           result.max_inertial_number < 1e-3 ? "quasi-static" : "NOT quasi-static (I >= 1e-3): lower the platen speed");
+  std::cout << fmt::format("{} steps in {:.1f} s: {:.3g} particle-steps/s on {} MPI ranks x {} threads ({} rebalances, {} "
+                           "pebbles migrated)\n",
+                           result.steps, result.wall_time_s, result.particle_steps_per_s, parallel::world_size(), r.threads,
+                           stats.rebalances, migrated);
+  std::cout << "wrote " << r.dir.string() << "/{stress_strain.csv,contacts_at_peak.csv,summary.json,particles.csv,...}\n";
+  return config.load.mode == scenario::LoadMode::cycle && !(result.reached_peak && result.unloaded) ? 4 : 0;
+}
+
+}  // namespace
+
+int parallel_fresh_run(const CommonRunOptions& options, const std::string& packing_path, std::uint64_t checkpoint_every_steps) {
+  if (options.config_path.empty() || options.out_dir.empty())
+    throw InputError("run: give a CONFIG and --out DIR (or --resume DIR to continue a run)");
+  const auto config = io::read_config(options.config_path);
+  refuse_unsupported(config);
+  parallel::on_root_then_share([&] { io::prepare_output_dir(options.out_dir, options.force); });
+  ParallelRun r;
+  r.dir = options.out_dir;
+  r.config = &config;
+  r.threads = apply_threads(options);
+  r.checkpoint_every_steps = checkpoint_every_steps;
+  r.summary = provenance(config, r.threads);
+  dem::ParticleStore particles;
+  if (!packing_path.empty()) {
+    particles = load_packing(packing_path, config);  // every rank reads the file
+    r.summary["packing_file"] = packing_path;
+  } else {
+    // Rank 0 packs (the packing is serial); the others wait without spinning, then receive it.
+    if (root()) {
+      scenario::ProgressReporter pack_progress("pack", options.quiet);
+      auto packed = scenario::pack_bed(config, pack_progress);
+      std::cout << describe_packing(packed) << "\n";
+      write_packing_outputs(options.out_dir, packed, r.summary);
+      r.summary["packing_fraction_bulk"] = packed.packing_fraction_bulk;
+      r.summary["packing_wall_time_s"] = packed.wall_time_s;
+      particles = std::move(packed.particles);
+    }
+    parallel::idle_barrier();
+    parallel::broadcast_store(particles);
+  }
+  r.packing_hash = io::packing_hash(particles);
+  auto setup = scenario::make_compression(config, std::move(particles));
+  r.setup = &setup;
+  if (root()) std::cout << setup.timestep_description << "\n";
+  r.summary["timestep_s"] = setup.simulation.settings().timestep_s;
+  r.summary["timestep"] = setup.timestep_description;
+  r.summary["pebbles"] = setup.simulation.particles().size();
+  const bool vtu = config.output.vtu_snapshots > 0;
+  if (root()) r.files = std::make_unique<io::CompressionFiles>(options.out_dir, vtu);
+  r.observer = std::make_unique<parallel::ParallelCompressionFiles>(options.out_dir, vtu, r.files.get());
+  scenario::ProgressReporter progress("run", options.quiet || !root());
+  // The programme starts on the whole bed (its first row and snapshot, the guards' first state),
+  // exactly as a serial run; then the bed is split.
+  scenario::CompressionRun run(setup, config, *r.observer, progress);
+  split(r);
+  const int status = drive(run, r);
+  if (root() && status == 0) progress.finish(fmt::format("{} steps", run.state().iteration));
+  return status;
+}
+
+int parallel_resumed_run(const CommonRunOptions& options, const std::string& packing_path, const std::string& resume_dir,
+                         std::uint64_t checkpoint_every_steps) {
+  const std::filesystem::path dir = resume_dir;
+  const std::string path = (dir / io::kCheckpointName).string();
+  io::Checkpoint checkpoint = io::read_checkpoint(path);  // every rank reads it: the same checks, the same verdict
+  scenario::RunConfig config;
+  if (!options.config_path.empty()) {
+    config = io::read_config(options.config_path);
+    io::check_checkpoint_matches(checkpoint, config, path);
+  } else {
+    config = io::parse_config(checkpoint.config_text, path + " (its config)");
+    if (io::config_hash(config) != checkpoint.config_hash) throw InputError(path + ": its config does not match its hash");
+  }
+  refuse_unsupported(config);
+  if (!packing_path.empty()) io::check_checkpoint_packing(checkpoint, io::packing_hash(load_packing(packing_path, config)), path);
+  if (!options.out_dir.empty() && std::filesystem::path(options.out_dir) != dir)
+    throw InputError("run --resume writes into the folder it resumes; leave out --out");
+  parallel::on_root_then_share([&] {
+    // Temporaries of files being written when the run was killed are incomplete by construction.
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
+      if (entry.path().filename().string().find(".tmp.") != std::string::npos) std::filesystem::remove(entry.path(), ec);
+  });
+  ParallelRun r;
+  r.dir = dir;
+  r.config = &config;
+  r.threads = apply_threads(options);
+  r.checkpoint_every_steps = checkpoint_every_steps;
+  r.packing_hash = checkpoint.packing_hash;
+  r.summary = nlohmann::json::parse(checkpoint.summary_json, nullptr, false);
+  if (!r.summary.is_object()) throw InputError(path + ": its summary is not a JSON object");
+  r.summary["resumed_at_steps"].push_back(checkpoint.simulation.steps);
+  r.summary["threads"] = r.threads;
+
+  const auto& programme = checkpoint.compression;
+  if (root())
+    std::cout << fmt::format("resuming {} at step {} (simulated time {:.6g} s, {}, {} rows written) on {} MPI ranks\n", dir.string(),
+                             checkpoint.simulation.steps, checkpoint.simulation.time, programme.phase, programme.result.samples,
+                             parallel::world_size());
+  // Every rank holds the whole saved bed (a serial state, or one gathered from any number of ranks).
+  scenario::CompressionSetup setup{dem::Simulation(std::move(checkpoint.simulation)), checkpoint.frame,
+                                   checkpoint.timestep_description};
+  r.setup = &setup;
+  const bool vtu = config.output.vtu_snapshots > 0;
+  parallel::on_root_then_share([&] {
+    r.files = std::make_unique<io::CompressionFiles>(dir, vtu, programme.result.samples, programme.snapshot_times_s);
+  });
+  r.observer = std::make_unique<parallel::ParallelCompressionFiles>(dir, vtu, r.files.get());
+  scenario::ProgressReporter progress("run", options.quiet || !root());
+  scenario::CompressionRun run(setup, config, *r.observer, progress, std::move(checkpoint.compression));
+  split(r);
+  const int status = drive(run, r);
+  if (root() && status == 0) progress.finish(fmt::format("{} steps", run.state().iteration));
+  return status;
+}
+
+}  // namespace pebbledem::cli

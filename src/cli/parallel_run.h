@@ -1,0 +1,17 @@
+#pragma once
+// `mpirun -np N pebbledem run CONFIG --out DIR` and `mpirun -np N pebbledem run --resume DIR`: the
+// run of run.cpp split between N MPI ranks (docs/scaling.md). The same outputs as a serial run,
+// with the same bits; snapshots in per-rank pieces tied by a .pvtu; checkpoints gathered on rank 0
+// in a form any number of ranks (one included) resumes. run.cpp calls these when N > 1.
+#include <cstdint>
+#include <string>
+
+#include "cli/run_support.h"
+
+namespace pebbledem::cli {
+
+int parallel_fresh_run(const CommonRunOptions& options, const std::string& packing_path, std::uint64_t checkpoint_every_steps);
+int parallel_resumed_run(const CommonRunOptions& options, const std::string& packing_path, const std::string& resume_dir,
+                         std::uint64_t checkpoint_every_steps);
+
+}  // namespace pebbledem::cli

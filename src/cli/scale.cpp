@@ -1,0 +1,195 @@
+// `[mpirun -np N] pebbledem scale [CONFIG] --packing FILE --platen-z Z`: the MPI scale-out
+// benchmark (docs/scaling.md, docs/performance.md "MPI scale-out"). A packed bed (e.g. the cached
+// 3 MPa state of `pebbledem bench`), optionally tiled NX x NY times in x and y (the paper's bed
+// widened), is compressed by the platen for a fixed number of steps on however many ranks mpirun
+// started. Prints particle-steps per second (median of the repeats, the slowest rank's wall time),
+// and per rank the split of a step into compute, halo exchange and reductions, the halo's size and
+// bytes per step, and peak memory per pebble: the inputs of the cost model in docs/scaling.md.
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <iostream>
+#include <memory>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/command_registry.h"
+#include "cli/run_support.h"
+#include "common/error.h"
+#include "io/atomic_file.h"
+#include "io/config_reader.h"
+#include "parallel/halo_exchange.h"
+#include "parallel/mpi_session.h"
+#include "parallel/state_transfer.h"
+#include "scenario/bed_geometry.h"
+#include "scenario/compression.h"
+
+namespace pebbledem::cli {
+namespace {
+
+struct ScaleOptions {
+  std::string config_path;
+  std::string packing_path;
+  std::string json_path;
+  std::string tile = "1,1";
+  double platen_z_m = 0;
+  std::uint64_t steps = 500;
+  std::uint64_t warmup = 50;
+  int repeats = 3;
+  int threads = 0;
+};
+ScaleOptions options;
+
+// The packing repeated nx x ny times (copy (a, b) shifted by ((2a + 1 - nx) hx, (2b + 1 - ny) hy),
+// ids offset per copy), as `pebbledem bench --tile` does.
+dem::ParticleStore tiled(const dem::ParticleStore& s, int nx, int ny, double hx, double hy) {
+  if (nx == 1 && ny == 1) return s;
+  dem::ParticleStore out;
+  out.reserve(s.size() * static_cast<std::size_t>(nx * ny));
+  std::uint32_t max_id = 0;
+  for (auto id : s.id) max_id = std::max(max_id, id);
+  for (int a = 0; a < nx; ++a)
+    for (int b = 0; b < ny; ++b)
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        const std::size_t k = out.add({s.x[i] + (2.0 * a + 1.0 - nx) * hx, s.y[i] + (2.0 * b + 1.0 - ny) * hy, s.z[i]}, s.radius[i],
+                                      s.density[i], s.youngs_modulus[i], s.poisson_ratio[i], s.crush_energy[i]);
+        out.id[k] = static_cast<std::uint32_t>(static_cast<std::size_t>(a * ny + b) * (max_id + 1u) + s.id[i]);
+        out.vx[k] = s.vx[i], out.vy[k] = s.vy[i], out.vz[k] = s.vz[i];
+        out.wx[k] = s.wx[i], out.wy[k] = s.wy[i], out.wz[k] = s.wz[i];
+      }
+  return out;
+}
+
+double peak_rss_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) * 1024.0;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+int scale_command() {
+  if (options.packing_path.empty()) throw InputError("scale: give --packing FILE (a packed bed, e.g. pebbledem bench's cache)");
+  auto config = options.config_path.empty() ? io::parse_config("", "defaults") : io::read_config(options.config_path);
+  CommonRunOptions run_options;
+  run_options.threads = options.threads;
+  const int threads = apply_threads(run_options);
+  int nx = 1, ny = 1;
+  if (std::sscanf(options.tile.c_str(), "%d,%d", &nx, &ny) != 2 || nx < 1 || ny < 1) throw InputError("--tile: expected NX,NY");
+  const int ranks = parallel::world_size(), rank = parallel::world_rank();
+  const bool root = rank == 0;
+  const double rss_start = peak_rss_bytes();
+
+  dem::ParticleStore packing = tiled(load_packing(options.packing_path, config), nx, ny, config.bed.half_width_x_m, config.bed.half_width_y_m);
+  config.bed.half_width_x_m *= nx;
+  config.bed.half_width_y_m *= ny;
+  const std::size_t pebbles = packing.size();
+  auto setup = scenario::make_compression(config, std::move(packing));
+  dem::Simulation& sim = setup.simulation;
+  dem::PlaneWall& platen = sim.walls()[static_cast<std::size_t>(setup.frame.platen)];
+  if (options.platen_z_m > 0) {
+    scenario::set_platen_z(platen, options.platen_z_m);  // the bed under load, where the preload left it
+    sim.invalidate_neighbors();
+    sim.recompute_forces();
+  }
+  platen.velocity = config.load.platen_velocity_m_s;
+  std::unique_ptr<parallel::HaloExchange> exchange;
+  if (ranks > 1) {
+    double max_radius = 0;
+    for (double r : sim.particles().radius) max_radius = std::max(max_radius, r);
+    exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2.0 * max_radius + sim.settings().skin_m,
+                                                        config.parallel.max_imbalance);
+    sim.redistribute(exchange.get(), true);
+  }
+  if (root)
+    std::cerr << fmt::format("scale: {} pebbles ({} x {} tiles), {} ranks x {} threads{}{}, {} steps x {} after {} warm-up\n", pebbles,
+                             nx, ny, ranks, threads, exchange ? ": " : "", exchange ? exchange->decomposition().describe() : "",
+                             options.steps, options.repeats, options.warmup);
+  for (std::uint64_t k = 0; k < options.warmup; ++k) sim.step();
+
+  std::vector<double> wall, rates, halo, reduce;
+  for (int r = 0; r < options.repeats; ++r) {
+    parallel::barrier();
+    const double halo0 = exchange ? exchange->statistics().halo_seconds : 0.0;
+    const double reduce0 = exchange ? exchange->statistics().reduction_seconds : 0.0;
+    const double start = omp_get_wtime();
+    for (std::uint64_t k = 0; k < options.steps; ++k) sim.step();
+    const double mine = omp_get_wtime() - start;
+    parallel::barrier();
+    const double slowest = exchange ? exchange->max(mine) : mine;
+    wall.push_back(slowest);
+    rates.push_back(static_cast<double>(pebbles) * static_cast<double>(options.steps) / slowest);
+    halo.push_back(exchange ? exchange->statistics().halo_seconds - halo0 : 0.0);
+    reduce.push_back(exchange ? exchange->statistics().reduction_seconds - reduce0 : 0.0);
+  }
+  const auto per_rank = [](double v) { return parallel::all_gather(v); };
+  const double step_s = median(wall) / static_cast<double>(options.steps);
+  const double halo_step = median(halo) / static_cast<double>(options.steps);
+  const double reduce_step = median(reduce) / static_cast<double>(options.steps);
+  const auto owned = per_rank(static_cast<double>(sim.particles().size()));
+  const auto halo_copies = per_rank(exchange ? static_cast<double>(exchange->statistics().halo_copies) : 0.0);
+  const auto refresh_bytes = per_rank(exchange ? exchange->statistics().refresh_bytes : 0.0);
+  const auto halo_s = per_rank(halo_step), reduce_s = per_rank(reduce_step);
+  const auto rss = per_rank(peak_rss_bytes());
+  double rss_total = 0;
+  for (double v : rss) rss_total += v;
+  if (!root) return 0;
+
+  nlohmann::json j;
+  j["pebbles"] = pebbles;
+  j["tile"] = {nx, ny};
+  j["ranks"] = ranks;
+  j["threads_per_rank"] = threads;
+  j["decomposition"] = exchange ? exchange->decomposition().describe() : "serial";
+  j["steps"] = options.steps;
+  j["repeats"] = options.repeats;
+  j["particle_steps_per_s"] = rates;
+  j["particle_steps_per_s_median"] = median(rates);
+  j["seconds_per_step_median"] = step_s;
+  j["ns_per_particle_step_per_rank"] = 1e9 * step_s * ranks / static_cast<double>(pebbles);
+  j["rank_pebbles"] = owned;
+  j["rank_halo_copies"] = halo_copies;
+  j["rank_halo_bytes_sent_per_step"] = refresh_bytes;
+  j["rank_halo_seconds_per_step"] = halo_s;
+  j["rank_reduction_seconds_per_step"] = reduce_s;
+  j["rank_peak_rss_bytes"] = rss;
+  j["peak_rss_bytes_per_pebble"] = rss_total / static_cast<double>(pebbles);
+  j["rss_at_start_bytes_rank0"] = rss_start;
+  j["rebuilds"] = sim.rebuild_count();
+  j["timestep_s"] = sim.settings().timestep_s;
+  j["platen_stress_Pa"] = sim.wall_loads()[static_cast<std::size_t>(setup.frame.platen)].normal / setup.frame.area_m2;
+  const std::string text = j.dump(2) + "\n";
+  if (!options.json_path.empty()) io::write_file_atomically(options.json_path, text);
+  std::cout << fmt::format("{} pebbles on {} ranks x {} threads: {:.3g} particle-steps/s (median of {}; {:.3g} s per step; "
+                           "halo {:.3g} s, reductions {:.3g} s per step on rank 0), peak RSS {:.0f} B per pebble\n",
+                           pebbles, ranks, threads, median(rates), options.repeats, step_s, halo_step, reduce_step,
+                           rss_total / static_cast<double>(pebbles));
+  return 0;
+}
+
+const CommandRegistration registration{
+    {"scale", 90,
+     [](CLI::App& command) -> std::function<int()> {
+       command.add_option("config", options.config_path, "Run configuration (TOML) of the bed in the packing; default: bed A.1")
+           ->check(CLI::ExistingFile);
+       command.add_option("--packing", options.packing_path, "Packed bed (packing CSV), e.g. pebbledem bench's cached preload state")
+           ->required()
+           ->check(CLI::ExistingFile);
+       command.add_option("--platen-z-m", options.platen_z_m, "Start the platen here [m] (the preload's; 0: on the bed)");
+       command.add_option("--tile", options.tile, "Repeat the packing NX,NY times in x and y (the bed widened)")->capture_default_str();
+       command.add_option("--steps", options.steps, "Timed steps per repeat")->capture_default_str();
+       command.add_option("--warmup", options.warmup, "Steps before timing")->capture_default_str();
+       command.add_option("--repeats", options.repeats, "Timed repeats (the median is reported)")->capture_default_str()->check(CLI::Range(1, 100));
+       command.add_option("--threads", options.threads, "OpenMP threads per rank (default: OMP_NUM_THREADS)")->check(CLI::Range(1, 1024));
+       command.add_option("--json", options.json_path, "Also write the figures as JSON");
+       return scale_command;
+     },
+     "MPI scale-out benchmark: a packed (optionally tiled) bed compressed for N steps on the ranks mpirun started"}};
+
+}  // namespace
+}  // namespace pebbledem::cli

@@ -1,0 +1,110 @@
+#include "common/exact_sum.h"
+
+#include <bit>
+#include <cmath>
+
+namespace pebbledem {
+namespace {
+__extension__ typedef unsigned __int128 u128;  // GCC and Clang; -Wpedantic knows it as an extension
+constexpr int kTopExponent = 180;  // terms of magnitude >= 2^180 go to the overflow sum
+constexpr std::int64_t kDigitMask = 0xffffffffLL;
+}  // namespace
+
+void ExactSum::add(double term) {
+  const auto bits = std::bit_cast<std::uint64_t>(term);
+  const bool negative = (bits >> 63) != 0;
+  const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+  std::uint64_t mantissa = bits & ((std::uint64_t{1} << 52) - 1);
+  if (biased == 0 && mantissa == 0) return;  // +0 and -0
+  if (biased == 0x7ff) {  // inf, NaN
+    overflow_ += term, ++overflow_terms_;
+    return;
+  }
+  int exponent = -1074;  // term = mantissa * 2^exponent
+  if (biased != 0) mantissa |= std::uint64_t{1} << 52, exponent = biased - 1075;
+  if (exponent + 53 > kTopExponent) {
+    overflow_ += term, ++overflow_terms_;
+    return;
+  }
+  int shift = exponent - kLowestBit;
+  if (shift < 0) {  // bits below the accumulator's lowest are dropped (deterministically)
+    if (-shift >= 64) return;
+    mantissa >>= -shift;
+    shift = 0;
+    if (mantissa == 0) return;
+  }
+  const int index = shift / 32;
+  const u128 v = static_cast<u128>(mantissa) << (shift % 32);
+  const auto d0 = static_cast<std::int64_t>(static_cast<std::uint64_t>(v) & 0xffffffffu);
+  const auto d1 = static_cast<std::int64_t>(static_cast<std::uint64_t>(v >> 32) & 0xffffffffu);
+  const auto d2 = static_cast<std::int64_t>(static_cast<std::uint64_t>(v >> 64));
+  if (negative) digit_[index] -= d0, digit_[index + 1] -= d1, digit_[index + 2] -= d2;
+  else digit_[index] += d0, digit_[index + 1] += d1, digit_[index + 2] += d2;
+  if (++pending_ >= (1u << 30)) normalise();
+}
+
+void ExactSum::normalise() {
+  for (int k = 0; k + 1 < kDigits; ++k) {
+    const std::int64_t carry = digit_[k] >> 32;  // floor division by 2^32 (arithmetic shift)
+    digit_[k] &= kDigitMask;
+    digit_[k + 1] += carry;
+  }
+  pending_ = 0;
+}
+
+void ExactSum::add(const ExactSum& other) {
+  normalise();
+  ExactSum o = other;
+  o.normalise();
+  for (int k = 0; k < kDigits; ++k) digit_[k] += o.digit_[k];
+  overflow_ += o.overflow_, overflow_terms_ += o.overflow_terms_;
+  pending_ = 2;
+}
+
+double ExactSum::value() const {
+  ExactSum a = *this;
+  a.normalise();
+  const bool negative = a.digit_[kDigits - 1] < 0;
+  if (negative) {
+    for (auto& d : a.digit_) d = -d;
+    a.normalise();
+  }
+  int top = kDigits - 1;
+  while (top >= 0 && a.digit_[top] == 0) --top;
+  double result = 0.0;
+  if (top >= 0) {
+    // The four digits from the top as one 128-bit integer, and whether anything lies below them.
+    u128 bits = 0;
+    for (int k = top; k > top - 4; --k) bits = (bits << 32) | (k >= 0 ? static_cast<std::uint64_t>(a.digit_[k]) : 0u);
+    bool sticky = false;
+    for (int k = top - 4; k >= 0; --k) sticky = sticky || a.digit_[k] != 0;
+    const auto high = static_cast<std::uint64_t>(bits >> 64);
+    const int length = 128 - std::countl_zero(high);  // the top digit is non-zero: length >= 97
+    int shift = length - 53;
+    std::uint64_t mantissa = static_cast<std::uint64_t>(bits >> shift);
+    const u128 rest = bits & ((static_cast<u128>(1) << shift) - 1);
+    const u128 half = static_cast<u128>(1) << (shift - 1);
+    // Round to nearest, ties to even, with the digits below as the sticky bit.
+    if (rest > half || (rest == half && (sticky || (mantissa & 1u)))) {
+      if (++mantissa == (std::uint64_t{1} << 53)) mantissa >>= 1, ++shift;
+    }
+    result = std::ldexp(static_cast<double>(mantissa), shift + 32 * (top - 3) + kLowestBit);
+    if (negative) result = -result;
+  }
+  return a.overflow_terms_ ? result + a.overflow_ : result;
+}
+
+void ExactSum::to_words(std::span<std::int64_t, kWords> out) {
+  normalise();
+  for (int k = 0; k < kDigits; ++k) out[static_cast<std::size_t>(k)] = digit_[static_cast<std::size_t>(k)];
+  out[kDigits] = overflow_terms_;
+}
+
+void ExactSum::from_words(std::span<const std::int64_t, kWords> in, double overflow_sum) {
+  for (int k = 0; k < kDigits; ++k) digit_[static_cast<std::size_t>(k)] = in[static_cast<std::size_t>(k)];
+  overflow_terms_ = in[kDigits];
+  overflow_ = overflow_sum;
+  normalise();
+}
+
+}  // namespace pebbledem

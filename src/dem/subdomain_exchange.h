@@ -1,0 +1,64 @@
+#pragma once
+// What a Simulation needs from the rest of the bed when the box is split into sub-domains, one per
+// MPI rank (src/parallel/halo_exchange.* implements it; a serial run has none). The engine stays
+// free of MPI: it calls these hooks at the rebuild of its lists, before each force evaluation and
+// where it reduces a value over the whole bed.
+//
+// The contract that makes a decomposed run give the same bits as a serial one (docs/scaling.md):
+// each rank computes every pair that touches one of its pebbles (both ranks of a pair across a
+// sub-domain face compute it, with the same inputs, so with the same result), a pebble's force is
+// summed over its pairs in the order of the partners' ids, a pair across a periodic face is always
+// computed in the frame of its lower-id pebble, and every reduction is exact (common/exact_sum.h).
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "common/exact_sum.h"
+#include "dem/particles.h"
+#include "dem/periodic_images.h"
+
+namespace pebbledem::dem {
+
+struct HistorySnapshot;
+
+// Per owned pebble data that a pebble moving to another rank takes with it besides the store's
+// own arrays: the rebuild reference (positions at the last rebuild, for the displacement criterion)
+// when the lists are rebuilt without resetting it.
+struct RebuildReference {
+  std::vector<double>* x0 = nullptr;
+  std::vector<double>* y0 = nullptr;
+  std::vector<double>* z0 = nullptr;
+};
+
+class SubdomainExchange {
+ public:
+  virtual ~SubdomainExchange() = default;
+  virtual int rank() const = 0;
+  virtual int ranks() const = 0;
+
+  // At a rebuild, with no ghosts in the store and periodic axes wrapped: owned pebbles that lie
+  // outside this rank's sub-domain leave for their new rank, with the contact history that
+  // involves them (`history` is merged with what arrives) and, when `reference` is given, their
+  // rebuild reference. With `replicated`, every rank holds the whole bed (a fresh start or a
+  // gathered checkpoint): each keeps its own pebbles and drops the rest, no message is sent.
+  // May move the sub-domain boundaries first (load balance).
+  virtual void migrate(ParticleStore& store, HistorySnapshot& history, const RebuildReference* reference,
+                       bool replicated) = 0;
+  // After migrate, with no ghosts: appends a halo copy (ParticleStore::add_halo, offset {0,0,0} in
+  // `offsets`) of every remote pebble within `cutoff` of this sub-domain.
+  virtual void build_halo(ParticleStore& store, double cutoff, std::vector<ImageOffset>& offsets) = 0;
+  // Every step between rebuilds, before the forces: positions and velocities of the halo copies.
+  virtual void refresh_halo(ParticleStore& store) = 0;
+
+  // Reductions over all ranks; every rank gets the same result.
+  virtual double max(double value) = 0;
+  virtual bool any(bool value) = 0;
+  virtual std::uint64_t sum(std::uint64_t value) = 0;
+  // Sums accumulators and counters elementwise in place.
+  virtual void sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) = 0;
+  // The lowest rank's message that is not empty (empty when all are): one verdict everywhere.
+  virtual std::string first_message(const std::string& local) = 0;
+};
+
+}  // namespace pebbledem::dem

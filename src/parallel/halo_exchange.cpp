@@ -1,0 +1,396 @@
+#include "parallel/halo_exchange.h"
+
+#include "common/error.h"
+
+#ifdef PEBBLEDEM_HAVE_MPI
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "dem/neighbor_search.h"
+#include "parallel/pebble_records.h"
+
+namespace pebbledem::parallel {
+namespace {
+
+constexpr std::size_t kHaloRecord = 14;     // id, x y z, v, w, radius, two compliances, mass
+constexpr std::size_t kRefreshRecord = 9;   // x y z, v, w
+constexpr std::size_t kHistogramBins = 4096;
+
+const std::vector<double>& coordinate(const dem::ParticleStore& s, int axis) { return axis == 0 ? s.x : axis == 1 ? s.y : s.z; }
+
+// Sends `out[d]` to neighbour[d] and receives `in[d]` from it, for d = 0 (low) and 1 (high); a
+// missing neighbour (-1) sends and receives nothing. Sizes travel first.
+void swap_with_neighbours(MPI_Comm comm, const int neighbour[2], const std::vector<double> out[2], std::vector<double> in[2]) {
+  long long out_size[2] = {static_cast<long long>(out[0].size()), static_cast<long long>(out[1].size())};
+  long long in_size[2] = {0, 0};
+  MPI_Request request[4];
+  int n = 0;
+  // Tag = direction of travel: 0 towards the low neighbour, 1 towards the high one.
+  for (int d = 0; d < 2; ++d) {
+    if (neighbour[d] < 0) continue;
+    MPI_Irecv(&in_size[d], 1, MPI_LONG_LONG, neighbour[d], 1 - d, comm, &request[n++]);
+    MPI_Isend(&out_size[d], 1, MPI_LONG_LONG, neighbour[d], d, comm, &request[n++]);
+  }
+  MPI_Waitall(n, request, MPI_STATUSES_IGNORE);
+  n = 0;
+  for (int d = 0; d < 2; ++d) {
+    in[d].resize(static_cast<std::size_t>(in_size[d]));
+    if (neighbour[d] < 0) continue;
+    MPI_Irecv(in[d].data(), static_cast<int>(in_size[d]), MPI_DOUBLE, neighbour[d], 3 - d, comm, &request[n++]);
+    MPI_Isend(out[d].data(), static_cast<int>(out_size[d]), MPI_DOUBLE, neighbour[d], 2 + d, comm, &request[n++]);
+  }
+  MPI_Waitall(n, request, MPI_STATUSES_IGNORE);
+}
+
+}  // namespace
+
+struct HaloExchange::Impl {
+  MPI_Comm comm = MPI_COMM_NULL;
+  int rank = 0, size = 1;
+  Decomposition d;
+  double halo_width = 0, max_imbalance = 1.1;
+  std::size_t id_bound = 0;
+  // One link per split axis, in axis order: what was sent to each face neighbour at the last halo
+  // build (store entries, re-sent at every refresh) and where the copies received from it sit.
+  struct Link {
+    int axis = 0;
+    int neighbour[2] = {-1, -1};
+    std::vector<std::uint32_t> send[2];
+    std::size_t recv_begin[2] = {0, 0}, recv_count[2] = {0, 0};
+  };
+  std::vector<Link> links;
+  std::vector<double> out[2], in[2];   // message buffers, reused
+  std::vector<int> destination_of_id;  // migration scratch, by id
+  ExchangeStatistics stats;
+
+  void place_cuts(const dem::ParticleStore& s, bool replicated);
+  void maybe_rebalance(const dem::ParticleStore& s);
+};
+
+HaloExchange::HaloExchange(const dem::ParticleStore& particles, const dem::Domain& box, double halo_width, double max_imbalance)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  MPI_Comm_dup(MPI_COMM_WORLD, &m.comm);
+  MPI_Comm_rank(m.comm, &m.rank);
+  MPI_Comm_size(m.comm, &m.size);
+  m.halo_width = halo_width;
+  m.max_imbalance = max_imbalance;
+  std::array<double, 3> lo{}, hi{};
+  for (int a = 0; a < 3; ++a) {
+    const auto& c = coordinate(particles, a);
+    const auto ua = static_cast<std::size_t>(a);
+    lo[ua] = box.lo[ua], hi[ua] = box.hi[ua];
+    if (!c.empty()) {
+      // The bed's own extent: the box of a compression reaches far above the bed along z.
+      const auto [mn, mx] = std::minmax_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(particles.size()));
+      lo[ua] = *mn, hi[ua] = *mx;
+    }
+  }
+  for (auto id : particles.id) m.id_bound = std::max<std::size_t>(m.id_bound, id + 1u);
+  m.d.grid = choose_grid(m.size, box, lo, hi, halo_width);
+  m.place_cuts(particles, true);
+}
+
+HaloExchange::~HaloExchange() {
+  if (impl_ && impl_->comm != MPI_COMM_NULL) MPI_Comm_free(&impl_->comm);
+}
+
+int HaloExchange::rank() const { return impl_->rank; }
+int HaloExchange::ranks() const { return impl_->size; }
+const Decomposition& HaloExchange::decomposition() const { return impl_->d; }
+const ExchangeStatistics& HaloExchange::statistics() const { return impl_->stats; }
+
+// Boundaries at pebble-count quantiles of each split axis: from this rank's pebbles when every rank
+// holds the whole bed, else from the histograms summed over ranks.
+void HaloExchange::Impl::place_cuts(const dem::ParticleStore& s, bool replicated) {
+  for (int a = 0; a < 3; ++a) {
+    const auto ua = static_cast<std::size_t>(a);
+    if (d.grid[ua] < 2) continue;
+    const auto& c = coordinate(s, a);
+    double extent[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};  // min, -max
+    for (std::size_t i = 0; i < s.size(); ++i) extent[0] = std::min(extent[0], c[i]), extent[1] = std::min(extent[1], -c[i]);
+    if (!replicated) MPI_Allreduce(MPI_IN_PLACE, extent, 2, MPI_DOUBLE, MPI_MIN, comm);
+    AxisHistogram h;
+    h.lo = extent[0];
+    h.hi = std::max(-extent[1], extent[0]) + 1e-12;
+    h.counts.assign(kHistogramBins, 0.0);
+    for (std::size_t i = 0; i < s.size(); ++i) h.add(c[i]);
+    if (!replicated) MPI_Allreduce(MPI_IN_PLACE, h.counts.data(), static_cast<int>(h.counts.size()), MPI_DOUBLE, MPI_SUM, comm);
+    d.cuts[ua] = quantile_cuts(h, d.grid[ua], halo_width);
+  }
+}
+
+void HaloExchange::Impl::maybe_rebalance(const dem::ParticleStore& s) {
+  long long count[2] = {static_cast<long long>(s.size()), -static_cast<long long>(s.size())};
+  long long total = count[0];
+  MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_LONG_LONG, MPI_SUM, comm);
+  MPI_Allreduce(MPI_IN_PLACE, count, 1, MPI_LONG_LONG, MPI_MAX, comm);
+  if (total == 0 || static_cast<double>(count[0]) * size <= max_imbalance * static_cast<double>(total)) return;
+  place_cuts(s, false);
+  ++stats.rebalances;
+}
+
+void HaloExchange::migrate(dem::ParticleStore& s, dem::HistorySnapshot& history, const dem::RebuildReference* reference,
+                           bool replicated) {
+  Impl& m = *impl_;
+  const double start = MPI_Wtime();
+  std::vector<double>* x0 = reference ? reference->x0 : nullptr;
+  std::vector<double>* y0 = reference ? reference->y0 : nullptr;
+  std::vector<double>* z0 = reference ? reference->z0 : nullptr;
+  if (!replicated) m.maybe_rebalance(s);
+  const std::size_t n = s.size();
+  std::vector<int> destination(n);
+  for (std::size_t i = 0; i < n; ++i) destination[i] = m.d.owner_of(s.x[i], s.y[i], s.z[i]);
+  std::vector<std::uint32_t> keep;
+  for (std::size_t i = 0; i < n; ++i)
+    if (destination[i] == m.rank) keep.push_back(static_cast<std::uint32_t>(i));
+  const auto apply = [&](std::vector<double>* v) {
+    if (!v) return;
+    std::vector<double> kept(keep.size());
+    for (std::size_t k = 0; k < keep.size(); ++k) kept[k] = (*v)[keep[k]];
+    v->swap(kept);
+  };
+
+  if (replicated) {  // every rank holds the whole bed: keep this rank's part, send nothing
+    s.permute(keep);
+    apply(x0), apply(y0), apply(z0);
+    m.stats.halo_seconds += MPI_Wtime() - start;
+    return;
+  }
+
+  // Per destination: [pebbles, pair entries, wall entries, records...]. A pebble takes every
+  // history entry that names it, so that its new rank finds the springs of all its contacts.
+  std::vector<std::vector<double>> outgoing(static_cast<std::size_t>(m.size));
+  std::vector<std::vector<double>> peb(static_cast<std::size_t>(m.size)), pairs(static_cast<std::size_t>(m.size)),
+      walls(static_cast<std::size_t>(m.size));
+  m.destination_of_id.assign(m.id_bound, -1);
+  std::size_t leaving = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (destination[i] == m.rank) continue;
+    pack_pebble(s, i, x0, y0, z0, peb[static_cast<std::size_t>(destination[i])]);
+    if (s.id[i] < m.id_bound) m.destination_of_id[s.id[i]] = destination[i];
+    ++leaving;
+  }
+  if (leaving) {
+    HistoryEntries entries;
+    append_entries(history, entries);
+    const auto to = [&](double id) { const auto k = static_cast<std::size_t>(id); return k < m.id_bound ? m.destination_of_id[k] : -1; };
+    for (std::size_t e = 0; e < entries.pairs.size(); e += kHistoryRecord) {
+      const int a = to(entries.pairs[e]), b = to(entries.pairs[e + 1]);
+      const double* r = &entries.pairs[e];
+      if (a >= 0) pairs[static_cast<std::size_t>(a)].insert(pairs[static_cast<std::size_t>(a)].end(), r, r + kHistoryRecord);
+      if (b >= 0 && b != a) pairs[static_cast<std::size_t>(b)].insert(pairs[static_cast<std::size_t>(b)].end(), r, r + kHistoryRecord);
+    }
+    for (std::size_t e = 0; e < entries.walls.size(); e += kHistoryRecord) {
+      const int a = to(entries.walls[e]);
+      const double* r = &entries.walls[e];
+      if (a >= 0) walls[static_cast<std::size_t>(a)].insert(walls[static_cast<std::size_t>(a)].end(), r, r + kHistoryRecord);
+    }
+  }
+  std::vector<int> send_count(static_cast<std::size_t>(m.size)), send_offset(static_cast<std::size_t>(m.size));
+  std::vector<double> send;
+  for (int r = 0; r < m.size; ++r) {
+    const auto ur = static_cast<std::size_t>(r);
+    send_offset[ur] = static_cast<int>(send.size());
+    if (!peb[ur].empty() || !pairs[ur].empty() || !walls[ur].empty()) {
+      send.push_back(static_cast<double>(peb[ur].size() / kPebbleRecord));
+      send.push_back(static_cast<double>(pairs[ur].size() / kHistoryRecord));
+      send.push_back(static_cast<double>(walls[ur].size() / kHistoryRecord));
+      send.insert(send.end(), peb[ur].begin(), peb[ur].end());
+      send.insert(send.end(), pairs[ur].begin(), pairs[ur].end());
+      send.insert(send.end(), walls[ur].begin(), walls[ur].end());
+    }
+    send_count[ur] = static_cast<int>(send.size()) - send_offset[ur];
+  }
+  std::vector<int> recv_count(static_cast<std::size_t>(m.size)), recv_offset(static_cast<std::size_t>(m.size));
+  MPI_Alltoall(send_count.data(), 1, MPI_INT, recv_count.data(), 1, MPI_INT, m.comm);
+  int total = 0;
+  for (int r = 0; r < m.size; ++r) recv_offset[static_cast<std::size_t>(r)] = total, total += recv_count[static_cast<std::size_t>(r)];
+  std::vector<double> recv(static_cast<std::size_t>(total));
+  MPI_Alltoallv(send.data(), send_count.data(), send_offset.data(), MPI_DOUBLE, recv.data(), recv_count.data(),
+                recv_offset.data(), MPI_DOUBLE, m.comm);
+
+  s.permute(keep);
+  apply(x0), apply(y0), apply(z0);
+  m.stats.migrated_pebbles += leaving;
+  HistoryEntries merged;
+  bool any_history = false;
+  for (int r = 0; r < m.size; ++r) {
+    std::size_t at = static_cast<std::size_t>(recv_offset[static_cast<std::size_t>(r)]);
+    if (recv_count[static_cast<std::size_t>(r)] == 0) continue;
+    const auto n_peb = static_cast<std::size_t>(recv[at]), n_pair = static_cast<std::size_t>(recv[at + 1]),
+               n_wall = static_cast<std::size_t>(recv[at + 2]);
+    at += 3;
+    for (std::size_t k = 0; k < n_peb; ++k, at += kPebbleRecord) unpack_pebble(&recv[at], s, x0, y0, z0);
+    if (n_pair + n_wall && !any_history) append_entries(history, merged), any_history = true;
+    merged.pairs.insert(merged.pairs.end(), recv.begin() + static_cast<std::ptrdiff_t>(at),
+                        recv.begin() + static_cast<std::ptrdiff_t>(at + n_pair * kHistoryRecord));
+    at += n_pair * kHistoryRecord;
+    merged.walls.insert(merged.walls.end(), recv.begin() + static_cast<std::ptrdiff_t>(at),
+                        recv.begin() + static_cast<std::ptrdiff_t>(at + n_wall * kHistoryRecord));
+  }
+  if (any_history) history = snapshot_from_entries(merged, m.id_bound);
+  m.stats.halo_seconds += MPI_Wtime() - start;
+}
+
+void HaloExchange::build_halo(dem::ParticleStore& s, double cutoff, std::vector<dem::ImageOffset>& offsets) {
+  Impl& m = *impl_;
+  const double start = MPI_Wtime();
+  m.links.clear();
+  m.stats.halo_copies = 0;
+  m.stats.refresh_bytes = 0;
+  for (int a = 0; a < 3; ++a) {
+    if (m.d.grid[static_cast<std::size_t>(a)] < 2) continue;
+    Impl::Link link;
+    link.axis = a;
+    link.neighbour[0] = m.d.neighbour(m.rank, a, -1);
+    link.neighbour[1] = m.d.neighbour(m.rank, a, +1);
+    const double lo = m.d.lower(m.rank, a), hi = m.d.upper(m.rank, a);
+    const auto& c = coordinate(s, a);
+    // Owned pebbles and the copies received along earlier axes (edges and corners).
+    for (std::size_t e = 0; e < s.extended_size(); ++e) {
+      if (link.neighbour[0] >= 0 && c[e] < lo + cutoff) link.send[0].push_back(static_cast<std::uint32_t>(e));
+      if (link.neighbour[1] >= 0 && c[e] >= hi - cutoff) link.send[1].push_back(static_cast<std::uint32_t>(e));
+    }
+    for (int d = 0; d < 2; ++d) {
+      auto& out = m.out[d];
+      out.clear();
+      for (std::uint32_t e : link.send[d])
+        out.insert(out.end(), {static_cast<double>(s.pebble_id(e)), s.x[e], s.y[e], s.z[e], s.vx[e], s.vy[e], s.vz[e], s.wx[e],
+                               s.wy[e], s.wz[e], s.radius[e], s.elastic_compliance[e], s.shear_compliance[e], s.mass[e]});
+      m.stats.refresh_bytes += static_cast<double>(link.send[d].size() * kRefreshRecord * sizeof(double));
+    }
+    swap_with_neighbours(m.comm, link.neighbour, m.out, m.in);
+    for (int d = 0; d < 2; ++d) {
+      link.recv_begin[d] = s.extended_size();
+      link.recv_count[d] = m.in[d].size() / kHaloRecord;
+      for (std::size_t k = 0; k < link.recv_count[d]; ++k) {
+        const double* r = &m.in[d][k * kHaloRecord];
+        s.add_halo(static_cast<std::uint32_t>(r[0]), {r[1], r[2], r[3]}, {r[4], r[5], r[6]}, {r[7], r[8], r[9]}, r[10], r[11], r[12], r[13]);
+        offsets.push_back({0, 0, 0});
+      }
+      m.stats.halo_copies += link.recv_count[d];
+    }
+    m.links.push_back(std::move(link));
+  }
+  m.stats.halo_seconds += MPI_Wtime() - start;
+}
+
+void HaloExchange::refresh_halo(dem::ParticleStore& s) {
+  Impl& m = *impl_;
+  const double start = MPI_Wtime();
+  for (const auto& link : m.links) {
+    for (int d = 0; d < 2; ++d) {
+      auto& out = m.out[d];
+      out.resize(link.send[d].size() * kRefreshRecord);
+      double* o = out.data();
+      for (std::uint32_t e : link.send[d]) {
+        o[0] = s.x[e], o[1] = s.y[e], o[2] = s.z[e], o[3] = s.vx[e], o[4] = s.vy[e], o[5] = s.vz[e];
+        o[6] = s.wx[e], o[7] = s.wy[e], o[8] = s.wz[e];
+        o += kRefreshRecord;
+      }
+    }
+    swap_with_neighbours(m.comm, link.neighbour, m.out, m.in);
+    for (int d = 0; d < 2; ++d) {
+      if (m.in[d].size() != link.recv_count[d] * kRefreshRecord)
+        throw SimulationError("halo refresh: a neighbour sent a different number of pebbles than at the last rebuild");
+      const double* r = m.in[d].data();
+      for (std::size_t k = 0, e = link.recv_begin[d]; k < link.recv_count[d]; ++k, ++e, r += kRefreshRecord) {
+        s.x[e] = r[0], s.y[e] = r[1], s.z[e] = r[2], s.vx[e] = r[3], s.vy[e] = r[4], s.vz[e] = r[5];
+        s.wx[e] = r[6], s.wy[e] = r[7], s.wz[e] = r[8];
+      }
+    }
+  }
+  ++m.stats.refreshes;
+  m.stats.halo_seconds += MPI_Wtime() - start;
+}
+
+double HaloExchange::max(double value) {
+  const double start = MPI_Wtime();
+  MPI_Allreduce(MPI_IN_PLACE, &value, 1, MPI_DOUBLE, MPI_MAX, impl_->comm);
+  impl_->stats.reduction_seconds += MPI_Wtime() - start;
+  return value;
+}
+
+bool HaloExchange::any(bool value) {
+  int v = value ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_LOR, impl_->comm);
+  return v != 0;
+}
+
+std::uint64_t HaloExchange::sum(std::uint64_t value) {
+  unsigned long long v = value;
+  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, impl_->comm);
+  return v;
+}
+
+void HaloExchange::sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) {
+  const double start = MPI_Wtime();
+  constexpr auto W = static_cast<std::size_t>(ExactSum::kWords);
+  thread_local std::vector<std::int64_t> words;
+  thread_local std::vector<double> overflow;
+  words.resize(sums.size() * W + counts.size());
+  overflow.resize(sums.size());
+  for (std::size_t k = 0; k < sums.size(); ++k) {
+    sums[k].to_words(std::span<std::int64_t, ExactSum::kWords>(words.data() + k * W, W));
+    overflow[k] = sums[k].overflow();
+  }
+  for (std::size_t k = 0; k < counts.size(); ++k) words[sums.size() * W + k] = static_cast<std::int64_t>(counts[k]);
+  MPI_Allreduce(MPI_IN_PLACE, words.data(), static_cast<int>(words.size()), MPI_INT64_T, MPI_SUM, impl_->comm);
+  // Terms out of the exact range (a run blowing up) are rare: their plain sums only when there are some.
+  bool any_overflow = false;
+  for (std::size_t k = 0; k < sums.size(); ++k) any_overflow = any_overflow || words[k * W + W - 1] != 0;
+  if (any_overflow) MPI_Allreduce(MPI_IN_PLACE, overflow.data(), static_cast<int>(overflow.size()), MPI_DOUBLE, MPI_SUM, impl_->comm);
+  for (std::size_t k = 0; k < sums.size(); ++k)
+    sums[k].from_words(std::span<const std::int64_t, ExactSum::kWords>(words.data() + k * W, W), overflow[k]);
+  for (std::size_t k = 0; k < counts.size(); ++k) counts[k] = static_cast<std::uint64_t>(words[sums.size() * W + k]);
+  impl_->stats.reduction_seconds += MPI_Wtime() - start;
+}
+
+std::string HaloExchange::first_message(const std::string& local) {
+  Impl& m = *impl_;
+  int mine = local.empty() ? m.size : m.rank, winner = m.size;
+  MPI_Allreduce(&mine, &winner, 1, MPI_INT, MPI_MIN, m.comm);
+  if (winner == m.size) return {};
+  int length = m.rank == winner ? static_cast<int>(local.size()) : 0;
+  MPI_Bcast(&length, 1, MPI_INT, winner, m.comm);
+  std::string message = m.rank == winner ? local : std::string(static_cast<std::size_t>(length), ' ');
+  MPI_Bcast(message.data(), length, MPI_CHAR, winner, m.comm);
+  return message;
+}
+
+}  // namespace pebbledem::parallel
+
+#else  // built without MPI: a serial run never makes an exchange
+
+namespace pebbledem::parallel {
+
+struct HaloExchange::Impl {
+  Decomposition d;
+  ExchangeStatistics stats;
+};
+
+HaloExchange::HaloExchange(const dem::ParticleStore&, const dem::Domain&, double, double) {
+  throw InputError("this pebbledem was built without MPI (cmake -DPEBBLEDEM_MPI=ON): it cannot split a bed between ranks");
+}
+HaloExchange::~HaloExchange() = default;
+int HaloExchange::rank() const { return 0; }
+int HaloExchange::ranks() const { return 1; }
+void HaloExchange::migrate(dem::ParticleStore&, dem::HistorySnapshot&, const dem::RebuildReference*, bool) {}
+void HaloExchange::build_halo(dem::ParticleStore&, double, std::vector<dem::ImageOffset>&) {}
+void HaloExchange::refresh_halo(dem::ParticleStore&) {}
+double HaloExchange::max(double value) { return value; }
+bool HaloExchange::any(bool value) { return value; }
+std::uint64_t HaloExchange::sum(std::uint64_t value) { return value; }
+void HaloExchange::sum(std::span<ExactSum>, std::span<std::uint64_t>) {}
+std::string HaloExchange::first_message(const std::string& local) { return local; }
+const Decomposition& HaloExchange::decomposition() const { return impl_->d; }
+const ExchangeStatistics& HaloExchange::statistics() const { return impl_->stats; }
+
+}  // namespace pebbledem::parallel
+
+#endif

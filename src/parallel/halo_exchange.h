@@ -1,0 +1,58 @@
+#pragma once
+// The MPI side of a decomposed run (dem/subdomain_exchange.h): one sub-domain per rank of
+// MPI_COMM_WORLD on the grid of parallel/decomposition.h; halo copies of pebbles within the halo
+// width of a sub-domain's faces, gathered axis by axis from the face neighbours (copies received
+// along one axis are passed on along the next, which covers edges and corners); migration of
+// pebbles that left their sub-domain, with their contact history; load balance by moving the
+// boundaries to pebble-count quantiles when the largest rank passes max_imbalance x the mean; exact
+// reductions. Built without MPI, the constructor throws (a serial run never makes one).
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "dem/subdomain_exchange.h"
+#include "parallel/decomposition.h"
+
+namespace pebbledem::parallel {
+
+// What the exchange did, for summary.json and docs/scaling.md.
+struct ExchangeStatistics {
+  std::uint64_t rebalances = 0;          // times the boundaries moved
+  std::uint64_t migrated_pebbles = 0;    // pebbles sent to another rank (this rank)
+  std::uint64_t halo_copies = 0;         // halo copies received at the last build (this rank)
+  std::uint64_t refreshes = 0;           // halo refreshes (one per step between rebuilds)
+  double refresh_bytes = 0;              // bytes sent per refresh at the last build (this rank)
+  double halo_seconds = 0;               // wall time in builds and refreshes of the halo
+  double reduction_seconds = 0;          // wall time in reductions
+};
+
+class HaloExchange final : public dem::SubdomainExchange {
+ public:
+  // Collective over MPI_COMM_WORLD. Every rank holds the whole bed in `particles` (a fresh start or
+  // a gathered checkpoint): the grid (decomposition.h: choose_grid) and the first boundaries
+  // (pebble-count quantiles) come from it, identically on every rank. halo_width: the neighbour
+  // cutoff plus the skin, 2 max radius + skin [m].
+  HaloExchange(const dem::ParticleStore& particles, const dem::Domain& box, double halo_width, double max_imbalance);
+  ~HaloExchange() override;
+
+  int rank() const override;
+  int ranks() const override;
+  void migrate(dem::ParticleStore& store, dem::HistorySnapshot& history, const dem::RebuildReference* reference,
+               bool replicated) override;
+  void build_halo(dem::ParticleStore& store, double cutoff, std::vector<dem::ImageOffset>& offsets) override;
+  void refresh_halo(dem::ParticleStore& store) override;
+  double max(double value) override;
+  bool any(bool value) override;
+  std::uint64_t sum(std::uint64_t value) override;
+  void sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) override;
+  std::string first_message(const std::string& local) override;
+
+  const Decomposition& decomposition() const;
+  const ExchangeStatistics& statistics() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pebbledem::parallel

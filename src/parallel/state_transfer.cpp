@@ -1,0 +1,181 @@
+#include "parallel/state_transfer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+#include <cstring>
+#include <numeric>
+
+#include "dem/neighbor_search.h"
+#include "parallel/pebble_records.h"
+
+#ifdef PEBBLEDEM_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace pebbledem::parallel {
+namespace {
+
+bool mpi_running() {
+#ifdef PEBBLEDEM_HAVE_MPI
+  int initialised = 0, finalised = 0;
+  MPI_Initialized(&initialised);
+  MPI_Finalized(&finalised);
+  return initialised && !finalised;
+#else
+  return false;
+#endif
+}
+
+// Concatenates every rank's `local` on rank 0 (rank order); other ranks get an empty vector.
+template <class T>
+std::vector<T> gather_on_root(const std::vector<T>& local) {
+#ifdef PEBBLEDEM_HAVE_MPI
+  if (mpi_running()) {
+    int rank = 0, size = 1;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    long long bytes = static_cast<long long>(local.size() * sizeof(T));
+    std::vector<long long> all(static_cast<std::size_t>(size));
+    MPI_Gather(&bytes, 1, MPI_LONG_LONG, all.data(), 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+    std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size));
+    long long total = 0;
+    for (int r = 0; r < size; ++r) {
+      offsets[static_cast<std::size_t>(r)] = static_cast<int>(total);
+      counts[static_cast<std::size_t>(r)] = static_cast<int>(all[static_cast<std::size_t>(r)]);
+      total += all[static_cast<std::size_t>(r)];
+    }
+    std::vector<T> out(rank == 0 ? static_cast<std::size_t>(total) / sizeof(T) : 0);
+    MPI_Gatherv(local.data(), static_cast<int>(bytes), MPI_BYTE, out.data(), counts.data(), offsets.data(), MPI_BYTE, 0,
+                MPI_COMM_WORLD);
+    return out;
+  }
+#endif
+  return local;
+}
+
+int my_rank() {
+#ifdef PEBBLEDEM_HAVE_MPI
+  if (mpi_running()) {
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    return rank;
+  }
+#endif
+  return 0;
+}
+
+}  // namespace
+
+dem::SimulationState gather_state(const dem::SimulationState& local) {
+  const dem::ParticleStore& s = local.particles;
+  const std::size_t n = s.size();
+  const bool have_reference = local.x0.size() == n;
+  std::vector<double> pebbles;
+  pebbles.reserve(n * kPebbleRecord);
+  for (std::size_t i = 0; i < n; ++i)
+    pack_pebble(s, i, have_reference ? &local.x0 : nullptr, have_reference ? &local.y0 : nullptr,
+                have_reference ? &local.z0 : nullptr, pebbles);
+  HistoryEntries history;
+  append_entries(local.pending_history ? *local.pending_history : dem::take_history_snapshot(s, local.pairs, local.wall_contacts),
+                 history);
+  const auto all_pebbles = gather_on_root(pebbles);
+  const auto all_pairs = gather_on_root(history.pairs);
+  const auto all_walls = gather_on_root(history.walls);
+
+  dem::SimulationState out;
+  if (my_rank() != 0) return out;
+  // Pebbles by id, each once.
+  const std::size_t count = all_pebbles.size() / kPebbleRecord;
+  std::vector<std::size_t> order(count);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return all_pebbles[a * kPebbleRecord] < all_pebbles[b * kPebbleRecord]; });
+  std::size_t id_bound = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const double* r = &all_pebbles[order[k] * kPebbleRecord];
+    if (k > 0 && r[0] == all_pebbles[order[k - 1] * kPebbleRecord]) continue;
+    unpack_pebble(r, out.particles, &out.x0, &out.y0, &out.z0);
+    id_bound = std::max<std::size_t>(id_bound, static_cast<std::size_t>(r[0]) + 1);
+  }
+  if (!have_reference) out.x0.clear(), out.y0.clear(), out.z0.clear();
+  HistoryEntries merged{all_pairs, all_walls};
+  out.pending_history = snapshot_from_entries(merged, id_bound);
+  out.domain = local.domain;
+  out.walls = local.walls;
+  out.settings = local.settings;
+  out.wall_loads = local.wall_loads;  // summed over ranks already
+  out.wall_offset0 = local.wall_offset0;
+  out.length0 = local.length0;
+  out.max_displacement2 = local.max_displacement2;  // the maximum over ranks already
+  out.force_rebuild = true;
+  out.time = local.time;
+  out.steps = local.steps;
+  out.rebuilds = local.rebuilds;
+  out.times = local.times;
+  return out;
+}
+
+void broadcast_store(dem::ParticleStore& store) {
+#ifdef PEBBLEDEM_HAVE_MPI
+  if (!mpi_running()) return;
+  std::vector<double> records;
+  long long count = 0;
+  if (my_rank() == 0) {
+    for (std::size_t i = 0; i < store.size(); ++i) pack_pebble(store, i, nullptr, nullptr, nullptr, records);
+    count = static_cast<long long>(records.size());
+  }
+  MPI_Bcast(&count, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+  records.resize(static_cast<std::size_t>(count));
+  MPI_Bcast(records.data(), static_cast<int>(count), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  if (my_rank() == 0) return;
+  store = dem::ParticleStore{};
+  for (std::size_t at = 0; at < records.size(); at += kPebbleRecord) unpack_pebble(&records[at], store, nullptr, nullptr, nullptr);
+#else
+  (void)store;
+#endif
+}
+
+void idle_barrier() {
+#ifdef PEBBLEDEM_HAVE_MPI
+  if (!mpi_running()) return;
+  MPI_Request request;
+  MPI_Ibarrier(MPI_COMM_WORLD, &request);
+  for (int done = 0;;) {
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    if (done) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+#endif
+}
+
+std::vector<analysis::ContactRecord> gather_contacts(const std::vector<analysis::ContactRecord>& local) {
+  // Numbers as doubles, wall names as a separate character stream (a name per record, "" for pairs).
+  std::vector<double> numbers;
+  std::vector<char> names;
+  for (const auto& c : local) {
+    numbers.insert(numbers.end(), {static_cast<double>(c.i), static_cast<double>(c.j), c.normal_force_N, c.tangential_force_N,
+                                   c.overlap_m, c.E_star_Pa, c.R_star_m});
+    names.insert(names.end(), c.wall.begin(), c.wall.end());
+    names.push_back('\0');
+  }
+  const auto all_numbers = gather_on_root(numbers);
+  const auto all_names = gather_on_root(names);
+  std::vector<analysis::ContactRecord> out;
+  std::size_t at = 0;
+  for (std::size_t k = 0; k + 7 <= all_numbers.size(); k += 7) {
+    analysis::ContactRecord c;
+    c.i = static_cast<std::uint32_t>(all_numbers[k]);
+    c.j = static_cast<std::int64_t>(all_numbers[k + 1]);
+    c.normal_force_N = all_numbers[k + 2], c.tangential_force_N = all_numbers[k + 3], c.overlap_m = all_numbers[k + 4];
+    c.E_star_Pa = all_numbers[k + 5], c.R_star_m = all_numbers[k + 6];
+    const std::size_t end = std::find(all_names.begin() + static_cast<std::ptrdiff_t>(at), all_names.end(), '\0') - all_names.begin();
+    c.wall.assign(all_names.begin() + static_cast<std::ptrdiff_t>(at), all_names.begin() + static_cast<std::ptrdiff_t>(end));
+    at = end + 1;
+    out.push_back(std::move(c));
+  }
+  analysis::sort_contact_records(out);
+  return out;
+}
+
+}  // namespace pebbledem::parallel

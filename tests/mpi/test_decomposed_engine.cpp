@@ -1,0 +1,207 @@
+// The decomposed engine against the serial one, under mpirun -np 2 (docs/validation.md, case M1-M3):
+// the same stirred bed stepped serially (every rank holds a full serial copy) and split between the
+// ranks, side by side. Tolerance: none. Every pebble's position, velocity, spin, force and torque,
+// every wall load at every step, every bed measurement and every touching contact must have the
+// same bits. A decomposition that lost a pair at a sub-domain face, counted one twice, summed a
+// pebble's forces in another order, computed a periodic pair in another frame, dropped a spring
+// when a pebble migrated, or reduced a sum in another order, would differ in the last bits at once
+// (and, the bed being chaotic, by orders of magnitude within the 1,000 steps).
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <bit>
+#include <cmath>
+#include <map>
+
+#include "analysis/bed_sample.h"
+#include "decomposed_bed.h"
+#include "dem/simulation_state.h"
+#include "parallel/halo_exchange.h"
+#include "parallel/state_transfer.h"
+
+using namespace pebbledem;
+
+namespace {
+
+int rank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+bool same(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+
+std::unique_ptr<parallel::HaloExchange> split(dem::Simulation& sim, double max_imbalance) {
+  double max_radius = 0;
+  for (double r : sim.particles().radius) max_radius = std::max(max_radius, r);
+  auto exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2 * max_radius + sim.settings().skin_m,
+                                                           max_imbalance);
+  sim.redistribute(exchange.get(), true);
+  return exchange;
+}
+
+// Pebbles of `whole` (a gathered state, on rank 0) against `serial`, by id: how many differ in any bit.
+std::size_t differing_pebbles(const dem::ParticleStore& whole, const dem::ParticleStore& serial) {
+  std::map<std::uint32_t, std::size_t> at;
+  for (std::size_t i = 0; i < serial.size(); ++i) at[serial.id[i]] = i;
+  std::size_t differ = whole.size() == serial.size() ? 0 : 1;
+  for (std::size_t k = 0; k < whole.size(); ++k) {
+    const auto found = at.find(whole.id[k]);
+    if (found == at.end()) {
+      ++differ;
+      continue;
+    }
+    const std::size_t i = found->second;
+    bool ok = true;
+    using Field = std::vector<double> dem::ParticleStore::*;
+    for (const Field v : std::initializer_list<Field>{&dem::ParticleStore::x, &dem::ParticleStore::y, &dem::ParticleStore::z, &dem::ParticleStore::vx,
+                          &dem::ParticleStore::vy, &dem::ParticleStore::vz, &dem::ParticleStore::wx, &dem::ParticleStore::wy,
+                          &dem::ParticleStore::wz, &dem::ParticleStore::fx, &dem::ParticleStore::fy, &dem::ParticleStore::fz,
+                          &dem::ParticleStore::tx, &dem::ParticleStore::ty, &dem::ParticleStore::tz})
+      ok = ok && same((whole.*v)[k], (serial.*v)[i]);
+    if (!ok) ++differ;
+  }
+  return differ;
+}
+
+bool same_loads(const std::vector<dem::WallLoad>& a, const std::vector<dem::WallLoad>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t w = 0; w < a.size(); ++w)
+    if (!same(a[w].normal, b[w].normal) || !same(a[w].tangential_x, b[w].tangential_x) ||
+        !same(a[w].tangential_y, b[w].tangential_y) || !same(a[w].tangential_z, b[w].tangential_z) ||
+        a[w].contacts != b[w].contacts)
+      return false;
+  return true;
+}
+
+bool same_sample(const analysis::BedSample& a, const analysis::BedSample& b) {
+  bool ok = a.contacts == b.contacts;
+  for (std::size_t c = 0; c < 6; ++c) ok = ok && same(a.stress_Pa[c], b.stress_Pa[c]);
+  for (auto m : {&analysis::BedSample::platen_stress_Pa, &analysis::BedSample::bottom_stress_Pa,
+                 &analysis::BedSample::side_wall_stress_Pa, &analysis::BedSample::packing_fraction,
+                 &analysis::BedSample::coordination_number, &analysis::BedSample::mean_contact_force_N,
+                 &analysis::BedSample::max_contact_force_N, &analysis::BedSample::kinetic_energy_J})
+    ok = ok && same(a.*m, b.*m);
+  return ok;
+}
+
+// Pairs of this rank's list whose first pebble is a halo copy (a periodic pair across the
+// sub-domain face computed in the other pebble's frame), summed over ranks.
+long long halo_first_pairs(const dem::Simulation& sim) {
+  long long count = 0;
+  for (auto first : sim.pair_contacts().first) count += first >= sim.particles().size();
+  MPI_Allreduce(MPI_IN_PLACE, &count, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+  return count;
+}
+
+struct Comparison {
+  std::size_t steps_with_other_loads = 0;
+  long long halo_first_pairs_seen = 0;
+};
+
+// Steps both and compares the wall loads (every rank has both) at every step.
+Comparison step_both(dem::Simulation& serial, dem::Simulation& split_sim, int steps) {
+  Comparison c;
+  for (int k = 0; k < steps; ++k) {
+    const auto rebuilds = split_sim.rebuild_count();
+    serial.step();
+    split_sim.step();
+    if (!same_loads(serial.wall_loads(), split_sim.wall_loads())) ++c.steps_with_other_loads;
+    if (split_sim.rebuild_count() != rebuilds) c.halo_first_pairs_seen = std::max(c.halo_first_pairs_seen, halo_first_pairs(split_sim));
+  }
+  return c;
+}
+
+void expect_same_bed(const dem::Simulation& serial, const dem::Simulation& split_sim, const analysis::OedometerFrame& frame) {
+  dem::SimulationState local;
+  split_sim.save_state(local);
+  const dem::SimulationState whole = parallel::gather_state(local);
+  const auto serial_sample = analysis::sample_bed(serial, frame);
+  const auto split_sample = analysis::sample_bed(split_sim, frame);  // collective
+  const auto serial_contacts = analysis::touching_contacts(serial);
+  const auto split_contacts = parallel::gather_contacts(analysis::touching_contacts(split_sim));
+  EXPECT_TRUE(same_sample(serial_sample, split_sample)) << "bed measurements differ";
+  if (rank() != 0) return;
+  EXPECT_EQ(whole.particles.size(), serial.particles().size());
+  EXPECT_EQ(differing_pebbles(whole.particles, serial.particles()), 0u) << "pebbles differ from the serial run";
+  ASSERT_EQ(split_contacts.size(), serial_contacts.size());
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < serial_contacts.size(); ++k) {
+    const auto& a = serial_contacts[k];
+    const auto& b = split_contacts[k];
+    differ += !(a.i == b.i && a.j == b.j && a.wall == b.wall && same(a.normal_force_N, b.normal_force_N) &&
+                same(a.tangential_force_N, b.tangential_force_N) && same(a.overlap_m, b.overlap_m));
+  }
+  EXPECT_EQ(differ, 0u) << "touching contacts differ";
+}
+
+}  // namespace
+
+TEST(DecomposedRun, TwoRanksGiveTheSerialBitsOver1000Steps) {
+  auto serial = mpitest::stirred_bed(4.0);
+  auto decomposed = mpitest::stirred_bed(4.0);
+  const auto exchange = split(decomposed.simulation, 1.1);
+  const dem::ParticleStore start = serial.simulation.particles();
+  const auto c = step_both(serial.simulation, decomposed.simulation, 1000);
+  EXPECT_EQ(c.steps_with_other_loads, 0u) << "wall loads differ from the serial run";
+  expect_same_bed(serial.simulation, decomposed.simulation, serial.frame);
+
+  // The scene exercises what it claims to: migrations, halo copies, rebuilds, periodic wraps,
+  // and periodic pairs across the sub-domain face.
+  unsigned long long migrated = exchange->statistics().migrated_pebbles;
+  MPI_Allreduce(MPI_IN_PLACE, &migrated, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+  const auto& s = serial.simulation.particles();
+  std::map<std::uint32_t, double> y0;
+  for (std::size_t i = 0; i < start.size(); ++i) y0[start.id[i]] = start.y[i];
+  std::size_t wrapped = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) wrapped += std::fabs(s.y[i] - y0[s.id[i]]) > 0.5 * serial.simulation.domain().length(1);
+  if (rank() == 0)
+    std::printf("[ measured ] 1000 steps, %llu rebuilds, %s, %llu pebbles migrated, %llu halo copies on rank 0, %zu periodic "
+                "wraps, up to %lld periodic pairs across the sub-domain face: all bits equal\n",
+                static_cast<unsigned long long>(decomposed.simulation.rebuild_count()), exchange->decomposition().describe().c_str(),
+                migrated, static_cast<unsigned long long>(exchange->statistics().halo_copies), wrapped, c.halo_first_pairs_seen);
+  EXPECT_GT(migrated, 0u);
+  EXPECT_GT(exchange->statistics().halo_copies, 0u);
+  EXPECT_GT(decomposed.simulation.rebuild_count(), 5u);
+  EXPECT_GT(wrapped, 0u);
+  EXPECT_GT(c.halo_first_pairs_seen, 0);
+}
+
+TEST(DecomposedRun, RebalancingAtEveryRebuildKeepsTheSerialBits) {
+  // max_imbalance 1: the boundary moves to the median at every rebuild where the counts differ, so
+  // pebbles migrate by the dozen, with their springs, far more often than in a real run.
+  auto serial = mpitest::stirred_bed(3.0);
+  auto decomposed = mpitest::stirred_bed(3.0);
+  const auto exchange = split(decomposed.simulation, 1.0);
+  const auto c = step_both(serial.simulation, decomposed.simulation, 600);
+  EXPECT_EQ(c.steps_with_other_loads, 0u);
+  expect_same_bed(serial.simulation, decomposed.simulation, serial.frame);
+  unsigned long long migrated = exchange->statistics().migrated_pebbles;
+  MPI_Allreduce(MPI_IN_PLACE, &migrated, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+  if (rank() == 0)
+    std::printf("[ measured ] %llu rebalances, %llu pebbles migrated in 600 steps: all bits equal\n",
+                static_cast<unsigned long long>(exchange->statistics().rebalances), migrated);
+  EXPECT_GT(exchange->statistics().rebalances, 2u);
+}
+
+TEST(DecomposedRun, GatheredStateResumesSeriallyBitForBit) {
+  // Checkpoint and restart on another rank count: 400 steps on 2 ranks, the state gathered on
+  // rank 0 (no lists: the restore rebuilds them without moving anything), 400 more serially there.
+  auto serial = mpitest::stirred_bed(4.0);
+  auto decomposed = mpitest::stirred_bed(4.0);
+  const auto exchange = split(decomposed.simulation, 1.1);
+  step_both(serial.simulation, decomposed.simulation, 400);
+  dem::SimulationState local;
+  decomposed.simulation.save_state(local);
+  dem::SimulationState whole = parallel::gather_state(local);
+  for (int k = 0; k < 400; ++k) serial.simulation.step();
+  if (rank() != 0) return;
+  ASSERT_TRUE(dem::is_list_free(whole));
+  EXPECT_EQ(dem::validate_state(whole, 1u << 20), "");
+  dem::Simulation resumed(std::move(whole));
+  for (int k = 0; k < 400; ++k) resumed.step();
+  EXPECT_EQ(differing_pebbles(resumed.particles(), serial.simulation.particles()), 0u);
+  EXPECT_TRUE(same_loads(resumed.wall_loads(), serial.simulation.wall_loads()));
+  EXPECT_EQ(resumed.rebuild_count(), serial.simulation.rebuild_count());
+}
+

@@ -1,0 +1,172 @@
+// `mpirun -np 2 pebbledem run` end to end (docs/validation.md, cases M4-M5): the shipped 300-pebble
+// bed loaded to 1 MPa and back. Tolerance: none. stress_strain.csv (the whole stress-strain
+// curve), contacts_at_peak.csv and particles.csv of the 2-rank run must be the serial run's bytes,
+// and so must those of runs interrupted on one rank count and resumed on the other. A split that
+// perturbed a single force in its last bit would change the curve's printed digits within the
+// cycle (the bed is chaotic), and a checkpoint that lost a spring or a pebble would too.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fcntl.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Starts `program args...` with one OpenMP thread, output to `log`.
+pid_t spawn(const std::string& program, const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) ::dup2(fd, 1), ::dup2(fd, 2), ::close(fd);
+    ::setenv("OMP_NUM_THREADS", "1", 1);
+    ::setenv("OMP_WAIT_POLICY", "passive", 1);
+    ::setenv("OMPI_MCA_mpi_yield_when_idle", "1", 1);
+    std::vector<std::string> copy{program};
+    copy.insert(copy.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execvp(program.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_for(pid_t pid) {
+  int raw = 0;
+  ::waitpid(pid, &raw, 0);
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : WIFSIGNALED(raw) ? 128 + WTERMSIG(raw) : -1;
+}
+
+std::vector<std::string> mpirun_args(int ranks, const std::vector<std::string>& args) {
+  std::vector<std::string> out{"-np", std::to_string(ranks), "--oversubscribe", "--allow-run-as-root", PEBBLEDEM_BINARY};
+  out.insert(out.end(), args.begin(), args.end());
+  return out;
+}
+
+int run(int ranks, const std::vector<std::string>& args, const fs::path& log) {
+  return ranks == 1 ? wait_for(spawn(PEBBLEDEM_BINARY, args, log)) : wait_for(spawn(PEBBLEDEM_MPIEXEC, mpirun_args(ranks, args), log));
+}
+
+// The pids of a process's children (the ranks under mpirun).
+std::vector<pid_t> children(pid_t pid) {
+  std::vector<pid_t> out;
+  std::ifstream in("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children");
+  for (pid_t c; in >> c;) out.push_back(c);
+  return out;
+}
+
+std::string config(double platen_velocity) {
+  return "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.25\nhalf_width_y_mm = 1.0\n[load]\nmax_stress_MPa = 1\n"
+         "platen_velocity_m_s = " + std::to_string(platen_velocity) + "\n[output]\nstress_rows = 60\nvtu_snapshots = 2\n";
+}
+
+const fs::path packing = fs::path(PEBBLEDEM_SOURCE_DIR) / "tests" / "reliability" / "data" / "bed300_packing.csv";
+
+class MpiCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scratch_ = fs::temp_directory_path() / ("pebbledem_mpi_cli_" + std::to_string(::getpid()));
+    fs::remove_all(scratch_);
+    fs::create_directories(scratch_);
+    std::ofstream(scratch_ / "bed.toml") << config(0.25);
+    ASSERT_EQ(run(1, args("serial"), scratch_ / "serial.log"), 0) << slurp(scratch_ / "serial.log");
+  }
+  static void TearDownTestSuite() { fs::remove_all(scratch_); }
+  static std::vector<std::string> args(const std::string& out) {
+    return {"run", (scratch_ / "bed.toml").string(), "--packing", packing.string(), "--out", (scratch_ / out).string(), "--quiet"};
+  }
+  // The outputs that must be byte-identical to the serial run's.
+  static void expect_serial_outputs(const fs::path& dir) {
+    for (const char* name : {"stress_strain.csv", "contacts_at_peak.csv", "particles.csv"}) {
+      ASSERT_TRUE(fs::exists(dir / name)) << name;
+      EXPECT_TRUE(slurp(dir / name) == slurp(scratch_ / "serial" / name)) << name << " differs from the serial run's";
+    }
+  }
+  // Interrupts a run with SIGTERM to its ranks once it has written a checkpoint; true if it
+  // stopped with the checkpoint in place.
+  static bool interrupt_after_checkpoint(int ranks, const std::string& out) {
+    auto a = args(out);
+    a.insert(a.end(), {"--checkpoint-every-steps", "1000"});
+    const fs::path log = scratch_ / (out + ".log");
+    const pid_t pid = ranks == 1 ? spawn(PEBBLEDEM_BINARY, a, log) : spawn(PEBBLEDEM_MPIEXEC, mpirun_args(ranks, a), log);
+    for (int i = 0; i < 6000 && !fs::exists(scratch_ / out / "checkpoint.bin"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::vector<pid_t> targets = ranks == 1 ? std::vector<pid_t>{pid} : children(pid);
+    for (pid_t t : targets) ::kill(t, SIGTERM);
+    const int status = wait_for(pid);
+    std::printf("[ measured ] %d-rank run stopped by SIGTERM with status %d after its first checkpoint\n", ranks, status);
+    return fs::exists(scratch_ / out / "checkpoint.bin") && !fs::exists(scratch_ / out / "stress_strain.csv");
+  }
+  static fs::path scratch_;
+};
+fs::path MpiCli::scratch_;
+
+}  // namespace
+
+TEST_F(MpiCli, TwoRanksWriteTheSerialRunsOutputs) {
+  ASSERT_EQ(run(2, args("two"), scratch_ / "two.log"), 0) << slurp(scratch_ / "two.log");
+  expect_serial_outputs(scratch_ / "two");
+  const std::string summary = slurp(scratch_ / "two" / "summary.json");
+  EXPECT_NE(summary.find("\"mpi_ranks\": 2"), std::string::npos);
+  // Snapshots: a .pvtu per snapshot over one piece per rank, the pieces holding the 300 pebbles.
+  const std::string pvd = slurp(scratch_ / "two" / "particles.pvd");
+  EXPECT_NE(pvd.find("particles_0001.pvtu"), std::string::npos) << pvd;
+  const std::regex points("NumberOfPoints=\"([0-9]+)\"");
+  std::size_t pebbles = 0;
+  for (int r = 0; r < 2; ++r) {
+    const std::string piece = slurp(scratch_ / "two" / ("particles_0001_000" + std::to_string(r) + ".vtu"));
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(piece, m, points)) << "piece " << r;
+    EXPECT_GT(std::stoul(m[1]), 50u) << "rank " << r << " holds too few pebbles: the split is unbalanced";
+    pebbles += std::stoul(m[1]);
+  }
+  EXPECT_EQ(pebbles, 300u);
+  const std::string pvtu = slurp(scratch_ / "two" / "particles_0001.pvtu");
+  EXPECT_NE(pvtu.find("particles_0001_0001.vtu"), std::string::npos);
+  // Progress and results from rank 0 only: the result lines once.
+  const std::string log = slurp(scratch_ / "two.log");
+  EXPECT_EQ(log.find("bed height at seating"), log.rfind("bed height at seating")) << log;
+}
+
+TEST_F(MpiCli, CheckpointOnTwoRanksResumesOnOne) {
+  ASSERT_TRUE(interrupt_after_checkpoint(2, "two_then_one")) << slurp(scratch_ / "two_then_one.log");
+  ASSERT_EQ(run(1, {"run", "--resume", (scratch_ / "two_then_one").string(), "--quiet"}, scratch_ / "resume1.log"), 0)
+      << slurp(scratch_ / "resume1.log");
+  expect_serial_outputs(scratch_ / "two_then_one");
+}
+
+TEST_F(MpiCli, CheckpointOnOneRankResumesOnTwo) {
+  ASSERT_TRUE(interrupt_after_checkpoint(1, "one_then_two")) << slurp(scratch_ / "one_then_two.log");
+  ASSERT_EQ(run(2, {"run", "--resume", (scratch_ / "one_then_two").string(), "--quiet"}, scratch_ / "resume2.log"), 0)
+      << slurp(scratch_ / "resume2.log");
+  expect_serial_outputs(scratch_ / "one_then_two");
+}
+
+TEST_F(MpiCli, AnInputErrorIsReportedOnceAndStopsEveryRank) {
+  std::ofstream(scratch_ / "bad.toml") << "[bed]\nn_pebbles = 300\n[parallel]\nmax_imbalance = 0.5\n";
+  const int status = run(2, {"run", (scratch_ / "bad.toml").string(), "--packing", packing.string(), "--out",
+                             (scratch_ / "bad").string()}, scratch_ / "bad.log");
+  const std::string log = slurp(scratch_ / "bad.log");
+  EXPECT_NE(status, 0);
+  EXPECT_NE(log.find("max_imbalance"), std::string::npos) << log;
+  EXPECT_EQ(log.find("error:"), log.rfind("error:")) << "the error is printed by every rank:\n" << log;
+}
