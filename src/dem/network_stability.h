@@ -25,6 +25,7 @@
 #include "dem/contact_forces.h"
 #include "dem/contact_list.h"
 #include "dem/particles.h"
+#include "dem/subdomain_exchange.h"
 #include "dem/walls.h"
 
 namespace pebbledem::dem {
@@ -40,10 +41,14 @@ struct NetworkStability {
 double leapfrog_critical_timestep(double angular_frequency_rad_s, double damping_rate_1_s);
 
 // Power iteration over the touching pair and wall contacts of the last force evaluation (their
-// overlaps) at the current positions; serial, in contact order, so the result does not depend on
-// the thread count. Costs about 2 x `iterations` passes over the contacts.
+// overlaps) at the current positions. Each pebble sums its contacts in the gather tables' order
+// (partners by id) and the dot products are exact sums, so the result does not depend on the
+// thread count, the memory order or, with `exchange` (a run split between MPI ranks: collective,
+// one halo exchange of the iterate per iteration), the number of ranks: the time step it sets has
+// the same bits everywhere. Costs about 2 x `iterations` passes over the contacts.
 NetworkStability estimate_network_stability(const ParticleStore& store, const PairContacts& pairs,
                                             const WallContacts& wall_contacts, const std::vector<PlaneWall>& walls,
-                                            const ForceSettings& settings, int iterations = 25);
+                                            const ForceSettings& settings, int iterations = 25,
+                                            SubdomainExchange* exchange = nullptr);
 
 }  // namespace pebbledem::dem

@@ -50,6 +50,9 @@ class SubdomainExchange {
   virtual void build_halo(ParticleStore& store, double cutoff, std::vector<ImageOffset>& offsets) = 0;
   // Every step between rebuilds, before the forces: positions and velocities of the halo copies.
   virtual void refresh_halo(ParticleStore& store) = 0;
+  // Any per-entry field (`components` values per store entry, owned entries filled): the halo
+  // copies' values from their ranks, as refresh_halo does for positions.
+  virtual void exchange_field(std::vector<double>& values, int components) = 0;
 
   // Reductions over all ranks; every rank gets the same result.
   virtual double max(double value) = 0;

@@ -309,6 +309,24 @@ void HaloExchange::refresh_halo(dem::ParticleStore& s) {
   m.stats.halo_seconds += MPI_Wtime() - start;
 }
 
+void HaloExchange::exchange_field(std::vector<double>& values, int components) {
+  Impl& m = *impl_;
+  const auto c = static_cast<std::size_t>(components);
+  for (const auto& link : m.links) {
+    for (int d = 0; d < 2; ++d) {
+      auto& out = m.out[d];
+      out.clear();
+      for (std::uint32_t e : link.send[d]) out.insert(out.end(), values.begin() + static_cast<std::ptrdiff_t>(e * c),
+                                                      values.begin() + static_cast<std::ptrdiff_t>((e + 1) * c));
+    }
+    swap_with_neighbours(m.comm, link.neighbour, m.out, m.in);
+    for (int d = 0; d < 2; ++d) {
+      if (m.in[d].size() != link.recv_count[d] * c) throw SimulationError("halo field exchange: unexpected size from a neighbour");
+      std::copy(m.in[d].begin(), m.in[d].end(), values.begin() + static_cast<std::ptrdiff_t>(link.recv_begin[d] * c));
+    }
+  }
+}
+
 double HaloExchange::max(double value) {
   const double start = MPI_Wtime();
   MPI_Allreduce(MPI_IN_PLACE, &value, 1, MPI_DOUBLE, MPI_MAX, impl_->comm);
@@ -383,6 +401,7 @@ int HaloExchange::ranks() const { return 1; }
 void HaloExchange::migrate(dem::ParticleStore&, dem::HistorySnapshot&, const dem::RebuildReference*, bool) {}
 void HaloExchange::build_halo(dem::ParticleStore&, double, std::vector<dem::ImageOffset>&) {}
 void HaloExchange::refresh_halo(dem::ParticleStore&) {}
+void HaloExchange::exchange_field(std::vector<double>&, int) {}
 double HaloExchange::max(double value) { return value; }
 bool HaloExchange::any(bool value) { return value; }
 std::uint64_t HaloExchange::sum(std::uint64_t value) { return value; }

@@ -41,6 +41,7 @@ class HaloExchange final : public dem::SubdomainExchange {
                bool replicated) override;
   void build_halo(dem::ParticleStore& store, double cutoff, std::vector<dem::ImageOffset>& offsets) override;
   void refresh_halo(dem::ParticleStore& store) override;
+  void exchange_field(std::vector<double>& values, int components) override;
   double max(double value) override;
   bool any(bool value) override;
   std::uint64_t sum(std::uint64_t value) override;

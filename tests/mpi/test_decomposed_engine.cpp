@@ -15,6 +15,7 @@
 
 #include "analysis/bed_sample.h"
 #include "decomposed_bed.h"
+#include "dem/network_stability.h"
 #include "dem/simulation_state.h"
 #include "parallel/halo_exchange.h"
 #include "parallel/state_transfer.h"
@@ -145,6 +146,16 @@ TEST(DecomposedRun, TwoRanksGiveTheSerialBitsOver1000Steps) {
   const auto c = step_both(serial.simulation, decomposed.simulation, 1000);
   EXPECT_EQ(c.steps_with_other_loads, 0u) << "wall loads differ from the serial run";
   expect_same_bed(serial.simulation, decomposed.simulation, serial.frame);
+  // The time step the loaded network allows (it sets the step of a loading programme): a power
+  // iteration over the contacts, split between the ranks with a halo exchange per iteration.
+  const auto network = [](const dem::Simulation& sim) {
+    return dem::estimate_network_stability(sim.particles(), sim.pair_contacts(), sim.wall_contacts(), sim.walls(),
+                                           sim.settings().forces, 25, sim.exchange());
+  };
+  const auto serial_network = network(serial.simulation), split_network = network(decomposed.simulation);
+  EXPECT_TRUE(same(serial_network.critical_timestep_s, split_network.critical_timestep_s))
+      << serial_network.critical_timestep_s << " vs " << split_network.critical_timestep_s;
+  EXPECT_EQ(serial_network.touching_contacts, split_network.touching_contacts);
 
   // The scene exercises what it claims to: migrations, halo copies, rebuilds, periodic wraps,
   // and periodic pairs across the sub-domain face.
