@@ -16,16 +16,14 @@
 namespace pebbledem::parallel {
 namespace {
 
-bool mpi_running() {
 #ifdef PEBBLEDEM_HAVE_MPI
+bool mpi_running() {
   int initialised = 0, finalised = 0;
   MPI_Initialized(&initialised);
   MPI_Finalized(&finalised);
   return initialised && !finalised;
-#else
-  return false;
-#endif
 }
+#endif
 
 // Concatenates every rank's `local` on rank 0 (rank order); other ranks get an empty vector.
 template <class T>
