@@ -7,6 +7,7 @@
 // bytes per step, and peak memory per pebble: the inputs of the cost model in docs/scaling.md.
 #include <omp.h>
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <iostream>
@@ -68,6 +69,12 @@ double peak_rss_bytes() {
   return static_cast<double>(u.ru_maxrss) * 1024.0;
 }
 
+double process_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
@@ -112,20 +119,25 @@ int scale_command() {
                              options.steps, options.repeats, options.warmup);
   for (std::uint64_t k = 0; k < options.warmup; ++k) sim.step();
 
-  std::vector<double> wall, rates, halo, reduce;
+  std::vector<double> wall, rates, halo, reduce, cpu, compute;
   for (int r = 0; r < options.repeats; ++r) {
     parallel::barrier();
     const double halo0 = exchange ? exchange->statistics().halo_seconds : 0.0;
+    const auto& t = sim.phase_times();
+    const double phases0 = t.neighbor_s + t.forces_s + t.integration_s;
     const double reduce0 = exchange ? exchange->statistics().reduction_seconds : 0.0;
-    const double start = omp_get_wtime();
+    const double start = omp_get_wtime(), cpu_start = process_cpu_s();
     for (std::uint64_t k = 0; k < options.steps; ++k) sim.step();
     const double mine = omp_get_wtime() - start;
+    cpu.push_back(process_cpu_s() - cpu_start);
     parallel::barrier();
     const double slowest = exchange ? exchange->max(mine) : mine;
     wall.push_back(slowest);
     rates.push_back(static_cast<double>(pebbles) * static_cast<double>(options.steps) / slowest);
     halo.push_back(exchange ? exchange->statistics().halo_seconds - halo0 : 0.0);
     reduce.push_back(exchange ? exchange->statistics().reduction_seconds - reduce0 : 0.0);
+    // The engine's own phases less the halo traffic inside them: this rank's arithmetic.
+    compute.push_back(t.neighbor_s + t.forces_s + t.integration_s - phases0 - halo.back() - reduce.back());
   }
   const auto per_rank = [](double v) { return parallel::all_gather(v); };
   const double step_s = median(wall) / static_cast<double>(options.steps);
@@ -135,7 +147,13 @@ int scale_command() {
   const auto halo_copies = per_rank(exchange ? static_cast<double>(exchange->statistics().halo_copies) : 0.0);
   const auto refresh_bytes = per_rank(exchange ? exchange->statistics().refresh_bytes : 0.0);
   const auto halo_s = per_rank(halo_step), reduce_s = per_rank(reduce_step);
+  const auto compute_s = per_rank(median(compute) / static_cast<double>(options.steps));
   const auto rss = per_rank(peak_rss_bytes());
+  // CPU time of every rank (all its threads) per step: what the split costs in work, whatever
+  // share of the cores a loaded machine leaves each rank.
+  const auto cpu_step = per_rank(median(cpu) / static_cast<double>(options.steps));
+  double cpu_total = 0;
+  for (double v : cpu_step) cpu_total += v;
   double rss_total = 0;
   for (double v : rss) rss_total += v;
   if (!root) return 0;
@@ -156,8 +174,17 @@ int scale_command() {
   j["rank_halo_copies"] = halo_copies;
   j["rank_halo_bytes_sent_per_step"] = refresh_bytes;
   j["rank_halo_seconds_per_step"] = halo_s;
+  j["rank_compute_seconds_per_step"] = compute_s;
+  // Arithmetic per particle-step of each rank (its own pebbles): the extra work of the split
+  // (pairs across a face computed on both sides, halo copies binned) against one rank's.
+  std::vector<double> compute_ns;
+  for (std::size_t r = 0; r < compute_s.size(); ++r) compute_ns.push_back(owned[r] > 0 ? 1e9 * compute_s[r] / owned[r] : 0.0);
+  j["rank_compute_ns_per_particle_step"] = compute_ns;
   j["rank_reduction_seconds_per_step"] = reduce_s;
   j["rank_peak_rss_bytes"] = rss;
+  j["rank_cpu_seconds_per_step"] = cpu_step;
+  j["particle_steps_per_cpu_s"] = static_cast<double>(pebbles) / cpu_total;
+  j["ns_cpu_per_particle_step"] = 1e9 * cpu_total / static_cast<double>(pebbles);
   j["peak_rss_bytes_per_pebble"] = rss_total / static_cast<double>(pebbles);
   j["rss_at_start_bytes_rank0"] = rss_start;
   j["rebuilds"] = sim.rebuild_count();
@@ -165,10 +192,11 @@ int scale_command() {
   j["platen_stress_Pa"] = sim.wall_loads()[static_cast<std::size_t>(setup.frame.platen)].normal / setup.frame.area_m2;
   const std::string text = j.dump(2) + "\n";
   if (!options.json_path.empty()) io::write_file_atomically(options.json_path, text);
-  std::cout << fmt::format("{} pebbles on {} ranks x {} threads: {:.3g} particle-steps/s (median of {}; {:.3g} s per step; "
-                           "halo {:.3g} s, reductions {:.3g} s per step on rank 0), peak RSS {:.0f} B per pebble\n",
-                           pebbles, ranks, threads, median(rates), options.repeats, step_s, halo_step, reduce_step,
-                           rss_total / static_cast<double>(pebbles));
+  std::cout << fmt::format("{} pebbles on {} ranks x {} threads: {:.3g} particle-steps/s (median of {}; {:.3g} s per step), "
+                           "{:.3g} particle-steps per CPU-second; halo {:.3g} s, reductions {:.3g} s per step on rank 0; "
+                           "peak RSS {:.0f} B per pebble\n",
+                           pebbles, ranks, threads, median(rates), options.repeats, step_s, static_cast<double>(pebbles) / cpu_total,
+                           halo_step, reduce_step, rss_total / static_cast<double>(pebbles));
   return 0;
 }
 

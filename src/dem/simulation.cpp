@@ -92,9 +92,19 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
 }
 
 void Simulation::compute_forces(double kick_dt) {
+  bool refreshed = false;
+  if (max_pending_) {
+    // The halo refresh goes out while the ranks agree on the largest displacement (step()); a
+    // rebuild, if they decide on one, makes the refresh moot.
+    const double start = omp_get_wtime();
+    exchange_->refresh_halo(particles_);
+    max_displacement2_ = exchange_->end_max();
+    max_pending_ = false, refreshed = true;
+    times_.neighbor_s += omp_get_wtime() - start;
+  }
   const bool rebuild = needs_rebuild();
   if (rebuild) rebuild_neighbors();
-  else if (exchange_) {
+  else if (exchange_ && !refreshed) {
     const double start = omp_get_wtime();
     exchange_->refresh_halo(particles_);
     times_.neighbor_s += omp_get_wtime() - start;
@@ -110,8 +120,18 @@ void Simulation::compute_forces(double kick_dt) {
                   pairs_, pair_constants_, wall_contacts_, wall_loads_, kick_dt, t);
   times_.neighbor_s += t.ghosts_s;
   times_.forces_s += t.contacts_s + t.sums_s;  // the sums carry the fused second half kick
-  // The wall loads again, exactly and over all ranks: they steer the loading programme.
-  sum_wall_loads_exactly(walls_, wall_contacts_, exchange_, wall_loads_);
+  // The wall loads again, exactly and over all ranks: they steer the loading programme. A split
+  // run also agrees on whether every force and velocity is finite in the same message (the
+  // programme's guards ask every step, and a message less per step is worth a pass over them).
+  bool finite = true;
+  if (exchange_) {
+    const ParticleStore& s = particles_;
+    double sum = 0;
+    for (const auto* v : {&s.fx, &s.fy, &s.fz, &s.vx, &s.vy, &s.vz})
+      for (std::size_t i = 0; i < s.size(); ++i) sum += (*v)[i];
+    finite = std::isfinite(sum);
+  }
+  all_finite_ = sum_wall_loads_exactly(walls_, wall_contacts_, exchange_, wall_loads_, finite);
 }
 
 void Simulation::redistribute(SubdomainExchange* exchange, bool replicated) {
@@ -123,7 +143,9 @@ void Simulation::step() {
   const double dt = settings_.timestep_s;
   const double start = omp_get_wtime();
   max_displacement2_ = kick_drift(particles_, dt, x0_, y0_, z0_, max_displacement2_);
-  if (exchange_) max_displacement2_ = exchange_->max(max_displacement2_);  // all ranks rebuild together
+  // All ranks rebuild together: the largest displacement over all of them, agreed on in
+  // compute_forces behind the halo refresh.
+  if (exchange_) exchange_->begin_max(max_displacement2_), max_pending_ = true;
   for (auto& w : walls_) w.offset += w.velocity * dt;
   times_.integration_s += omp_get_wtime() - start;
 

@@ -89,6 +89,8 @@ class Simulation {
   // keeping the rebuild reference, so the run goes on exactly as it would have.
   void redistribute(SubdomainExchange* exchange, bool replicated);
   SubdomainExchange* exchange() const { return exchange_; }
+  // In a split run: whether every rank's forces and velocities were finite after the last step.
+  bool all_forces_finite() const { return all_finite_; }
 
  private:
   // keep_reference: a rebuild of the lists only (redistribute), see there.
@@ -122,6 +124,8 @@ class Simulation {
   std::uint64_t steps_ = 0, rebuilds_ = 0;
   PhaseTimes times_;
   SubdomainExchange* exchange_ = nullptr;  // not state: a decomposed run attaches it
+  bool max_pending_ = false;               // a reduction of the displacement in flight (step -> compute_forces)
+  bool all_finite_ = true;
 };
 
 }  // namespace pebbledem::dem

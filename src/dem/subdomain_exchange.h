@@ -56,6 +56,9 @@ class SubdomainExchange {
 
   // Reductions over all ranks; every rank gets the same result.
   virtual double max(double value) = 0;
+  // The same, split so that other messages can go out in between (one in flight at a time).
+  virtual void begin_max(double value) = 0;
+  virtual double end_max() = 0;
   virtual bool any(bool value) = 0;
   virtual std::uint64_t sum(std::uint64_t value) = 0;
   // Sums accumulators and counters elementwise in place.

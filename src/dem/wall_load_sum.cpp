@@ -2,14 +2,15 @@
 
 namespace pebbledem::dem {
 
-void sum_wall_loads_exactly(const std::vector<PlaneWall>& walls, const WallContacts& c, SubdomainExchange* exchange,
-                            std::vector<WallLoad>& loads) {
+bool sum_wall_loads_exactly(const std::vector<PlaneWall>& walls, const WallContacts& c, SubdomainExchange* exchange,
+                            std::vector<WallLoad>& loads, bool locally_finite) {
   const std::size_t n_walls = walls.size();
   // Per wall: normal, tangential x, y, z. Reused between steps (no allocation in the time loop).
   thread_local std::vector<ExactSum> sums;
   thread_local std::vector<std::uint64_t> counts;
   sums.assign(4 * n_walls, ExactSum{});
-  counts.assign(n_walls, 0);
+  counts.assign(n_walls + 1, 0);
+  counts[n_walls] = locally_finite ? 0 : 1;  // ranks with a non-finite force or velocity
   for (std::size_t k = 0; k < c.size(); ++k) {
     if (c.normal_force[k] == 0.0 && c.force_x[k] == 0.0) continue;
     const std::size_t w = c.wall[k];
@@ -31,6 +32,7 @@ void sum_wall_loads_exactly(const std::vector<PlaneWall>& walls, const WallConta
     loads[w].tangential_z = sums[4 * w + 3].value();
     loads[w].contacts = counts[w];
   }
+  return counts[n_walls] == 0;
 }
 
 }  // namespace pebbledem::dem

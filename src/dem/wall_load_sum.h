@@ -12,7 +12,8 @@
 namespace pebbledem::dem {
 
 // Replaces `loads` (one per wall) by the exact sums; over all ranks when `exchange` is given.
-void sum_wall_loads_exactly(const std::vector<PlaneWall>& walls, const WallContacts& contacts, SubdomainExchange* exchange,
-                            std::vector<WallLoad>& loads);
+// Returns whether `locally_finite` holds on every rank (carried by the same reduction).
+bool sum_wall_loads_exactly(const std::vector<PlaneWall>& walls, const WallContacts& contacts, SubdomainExchange* exchange,
+                            std::vector<WallLoad>& loads, bool locally_finite = true);
 
 }  // namespace pebbledem::dem

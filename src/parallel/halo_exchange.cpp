@@ -65,6 +65,8 @@ struct HaloExchange::Impl {
   std::vector<Link> links;
   std::vector<double> out[2], in[2];   // message buffers, reused
   std::vector<int> destination_of_id;  // migration scratch, by id
+  double pending_max = 0;               // begin_max .. end_max
+  MPI_Request pending = MPI_REQUEST_NULL;
   ExchangeStatistics stats;
 
   void place_cuts(const dem::ParticleStore& s, bool replicated);
@@ -334,6 +336,18 @@ double HaloExchange::max(double value) {
   return value;
 }
 
+void HaloExchange::begin_max(double value) {
+  impl_->pending_max = value;
+  MPI_Iallreduce(MPI_IN_PLACE, &impl_->pending_max, 1, MPI_DOUBLE, MPI_MAX, impl_->comm, &impl_->pending);
+}
+
+double HaloExchange::end_max() {
+  const double start = MPI_Wtime();
+  MPI_Wait(&impl_->pending, MPI_STATUS_IGNORE);
+  impl_->stats.reduction_seconds += MPI_Wtime() - start;
+  return impl_->pending_max;
+}
+
 bool HaloExchange::any(bool value) {
   int v = value ? 1 : 0;
   MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_LOR, impl_->comm);
@@ -390,6 +404,7 @@ namespace pebbledem::parallel {
 struct HaloExchange::Impl {
   Decomposition d;
   ExchangeStatistics stats;
+  double pending_max = 0;
 };
 
 HaloExchange::HaloExchange(const dem::ParticleStore&, const dem::Domain&, double, double) {
@@ -403,6 +418,8 @@ void HaloExchange::build_halo(dem::ParticleStore&, double, std::vector<dem::Imag
 void HaloExchange::refresh_halo(dem::ParticleStore&) {}
 void HaloExchange::exchange_field(std::vector<double>&, int) {}
 double HaloExchange::max(double value) { return value; }
+void HaloExchange::begin_max(double value) { impl_->pending_max = value; }
+double HaloExchange::end_max() { return impl_->pending_max; }
 bool HaloExchange::any(bool value) { return value; }
 std::uint64_t HaloExchange::sum(std::uint64_t value) { return value; }
 void HaloExchange::sum(std::span<ExactSum>, std::span<std::uint64_t>) {}

@@ -43,6 +43,8 @@ class HaloExchange final : public dem::SubdomainExchange {
   void refresh_halo(dem::ParticleStore& store) override;
   void exchange_field(std::vector<double>& values, int components) override;
   double max(double value) override;
+  void begin_max(double value) override;
+  double end_max() override;
   bool any(bool value) override;
   std::uint64_t sum(std::uint64_t value) override;
   void sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) override;

@@ -27,13 +27,14 @@ bool finite3(double a, double b, double c) { return std::isfinite(a) && std::isf
 }  // namespace
 
 bool forces_and_velocities_finite(const dem::Simulation& sim) {
+  // A split run agreed on it at the end of the step (dem/wall_load_sum.h): every rank takes the
+  // same branch, and the guards that follow are collective.
+  if (sim.exchange()) return sim.all_forces_finite();
   const auto& s = sim.particles();
   const std::size_t n = s.size();
   double sum = 0;
   for (const auto* v : {&s.fx, &s.fy, &s.fz, &s.vx, &s.vy, &s.vz})
     for (std::size_t i = 0; i < n; ++i) sum += (*v)[i];
-  // Every rank must take the same branch (the guards that follow are collective).
-  if (auto* exchange = sim.exchange()) return !exchange->any(!std::isfinite(sum));
   return std::isfinite(sum);
 }
 
