@@ -466,10 +466,10 @@ void compute_wall_forces(const ParticleStore& s, const std::vector<PlaneWall>& w
 
 namespace {
 
-// Pebble p's force and torque: gravity, its pair terms in increasing pair index (first the pairs
-// whose second it owns, through its gather list: those lie in earlier pebbles' runs; then its own
-// run as first), its wall contacts; then, when half > 0, the second half kick of velocity Verlet
-// (as dem::kick).
+// Pebble p's force and torque: gravity, its pair terms in increasing partner id (first the pairs
+// whose second it owns, through its gather list: their firsts have lower ids; then its own run as
+// first; dem/gather_table.h), its wall contacts; then, when half > 0, the second half kick of
+// velocity Verlet (as dem::kick).
 PEBBLEDEM_ALWAYS_INLINE void gather_one(std::size_t p, ParticleStore& s, const PairContacts& pairs, const std::uint32_t* first_start,
                                         const WallContacts& walls, const ForceSettings& settings, bool pair_rolling,
                                         bool wall_rolling, double half) {
@@ -515,7 +515,10 @@ PEBBLEDEM_ALWAYS_INLINE void gather_one(std::size_t p, ParticleStore& s, const P
 
 void first_runs(const PairContacts& pairs, std::size_t n, std::vector<std::uint32_t>& start) {
   start.assign(n + 1, 0);
-  for (std::size_t k = 0; k < pairs.size(); ++k) ++start[pairs.first[k] + 1];
+  // Pairs whose first is a halo copy of another rank's pebble (dem/gather_table.h) come last and
+  // have no run: that rank sums them.
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    if (pairs.first[k] < n) ++start[pairs.first[k] + 1];
   for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
 }
 

@@ -1,9 +1,11 @@
 #pragma once
 // Candidate contacts from the Verlet list, with their history and last forces, in flat arrays.
-// Pebble-pebble pairs form a half list: each physical pair once, `first` an owned pebble, `second`
-// an owned pebble or a ghost image whose owner has a larger index. Forces are computed per pair,
-// stored, then summed per pebble in a fixed order (its `gather` list of pairs it is second of, then
-// its run of pairs as first): parallel, no atomics, and the same result for any number of threads.
+// Pebble-pebble pairs form a half list: each physical pair once, `first` the pebble of lower id
+// (owned, or a halo copy of another rank's pebble: those pairs come last), `second` the other or
+// its periodic image. Forces are computed per pair, stored, then summed per pebble in a fixed
+// order (its `gather` list of pairs it is second of, then its run of pairs as first, both by
+// partner id: dem/gather_table.h): parallel, no atomics, and the same result for any number of
+// threads, any memory order and any split between MPI ranks.
 // The stored forces also feed statistics and crushing.
 #include <cstdint>
 #include <vector>
@@ -11,7 +13,7 @@
 namespace pebbledem::dem {
 
 struct PairContacts {
-  std::vector<std::uint32_t> first, second;  // owned index, extended index
+  std::vector<std::uint32_t> first, second;  // store entries (first: owned but for halo-first pairs)
   std::vector<double> shear_x, shear_y, shear_z;  // tangential spring xi [m], 0 when not touching
   // Results of the last force evaluation, on `first` (the opposite acts on second's owner):
   std::vector<double> force_x, force_y, force_z;  // total contact force [N]
@@ -23,9 +25,10 @@ struct PairContacts {
   std::vector<double> arm_x, arm_y, arm_z;
   std::vector<double> roll_x, roll_y, roll_z;     // rolling torque on first (empty when disabled)
 
-  // Per owned pebble p, the pairs whose `second` it owns, in increasing pair order:
+  // Per owned pebble p, the pairs whose `second` it owns, in increasing id of their first:
   // gather_index[gather_start[p] .. gather_start[p + 1]). (The pairs it is `first` of are one
-  // contiguous run of the list, which is sorted by first: PairConstants::first_start.)
+  // contiguous run of the list, which is sorted by first and, within a run, by the id of second:
+  // PairConstants::first_start.)
   std::vector<std::uint32_t> gather_start, gather_index;
 
   std::size_t size() const { return first.size(); }

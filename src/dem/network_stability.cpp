@@ -43,6 +43,7 @@ struct LinearContacts {
 struct Linearised {
   LinearContacts pairs, walls;
   std::size_t touching = 0;
+  std::vector<std::uint32_t> first_start;  // the run of owned pebble b as first (the list is sorted by first)
 };
 
 Linearised linearise(const ParticleStore& s, const PairContacts& pairs, const WallContacts& wc, const std::vector<PlaneWall>& walls,
@@ -50,6 +51,10 @@ Linearised linearise(const ParticleStore& s, const PairContacts& pairs, const Wa
   Linearised out;
   out.pairs.resize(pairs.size());
   out.walls.resize(wc.size());
+  out.first_start.assign(s.size() + 1, 0);
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    if (pairs.first[k] < s.size()) ++out.first_start[pairs.first[k] + 1];
+  for (std::size_t b = 0; b < s.size(); ++b) out.first_start[b + 1] += out.first_start[b];
   const double D = settings.damping_factor;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const double delta = pairs.overlap[k];
@@ -135,13 +140,13 @@ void apply(const ParticleStore& s, const PairContacts& pairs, const WallContacts
       t[4] -= arm_b * load.nf[3 * k + 1] * inv_sqrt_inertia[b];
       t[5] -= arm_b * load.nf[3 * k + 2] * inv_sqrt_inertia[b];
     };
+    // Partners in increasing id: those b is second of (its gather list), then its run as first.
     for (std::uint32_t e = pairs.gather_start[b]; e < pairs.gather_start[b + 1]; ++e) {
-      const std::uint32_t entry = pairs.gather_index[e];
-      const std::size_t k = entry >> 1;
-      if (!lin.pairs.touching[k]) continue;
-      if (entry & 1u) add(pair_load, k, -1.0, lin.pairs.arm_j[k]);
-      else add(pair_load, k, 1.0, lin.pairs.arm_i[k]);
+      const std::size_t k = pairs.gather_index[e];
+      if (lin.pairs.touching[k]) add(pair_load, k, -1.0, lin.pairs.arm_j[k]);
     }
+    for (std::size_t k = lin.first_start[b]; k < lin.first_start[b + 1]; ++k)
+      if (lin.pairs.touching[k]) add(pair_load, k, 1.0, lin.pairs.arm_i[k]);
     for (std::uint32_t e = wc.gather_start[b]; e < wc.gather_start[b + 1]; ++e) {
       const std::size_t k = wc.gather_index[e];
       if (lin.walls.touching[k]) add(wall_load, k, 1.0, lin.walls.arm_i[k]);

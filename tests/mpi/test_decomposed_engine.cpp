@@ -86,11 +86,15 @@ bool same_sample(const analysis::BedSample& a, const analysis::BedSample& b) {
   return ok;
 }
 
-// Pairs of this rank's list whose first pebble is a halo copy (a periodic pair across the
-// sub-domain face computed in the other pebble's frame), summed over ranks.
+// Pairs of this rank's list between a halo copy (the lower id, raw) and a periodic image of an
+// owned pebble: pairs across both a periodic face and the sub-domain face, computed in the frame
+// of the other rank's pebble, summed over ranks.
 long long halo_first_pairs(const dem::Simulation& sim) {
   long long count = 0;
-  for (auto first : sim.pair_contacts().first) count += first >= sim.particles().size();
+  const auto& s = sim.particles();
+  const auto& pairs = sim.pair_contacts();
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    count += pairs.first[k] >= s.size() && pairs.second[k] >= s.size() && s.owner[pairs.second[k]] != pairs.second[k];
   MPI_Allreduce(MPI_IN_PLACE, &count, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
   return count;
 }
