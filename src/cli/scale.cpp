@@ -124,7 +124,7 @@ int scale_command() {
     parallel::barrier();
     const double halo0 = exchange ? exchange->statistics().halo_seconds : 0.0;
     const auto& t = sim.phase_times();
-    const double phases0 = t.neighbor_s + t.forces_s + t.integration_s;
+    const double phases0 = t.forces_s + t.integration_s;
     const double reduce0 = exchange ? exchange->statistics().reduction_seconds : 0.0;
     const double start = omp_get_wtime(), cpu_start = process_cpu_s();
     for (std::uint64_t k = 0; k < options.steps; ++k) sim.step();
@@ -136,8 +136,8 @@ int scale_command() {
     rates.push_back(static_cast<double>(pebbles) * static_cast<double>(options.steps) / slowest);
     halo.push_back(exchange ? exchange->statistics().halo_seconds - halo0 : 0.0);
     reduce.push_back(exchange ? exchange->statistics().reduction_seconds - reduce0 : 0.0);
-    // The engine's own phases less the halo traffic inside them: this rank's arithmetic.
-    compute.push_back(t.neighbor_s + t.forces_s + t.integration_s - phases0 - halo.back() - reduce.back());
+    // Forces and integration: this rank's arithmetic between the messages (list rebuilds aside).
+    compute.push_back(t.forces_s + t.integration_s - phases0);
   }
   const auto per_rank = [](double v) { return parallel::all_gather(v); };
   const double step_s = median(wall) / static_cast<double>(options.steps);
