@@ -149,6 +149,8 @@ int scale_command() {
   const auto halo_s = per_rank(halo_step), reduce_s = per_rank(reduce_step);
   const auto compute_s = per_rank(median(compute) / static_cast<double>(options.steps));
   const auto rss = per_rank(peak_rss_bytes());
+  const auto fastest_refresh = per_rank(exchange ? exchange->statistics().fastest_refresh_seconds : 0.0);
+  const auto fastest_sum = per_rank(exchange ? exchange->statistics().fastest_sum_seconds : 0.0);
   // CPU time of every rank (all its threads) per step: what the split costs in work, whatever
   // share of the cores a loaded machine leaves each rank.
   const auto cpu_step = per_rank(median(cpu) / static_cast<double>(options.steps));
@@ -174,6 +176,8 @@ int scale_command() {
   j["rank_halo_copies"] = halo_copies;
   j["rank_halo_bytes_sent_per_step"] = refresh_bytes;
   j["rank_halo_seconds_per_step"] = halo_s;
+  j["rank_fastest_refresh_seconds"] = fastest_refresh;
+  j["rank_fastest_sum_seconds"] = fastest_sum;
   j["rank_compute_seconds_per_step"] = compute_s;
   // Arithmetic per particle-step of each rank (its own pebbles): the extra work of the split
   // (pairs across a face computed on both sides, halo copies binned) against one rank's.

@@ -23,19 +23,25 @@ constexpr std::size_t kHistogramBins = 4096;
 const std::vector<double>& coordinate(const dem::ParticleStore& s, int axis) { return axis == 0 ? s.x : axis == 1 ? s.y : s.z; }
 
 // Sends `out[d]` to neighbour[d] and receives `in[d]` from it, for d = 0 (low) and 1 (high); a
-// missing neighbour (-1) sends and receives nothing. Sizes travel first.
-void swap_with_neighbours(MPI_Comm comm, const int neighbour[2], const std::vector<double> out[2], std::vector<double> in[2]) {
+// missing neighbour (-1) sends and receives nothing. Sizes travel first unless `known_in` gives
+// them (a refresh: the same pebbles as at the halo build, one message each way).
+void swap_with_neighbours(MPI_Comm comm, const int neighbour[2], const std::vector<double> out[2], std::vector<double> in[2],
+                          const std::size_t* known_in = nullptr) {
   long long out_size[2] = {static_cast<long long>(out[0].size()), static_cast<long long>(out[1].size())};
   long long in_size[2] = {0, 0};
   MPI_Request request[4];
   int n = 0;
   // Tag = direction of travel: 0 towards the low neighbour, 1 towards the high one.
-  for (int d = 0; d < 2; ++d) {
-    if (neighbour[d] < 0) continue;
-    MPI_Irecv(&in_size[d], 1, MPI_LONG_LONG, neighbour[d], 1 - d, comm, &request[n++]);
-    MPI_Isend(&out_size[d], 1, MPI_LONG_LONG, neighbour[d], d, comm, &request[n++]);
+  if (known_in) {
+    in_size[0] = static_cast<long long>(known_in[0]), in_size[1] = static_cast<long long>(known_in[1]);
+  } else {
+    for (int d = 0; d < 2; ++d) {
+      if (neighbour[d] < 0) continue;
+      MPI_Irecv(&in_size[d], 1, MPI_LONG_LONG, neighbour[d], 1 - d, comm, &request[n++]);
+      MPI_Isend(&out_size[d], 1, MPI_LONG_LONG, neighbour[d], d, comm, &request[n++]);
+    }
+    MPI_Waitall(n, request, MPI_STATUSES_IGNORE);
   }
-  MPI_Waitall(n, request, MPI_STATUSES_IGNORE);
   n = 0;
   for (int d = 0; d < 2; ++d) {
     in[d].resize(static_cast<std::size_t>(in_size[d]));
@@ -296,7 +302,8 @@ void HaloExchange::refresh_halo(dem::ParticleStore& s) {
         o += kRefreshRecord;
       }
     }
-    swap_with_neighbours(m.comm, link.neighbour, m.out, m.in);
+    const std::size_t expected[2] = {link.recv_count[0] * kRefreshRecord, link.recv_count[1] * kRefreshRecord};
+    swap_with_neighbours(m.comm, link.neighbour, m.out, m.in, expected);
     for (int d = 0; d < 2; ++d) {
       if (m.in[d].size() != link.recv_count[d] * kRefreshRecord)
         throw SimulationError("halo refresh: a neighbour sent a different number of pebbles than at the last rebuild");
@@ -308,7 +315,9 @@ void HaloExchange::refresh_halo(dem::ParticleStore& s) {
     }
   }
   ++m.stats.refreshes;
-  m.stats.halo_seconds += MPI_Wtime() - start;
+  const double took = MPI_Wtime() - start;
+  m.stats.halo_seconds += took;
+  m.stats.fastest_refresh_seconds = std::min(m.stats.fastest_refresh_seconds, took);
 }
 
 void HaloExchange::exchange_field(std::vector<double>& values, int components) {
@@ -321,7 +330,8 @@ void HaloExchange::exchange_field(std::vector<double>& values, int components) {
       for (std::uint32_t e : link.send[d]) out.insert(out.end(), values.begin() + static_cast<std::ptrdiff_t>(e * c),
                                                       values.begin() + static_cast<std::ptrdiff_t>((e + 1) * c));
     }
-    swap_with_neighbours(m.comm, link.neighbour, m.out, m.in);
+    const std::size_t expected[2] = {link.recv_count[0] * c, link.recv_count[1] * c};
+    swap_with_neighbours(m.comm, link.neighbour, m.out, m.in, expected);
     for (int d = 0; d < 2; ++d) {
       if (m.in[d].size() != link.recv_count[d] * c) throw SimulationError("halo field exchange: unexpected size from a neighbour");
       std::copy(m.in[d].begin(), m.in[d].end(), values.begin() + static_cast<std::ptrdiff_t>(link.recv_begin[d] * c));
@@ -380,7 +390,9 @@ void HaloExchange::sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts
   for (std::size_t k = 0; k < sums.size(); ++k)
     sums[k].from_words(std::span<const std::int64_t, ExactSum::kWords>(words.data() + k * W, W), overflow[k]);
   for (std::size_t k = 0; k < counts.size(); ++k) counts[k] = static_cast<std::uint64_t>(words[sums.size() * W + k]);
-  impl_->stats.reduction_seconds += MPI_Wtime() - start;
+  const double took = MPI_Wtime() - start;
+  impl_->stats.reduction_seconds += took;
+  impl_->stats.fastest_sum_seconds = std::min(impl_->stats.fastest_sum_seconds, took);
 }
 
 std::string HaloExchange::first_message(const std::string& local) {

@@ -24,6 +24,10 @@ struct ExchangeStatistics {
   double refresh_bytes = 0;              // bytes sent per refresh at the last build (this rank)
   double halo_seconds = 0;               // wall time in builds and refreshes of the halo
   double reduction_seconds = 0;          // wall time in reductions
+  // The quickest halo refresh and exact-sum reduction seen: their cost when no rank waits for
+  // another (on a loaded machine the means above are mostly waiting).
+  double fastest_refresh_seconds = 1e300;
+  double fastest_sum_seconds = 1e300;
 };
 
 class HaloExchange final : public dem::SubdomainExchange {
