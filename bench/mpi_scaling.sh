@@ -45,10 +45,12 @@ for case in ["8k_1rank", "8k_2ranks", "256k_1rank", "256k_2ranks", "1M_2ranks"]:
     halo = statistics.median(max(r["rank_halo_seconds_per_step"]) for r in runs)
     red = statistics.median(max(r["rank_reduction_seconds_per_step"]) for r in runs)
     step = statistics.median(r["seconds_per_step_median"] for r in runs)
+    work = statistics.median(r["ns_work_cpu_per_particle_step"] for r in runs)
     j = runs[0]
     print(f"{case:>12}: {j['pebbles']:>8} pebbles, {len(runs)} runs: {rate / 1e6:6.2f} M particle-steps/s (median), "
           f"step {step * 1e3:7.3f} ms = arithmetic {compute:5.1f} ns/particle-step/rank + halo {halo * 1e3:6.3f} ms + "
           f"reductions {red * 1e3:6.3f} ms (fastest refresh {min(j['rank_fastest_refresh_seconds']) * 1e6:.0f} us, "
           f"fastest sum {min(j['rank_fastest_sum_seconds']) * 1e6:.0f} us); halo {max(j['rank_halo_copies']):.0f} copies, "
-          f"{max(j['rank_halo_bytes_sent_per_step']) / 1e3:.1f} kB/step/rank; peak RSS {j['peak_rss_bytes_per_pebble']:.0f} B/pebble")
+          f"{max(j['rank_halo_bytes_sent_per_step']) / 1e3:.1f} kB/step/rank; CPU outside MPI {work:.1f} ns/particle-step (all ranks); "
+          f"peak RSS {j['peak_rss_bytes_per_pebble']:.0f} B/pebble")
 PY

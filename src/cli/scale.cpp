@@ -119,10 +119,11 @@ int scale_command() {
                              options.steps, options.repeats, options.warmup);
   for (std::uint64_t k = 0; k < options.warmup; ++k) sim.step();
 
-  std::vector<double> wall, rates, halo, reduce, cpu, compute;
+  std::vector<double> wall, rates, halo, reduce, cpu, compute, mpi_cpu;
   for (int r = 0; r < options.repeats; ++r) {
     parallel::barrier();
     const double halo0 = exchange ? exchange->statistics().halo_seconds : 0.0;
+    const double mpi_cpu0 = exchange ? exchange->statistics().mpi_cpu_seconds : 0.0;
     const auto& t = sim.phase_times();
     const double phases0 = t.forces_s + t.integration_s;
     const double reduce0 = exchange ? exchange->statistics().reduction_seconds : 0.0;
@@ -130,6 +131,7 @@ int scale_command() {
     for (std::uint64_t k = 0; k < options.steps; ++k) sim.step();
     const double mine = omp_get_wtime() - start;
     cpu.push_back(process_cpu_s() - cpu_start);
+    mpi_cpu.push_back(exchange ? exchange->statistics().mpi_cpu_seconds - mpi_cpu0 : 0.0);
     parallel::barrier();
     const double slowest = exchange ? exchange->max(mine) : mine;
     wall.push_back(slowest);
@@ -156,6 +158,10 @@ int scale_command() {
   const auto cpu_step = per_rank(median(cpu) / static_cast<double>(options.steps));
   double cpu_total = 0;
   for (double v : cpu_step) cpu_total += v;
+  // CPU time outside MPI calls: the ranks' own work, waiting excluded (one thread per rank).
+  const auto work_step = per_rank((median(cpu) - median(mpi_cpu)) / static_cast<double>(options.steps));
+  double work_total = 0;
+  for (double v : work_step) work_total += v;
   double rss_total = 0;
   for (double v : rss) rss_total += v;
   if (!root) return 0;
@@ -188,6 +194,8 @@ int scale_command() {
   j["rank_peak_rss_bytes"] = rss;
   j["rank_cpu_seconds_per_step"] = cpu_step;
   j["particle_steps_per_cpu_s"] = static_cast<double>(pebbles) / cpu_total;
+  j["rank_work_cpu_seconds_per_step"] = work_step;
+  j["ns_work_cpu_per_particle_step"] = 1e9 * work_total / static_cast<double>(pebbles);
   j["ns_cpu_per_particle_step"] = 1e9 * cpu_total / static_cast<double>(pebbles);
   j["peak_rss_bytes_per_pebble"] = rss_total / static_cast<double>(pebbles);
   j["rss_at_start_bytes_rank0"] = rss_start;

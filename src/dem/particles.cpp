@@ -55,6 +55,7 @@ void ParticleStore::add_ghost(std::size_t of, const Vec3& shift) {
     for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &elastic_compliance, &shear_compliance, &mass})
       v->reserve(want);
     owner.reserve(want);
+    ghost_id.reserve(want - size());
   }
   x.push_back(x[of] + shift.x), y.push_back(y[of] + shift.y), z.push_back(z[of] + shift.z);
   vx.push_back(vx[of]), vy.push_back(vy[of]), vz.push_back(vz[of]);

@@ -5,6 +5,7 @@
 #ifdef PEBBLEDEM_HAVE_MPI
 
 #include <mpi.h>
+#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +20,20 @@ namespace {
 constexpr std::size_t kHaloRecord = 14;     // id, x y z, v, w, radius, two compliances, mass
 constexpr std::size_t kRefreshRecord = 9;   // x y z, v, w
 constexpr std::size_t kHistogramBins = 4096;
+
+// CPU time of the calling thread spent in a scope (the time an MPI call burns while it waits for
+// another rank: on a shared machine, what the split costs besides the wall time).
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+struct CpuSpent {
+  double& into;
+  double start = thread_cpu_s();
+  explicit CpuSpent(double& total) : into(total) {}
+  ~CpuSpent() { into += thread_cpu_s() - start; }
+};
 
 const std::vector<double>& coordinate(const dem::ParticleStore& s, int axis) { return axis == 0 ? s.x : axis == 1 ? s.y : s.z; }
 
@@ -144,6 +159,7 @@ void HaloExchange::Impl::maybe_rebalance(const dem::ParticleStore& s) {
 
 void HaloExchange::migrate(dem::ParticleStore& s, dem::HistorySnapshot& history, const dem::RebuildReference* reference,
                            bool replicated) {
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   Impl& m = *impl_;
   const double start = MPI_Wtime();
   std::vector<double>* x0 = reference ? reference->x0 : nullptr;
@@ -246,6 +262,7 @@ void HaloExchange::migrate(dem::ParticleStore& s, dem::HistorySnapshot& history,
 }
 
 void HaloExchange::build_halo(dem::ParticleStore& s, double cutoff, std::vector<dem::ImageOffset>& offsets) {
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   Impl& m = *impl_;
   const double start = MPI_Wtime();
   m.links.clear();
@@ -289,6 +306,7 @@ void HaloExchange::build_halo(dem::ParticleStore& s, double cutoff, std::vector<
 }
 
 void HaloExchange::refresh_halo(dem::ParticleStore& s) {
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   Impl& m = *impl_;
   const double start = MPI_Wtime();
   for (const auto& link : m.links) {
@@ -321,6 +339,7 @@ void HaloExchange::refresh_halo(dem::ParticleStore& s) {
 }
 
 void HaloExchange::exchange_field(std::vector<double>& values, int components) {
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   Impl& m = *impl_;
   const auto c = static_cast<std::size_t>(components);
   for (const auto& link : m.links) {
@@ -340,6 +359,7 @@ void HaloExchange::exchange_field(std::vector<double>& values, int components) {
 }
 
 double HaloExchange::max(double value) {
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   const double start = MPI_Wtime();
   MPI_Allreduce(MPI_IN_PLACE, &value, 1, MPI_DOUBLE, MPI_MAX, impl_->comm);
   impl_->stats.reduction_seconds += MPI_Wtime() - start;
@@ -347,11 +367,13 @@ double HaloExchange::max(double value) {
 }
 
 void HaloExchange::begin_max(double value) {
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   impl_->pending_max = value;
   MPI_Iallreduce(MPI_IN_PLACE, &impl_->pending_max, 1, MPI_DOUBLE, MPI_MAX, impl_->comm, &impl_->pending);
 }
 
 double HaloExchange::end_max() {
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   const double start = MPI_Wtime();
   MPI_Wait(&impl_->pending, MPI_STATUS_IGNORE);
   impl_->stats.reduction_seconds += MPI_Wtime() - start;
@@ -359,18 +381,21 @@ double HaloExchange::end_max() {
 }
 
 bool HaloExchange::any(bool value) {
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   int v = value ? 1 : 0;
   MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_LOR, impl_->comm);
   return v != 0;
 }
 
 std::uint64_t HaloExchange::sum(std::uint64_t value) {
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   unsigned long long v = value;
   MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, impl_->comm);
   return v;
 }
 
 void HaloExchange::sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) {
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   const double start = MPI_Wtime();
   constexpr auto W = static_cast<std::size_t>(ExactSum::kWords);
   thread_local std::vector<std::int64_t> words;
@@ -396,6 +421,7 @@ void HaloExchange::sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts
 }
 
 std::string HaloExchange::first_message(const std::string& local) {
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   Impl& m = *impl_;
   int mine = local.empty() ? m.size : m.rank, winner = m.size;
   MPI_Allreduce(&mine, &winner, 1, MPI_INT, MPI_MIN, m.comm);

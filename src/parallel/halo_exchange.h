@@ -24,6 +24,7 @@ struct ExchangeStatistics {
   double refresh_bytes = 0;              // bytes sent per refresh at the last build (this rank)
   double halo_seconds = 0;               // wall time in builds and refreshes of the halo
   double reduction_seconds = 0;          // wall time in reductions
+  double mpi_cpu_seconds = 0;            // CPU time of the calling thread in all of the above
   // The quickest halo refresh and exact-sum reduction seen: their cost when no rank waits for
   // another (on a loaded machine the means above are mostly waiting).
   double fastest_refresh_seconds = 1e300;
