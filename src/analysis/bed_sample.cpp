@@ -55,8 +55,9 @@ BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame) {
   if (frame.platen >= 0 && static_cast<std::size_t>(frame.platen) < loads.size()) b.platen_stress_Pa = loads[frame.platen].normal / area;
   if (frame.bottom >= 0 && static_cast<std::size_t>(frame.bottom) < loads.size()) b.bottom_stress_Pa = loads[frame.bottom].normal / area;
   double side_normal = 0, side_shear = 0;
+  const std::vector<dem::Vec3> shear = sim.wall_shear_loads();  // collective, as the sums below
   for (int w : frame.side_walls)
-    if (static_cast<std::size_t>(w) < loads.size()) side_normal += loads[w].normal, side_shear += std::fabs(loads[w].tangential_z);
+    if (static_cast<std::size_t>(w) < loads.size()) side_normal += loads[w].normal, side_shear += std::fabs(shear[w].z);
   const double side_area = frame.side_area_m2(height);
   if (side_area > 0) b.side_wall_stress_Pa = side_normal / side_area, b.side_wall_shear_Pa = side_shear / side_area;
 

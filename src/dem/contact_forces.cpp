@@ -9,6 +9,7 @@
 #include <cstdlib>
 
 #include "dem/simd.h"
+#include "dem/wall_forces.h"
 
 #if defined(__GNUC__) && defined(__x86_64__)
 #include <immintrin.h>
@@ -395,77 +396,6 @@ void rolling_torques(std::size_t begin, std::size_t end, const ParticleStore& s,
 
 namespace {
 
-// One pebble-wall contact (the walls are few, so this stays a plain loop body).
-inline void wall_contact(std::size_t k, const ParticleStore& s, const std::vector<PlaneWall>& walls,
-                         const ForceSettings& settings, double dt, bool rolling, WallContacts& c) {
-  const std::size_t i = c.pebble[k];
-  const PlaneWall& w = walls[c.wall[k]];
-  const double gap = w.distance(s.x[i], s.y[i], s.z[i]);
-  if (!w.active || gap >= s.radius[i]) {
-    c.shear_x[k] = c.shear_y[k] = c.shear_z[k] = 0.0;
-    c.force_x[k] = c.force_y[k] = c.force_z[k] = c.normal_force[k] = c.overlap[k] = 0.0;
-    c.arm_x[k] = c.arm_y[k] = c.arm_z[k] = 0.0;
-    if (rolling) c.roll_x[k] = c.roll_y[k] = c.roll_z[k] = 0.0;
-    return;
-  }
-  ContactGeometry g;
-  g.nx = w.normal.x, g.ny = w.normal.y, g.nz = w.normal.z;
-  g.overlap = s.radius[i] - gap;
-  const double r = s.radius[i];
-  const double arm = r - 0.5 * g.overlap;  // lever arm as LIGGGHTS' wall contacts (cr = r - delta/2)
-  // The wall moves along its normal; its contact point does not rotate.
-  g.vx = s.vx[i] - w.velocity * g.nx + arm * (g.ny * s.wz[i] - g.nz * s.wy[i]);
-  g.vy = s.vy[i] - w.velocity * g.ny + arm * (g.nz * s.wx[i] - g.nx * s.wz[i]);
-  g.vz = s.vz[i] - w.velocity * g.nz + arm * (g.nx * s.wy[i] - g.ny * s.wx[i]);
-  const ContactPair pair{1.0 / (s.elastic_compliance[i] + w.elastic_compliance()),
-                         1.0 / (s.shear_compliance[i] + w.shear_compliance()), r, std::sqrt(s.mass[i])};
-  const ContactLaw law{w.friction, settings.damping_factor, settings.limit_force};
-  TangentialHistory xi{c.shear_x[k], c.shear_y[k], c.shear_z[k]};
-  const auto f = physics::evaluate_hertz_mindlin(g, pair, law, xi, dt);
-  c.shear_x[k] = xi.x, c.shear_y[k] = xi.y, c.shear_z[k] = xi.z;
-  c.normal_force[k] = f.normal;
-  c.overlap[k] = g.overlap;
-  c.force_x[k] = f.normal * g.nx + f.tx;
-  c.force_y[k] = f.normal * g.ny + f.ty;
-  c.force_z[k] = f.normal * g.nz + f.tz;
-  c.arm_x[k] = g.ny * f.tz - g.nz * f.ty;
-  c.arm_y[k] = g.nz * f.tx - g.nx * f.tz;
-  c.arm_z[k] = g.nx * f.ty - g.ny * f.tx;
-  if (rolling) {
-    const auto m = physics::rolling_resistance_torque(settings.rolling_friction, r, f.normal, s.wx[i], s.wy[i], s.wz[i]);
-    c.roll_x[k] = m.x, c.roll_y[k] = m.y, c.roll_z[k] = m.z;
-  }
-}
-
-// Wall loads: a serial sum in contact order (few thousand terms), identical for any thread count.
-void sum_wall_loads(const std::vector<PlaneWall>& walls, const WallContacts& c, std::vector<WallLoad>& loads) {
-  loads.assign(walls.size(), WallLoad{});
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    if (c.normal_force[k] == 0.0 && c.force_x[k] == 0.0) continue;
-    WallLoad& load = loads[c.wall[k]];
-    const Vec3& n = walls[c.wall[k]].normal;
-    const double along = c.force_x[k] * n.x + c.force_y[k] * n.y + c.force_z[k] * n.z;
-    load.normal += along;  // the bed pushes the wall with minus the force the wall exerts
-    load.tangential_x -= c.force_x[k] - along * n.x;
-    load.tangential_y -= c.force_y[k] - along * n.y;
-    load.tangential_z -= c.force_z[k] - along * n.z;
-    ++load.contacts;
-  }
-}
-
-}  // namespace
-
-void compute_wall_forces(const ParticleStore& s, const std::vector<PlaneWall>& walls, const ForceSettings& settings,
-                         double dt, WallContacts& c, std::vector<WallLoad>& loads) {
-  const bool rolling = settings.rolling_friction > 0.0 && !c.roll_x.empty();
-  const auto count = static_cast<std::ptrdiff_t>(c.size());
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t kk = 0; kk < count; ++kk) wall_contact(static_cast<std::size_t>(kk), s, walls, settings, dt, rolling, c);
-  sum_wall_loads(walls, c, loads);
-}
-
-namespace {
-
 // Pebble p's force and torque: gravity, its pair terms in increasing partner id (first the pairs
 // whose second it owns, through its gather list: their firsts have lower ids; then its own run as
 // first; dem/gather_table.h), its wall contacts; then, when half > 0, the second half kick of
@@ -538,13 +468,13 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
                      const std::vector<PlaneWall>& walls, const ForceSettings& settings, double dt, PairContacts& c,
                      PairConstants& constants, WallContacts& wc, double kick_dt, ForcePhaseTimes& times) {
   const ContactLaw law{settings.friction, settings.damping_factor, settings.limit_force};
-  const bool wall_rolling = settings.rolling_friction > 0.0 && !wc.roll_x.empty();
   const std::size_t count = c.size(), wall_count = wc.size();
   constexpr std::size_t kBlock = 2048;  // pairs per kernel call
   const std::size_t n = s.size();
   const bool pair_rolling = !c.roll_x.empty(), gather_wall_rolling = !wc.roll_x.empty();
   const std::size_t m = s.extended_size();
   double* kin = KinematicsCopy::aligned(constants.kinematics, m);
+  fill_wall_terms(walls, constants.wall_terms);
   double t0 = omp_get_wtime(), t1 = t0, t2 = t0;
   double check = 0;  // inf or NaN in any force or velocity makes it non-finite, in any order
 #pragma omp parallel
@@ -574,8 +504,11 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
         rolling_torques(begin, end, s, settings, c);
       }
     }
-#pragma omp for schedule(static)
-    for (std::size_t k = 0; k < wall_count; ++k) wall_contact(k, s, walls, settings, dt, wall_rolling, wc);
+    {
+      const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
+      compute_wall_contacts(wall_count * t / nt, wall_count * (t + 1) / nt, s, walls, constants.wall_terms, settings, dt, wc);
+    }
+#pragma omp barrier
     // Every contact is evaluated (the loop's barrier). The sums. (The wall loads are summed
     // exactly once the pebbles' sums are done: Simulation::compute_forces.)
 #pragma omp master

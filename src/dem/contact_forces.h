@@ -8,6 +8,7 @@
 #include "dem/domain.h"
 #include "dem/particles.h"
 #include "dem/periodic_images.h"
+#include "dem/wall_forces.h"
 #include "dem/walls.h"
 #include "physics/hertz_mindlin.h"
 
@@ -32,8 +33,9 @@ struct PairConstants {
   // The pairs of owned pebble p as `first`: [first_start[p], first_start[p + 1]) (the list is
   // sorted by first), for the ordered sums per pebble.
   std::vector<std::uint32_t> first_start;
-  // Scratch of evaluate_forces, per step: the kinematics copy (KinematicsCopy).
-  std::vector<double> kinematics;
+  // Scratch of evaluate_forces, per step: the kinematics copy (KinematicsCopy) and the walls'
+  // terms (dem/wall_forces.h).
+  std::vector<double> kinematics, wall_terms;
   void compute(const ParticleStore& store, const PairContacts& pairs);
   std::size_t size() const { return E_star.size(); }
 };
@@ -52,11 +54,6 @@ struct KinematicsCopy {
 void compute_pair_forces(const ParticleStore& store, const ForceSettings& settings, double dt, PairContacts& pairs);
 void compute_pair_forces(const ParticleStore& store, const ForceSettings& settings, double dt, PairContacts& pairs,
                          const PairConstants& constants);
-
-// Pebble-wall contacts: updates history and per-contact results, and sums each wall's load in a
-// fixed order into `loads` (one per wall).
-void compute_wall_forces(const ParticleStore& store, const std::vector<PlaneWall>& walls, const ForceSettings& settings,
-                         double dt, WallContacts& contacts, std::vector<WallLoad>& loads);
 
 // F and T of every owned pebble: gravity plus its contacts, summed in gather order.
 void gather_forces(ParticleStore& store, const PairContacts& pairs, const WallContacts& walls,

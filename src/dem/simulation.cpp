@@ -149,6 +149,10 @@ void Simulation::compute_forces(double kick_dt) {
   all_finite_ = sum_wall_loads_exactly(walls_, wall_contacts_, exchange_, wall_loads_, finite);
 }
 
+std::vector<Vec3> Simulation::wall_shear_loads() const {
+  return sum_wall_shear_exactly(walls_, wall_contacts_, exchange_);
+}
+
 void Simulation::redistribute(SubdomainExchange* exchange, bool replicated) {
   exchange_ = exchange;
   rebuild_neighbors(true, replicated);

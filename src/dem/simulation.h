@@ -59,7 +59,11 @@ class Simulation {
   const std::vector<PlaneWall>& walls() const { return walls_; }
   SimulationSettings& settings() { return settings_; }
   const SimulationSettings& settings() const { return settings_; }
+  // Each wall's normal load and contact count from the last force evaluation, summed exactly.
   const std::vector<WallLoad>& wall_loads() const { return wall_loads_; }
+  // Each wall's tangential load from the last force evaluation [N], summed exactly now (not every
+  // step: nothing steers on it). Collective in a split run: every rank calls it at once.
+  std::vector<Vec3> wall_shear_loads() const;
   const PairContacts& pair_contacts() const { return pairs_; }
   const WallContacts& wall_contacts() const { return wall_contacts_; }
   // Index of a wall by name, or -1.

@@ -27,10 +27,10 @@ struct PlaneWall {
   }
 };
 
-// What the bed exerts on each wall in the last step (sums over its contacts, fixed order) [N].
+// What the bed exerts on each wall in the last step (sums over its contacts) [N]. The tangential
+// load, which nothing steers on, is summed when asked for: Simulation::wall_shear_loads.
 struct WallLoad {
-  double normal = 0;            // along -normal (pushing the wall away from the bed), >= 0 in compression
-  double tangential_x = 0, tangential_y = 0, tangential_z = 0;
+  double normal = 0;  // along -normal (pushing the wall away from the bed), >= 0 in compression
   std::size_t contacts = 0;
 };
 

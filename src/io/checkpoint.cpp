@@ -80,8 +80,7 @@ void serialize(A& a, dem::HistorySnapshot& h) {
 
 template <class A>
 void serialize(A& a, dem::WallLoad& l) {
-  serialize(a, l.normal), serialize(a, l.tangential_x), serialize(a, l.tangential_y), serialize(a, l.tangential_z);
-  serialize(a, l.contacts);
+  serialize(a, l.normal), serialize(a, l.contacts);
 }
 
 template <class A>

@@ -22,7 +22,7 @@
 
 namespace pebbledem::io {
 
-inline constexpr std::uint32_t kCheckpointFormat = 2;  // 2: the time-step state of the contact-network check
+inline constexpr std::uint32_t kCheckpointFormat = 3;  // 2: the time-step state of the contact-network check; 3: no tangential wall loads
 inline constexpr const char* kCheckpointName = "checkpoint.bin";
 
 struct Checkpoint {

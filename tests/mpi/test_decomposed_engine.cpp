@@ -65,12 +65,15 @@ std::size_t differing_pebbles(const dem::ParticleStore& whole, const dem::Partic
   return differ;
 }
 
-bool same_loads(const std::vector<dem::WallLoad>& a, const std::vector<dem::WallLoad>& b) {
+// The wall loads of two runs, normal and tangential (the tangential sums are collective in a split
+// run: every rank calls this at once).
+bool same_loads(const dem::Simulation& sa, const dem::Simulation& sb) {
+  const auto &a = sa.wall_loads(), &b = sb.wall_loads();
+  const auto shear_a = sa.wall_shear_loads(), shear_b = sb.wall_shear_loads();
   if (a.size() != b.size()) return false;
   for (std::size_t w = 0; w < a.size(); ++w)
-    if (!same(a[w].normal, b[w].normal) || !same(a[w].tangential_x, b[w].tangential_x) ||
-        !same(a[w].tangential_y, b[w].tangential_y) || !same(a[w].tangential_z, b[w].tangential_z) ||
-        a[w].contacts != b[w].contacts)
+    if (!same(a[w].normal, b[w].normal) || !same(shear_a[w].x, shear_b[w].x) || !same(shear_a[w].y, shear_b[w].y) ||
+        !same(shear_a[w].z, shear_b[w].z) || a[w].contacts != b[w].contacts)
       return false;
   return true;
 }
@@ -111,7 +114,7 @@ Comparison step_both(dem::Simulation& serial, dem::Simulation& split_sim, int st
     const auto rebuilds = split_sim.rebuild_count();
     serial.step();
     split_sim.step();
-    if (!same_loads(serial.wall_loads(), split_sim.wall_loads())) ++c.steps_with_other_loads;
+    if (!same_loads(serial, split_sim)) ++c.steps_with_other_loads;
     if (split_sim.rebuild_count() != rebuilds) c.halo_first_pairs_seen = std::max(c.halo_first_pairs_seen, halo_first_pairs(split_sim));
   }
   return c;
@@ -216,7 +219,7 @@ TEST(DecomposedRun, GatheredStateResumesSeriallyBitForBit) {
   dem::Simulation resumed(std::move(whole));
   for (int k = 0; k < 400; ++k) resumed.step();
   EXPECT_EQ(differing_pebbles(resumed.particles(), serial.simulation.particles()), 0u);
-  EXPECT_TRUE(same_loads(resumed.wall_loads(), serial.simulation.wall_loads()));
+  EXPECT_TRUE(same_loads(resumed, serial.simulation));
   EXPECT_EQ(resumed.rebuild_count(), serial.simulation.rebuild_count());
 }
 

@@ -51,7 +51,8 @@ std::vector<double> fingerprint(const dem::Simulation& sim) {
   for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz})
     out.insert(out.end(), v->begin(), v->begin() + static_cast<std::ptrdiff_t>(s.size()));
   for (const auto* v : {&s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz}) out.insert(out.end(), v->begin(), v->end());
-  for (const auto& load : sim.wall_loads()) out.insert(out.end(), {load.normal, load.tangential_x, load.tangential_y});
+  for (const auto& load : sim.wall_loads()) out.push_back(load.normal);
+  for (const auto& shear : sim.wall_shear_loads()) out.insert(out.end(), {shear.x, shear.y});
   for (const auto* v : {&sim.pair_contacts().shear_x, &sim.pair_contacts().shear_y, &sim.pair_contacts().shear_z})
     out.insert(out.end(), v->begin(), v->end());
   out.push_back(sim.time());

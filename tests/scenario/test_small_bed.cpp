@@ -18,10 +18,11 @@ struct PeakBalance : scenario::CompressionObserver {
   void on_peak(const dem::Simulation& sim, const scenario::CompressionSample& s) override {
     const auto& walls = sim.walls();
     const auto& loads = sim.wall_loads();
+    const auto shear = sim.wall_shear_loads();
     for (std::size_t w = 0; w < walls.size(); ++w) {
       if (walls[w].name == "platen") platen = loads[w].normal;
       else if (walls[w].name == "bottom") bottom = loads[w].normal;
-      else side_friction_on_bed += -loads[w].tangential_z;  // the walls' friction on the bed, +z up
+      else side_friction_on_bed += -shear[w].z;  // the walls' friction on the bed, +z up
     }
     const auto& p = sim.particles();
     for (std::size_t i = 0; i < p.size(); ++i) weight += p.mass[i] * 9.81;

@@ -83,8 +83,8 @@ State run(int threads, double rolling_friction) {
                           &s.ty, &s.tz})
       out.values.push_back((*v)[i]);
   }
-  for (const auto& load : sim.wall_loads())
-    out.values.insert(out.values.end(), {load.normal, load.tangential_x, load.tangential_y, load.tangential_z});
+  for (const auto& load : sim.wall_loads()) out.values.push_back(load.normal);
+  for (const auto& shear : sim.wall_shear_loads()) out.values.insert(out.values.end(), {shear.x, shear.y, shear.z});
   out.rebuilds = sim.rebuild_count();
   return out;
 }

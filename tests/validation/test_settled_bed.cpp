@@ -93,7 +93,8 @@ TEST(SettledBed, StaysSettledAndBalancesItsWeight) {
     if (k % 100 == 0) {
       const auto& load = sim.wall_loads()[0];
       worst_balance = std::max(worst_balance, std::fabs(load.normal / weight - 1));
-      worst_shear = std::max(worst_shear, std::hypot(load.tangential_x, load.tangential_y) / weight);
+      const dem::Vec3 shear = sim.wall_shear_loads()[0];
+      worst_shear = std::max(worst_shear, std::hypot(shear.x, shear.y) / weight);
       max_ke = std::max(max_ke, kinetic_energy(s));
     }
   }
