@@ -1,5 +1,7 @@
 #include "common/exact_sum.h"
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 
@@ -26,21 +28,66 @@ void ExactSum::add(double term) {
     overflow_ += term, ++overflow_terms_;
     return;
   }
-  int shift = exponent - kLowestBit;
-  if (shift < 0) {  // bits below the accumulator's lowest are dropped (deterministically)
-    if (-shift >= 64) return;
-    mantissa >>= -shift;
-    shift = 0;
+  if (exponent < kLowestBit) {  // bits below the accumulator's lowest are dropped (deterministically)
+    const int drop = kLowestBit - exponent;
+    if (drop >= 64) return;
+    mantissa >>= drop;
+    exponent = kLowestBit;
     if (mantissa == 0) return;
   }
+  add_scaled(mantissa, negative, exponent);
+}
+
+void ExactSum::add_scaled(std::uint64_t magnitude, bool negative, int exponent) {
+  const int shift = exponent - kLowestBit;
   const int index = shift / 32;
-  const u128 v = static_cast<u128>(mantissa) << (shift % 32);
+  const u128 v = static_cast<u128>(magnitude) << (shift % 32);  // < 2^95: three digits
   const auto d0 = static_cast<std::int64_t>(static_cast<std::uint64_t>(v) & 0xffffffffu);
   const auto d1 = static_cast<std::int64_t>(static_cast<std::uint64_t>(v >> 32) & 0xffffffffu);
   const auto d2 = static_cast<std::int64_t>(static_cast<std::uint64_t>(v >> 64));
   if (negative) digit_[index] -= d0, digit_[index + 1] -= d1, digit_[index + 2] -= d2;
   else digit_[index] += d0, digit_[index + 1] += d1, digit_[index + 2] += d2;
   if (++pending_ >= (1u << 30)) normalise();
+}
+
+void ExactSum::add_products(const double* a, const double* b, std::size_t n) {
+  // One integer bin per biased exponent: a bin holds up to 1,024 signed 53-bit mantissas without
+  // overflow, and its sum is added to the digits as one term. Terms whose bits would not all fit
+  // the digits (tiny, huge, subnormal, zero, inf, NaN) take add() in their turn, so the state is
+  // the one the plain loop would leave (the digits are exact; only the overflow sum sees order,
+  // and it gets its terms in the same order).
+  constexpr int kBiasedLowest = kLowestBit + 1075;     // lowest biased exponent whose ulp fits
+  constexpr int kBiasedHighest = kTopExponent + 1022;  // highest below the overflow sum's
+  constexpr std::size_t kFlushEvery = 1024;
+  std::array<std::int64_t, 2048> bins{};
+  int lowest = 2048, highest = -1;
+  std::size_t in_bins = 0;
+  const auto flush = [&] {
+    for (int e = lowest; e <= highest; ++e) {
+      std::int64_t& bin = bins[static_cast<std::size_t>(e)];
+      if (bin == 0) continue;
+      const bool negative = bin < 0;
+      const std::uint64_t magnitude = negative ? 0 - static_cast<std::uint64_t>(bin) : static_cast<std::uint64_t>(bin);
+      add_scaled(magnitude, negative, e - 1075);
+      bin = 0;
+    }
+    lowest = 2048, highest = -1, in_bins = 0;
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    const double term = a[k] * b[k];
+    const auto bits = std::bit_cast<std::uint64_t>(term);
+    const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+    if (biased < kBiasedLowest || biased > kBiasedHighest) {
+      add(term);
+      continue;
+    }
+    const auto mantissa = static_cast<std::int64_t>((bits & ((std::uint64_t{1} << 52) - 1)) | (std::uint64_t{1} << 52));
+    const std::int64_t sign = static_cast<std::int64_t>(bits) >> 63;  // 0 or -1
+    bins[static_cast<std::size_t>(biased)] += (mantissa ^ sign) - sign;
+    lowest = std::min(lowest, biased), highest = std::max(highest, biased);
+    if (++in_bins == kFlushEvery) flush();
+  }
+  flush();
 }
 
 void ExactSum::normalise() {

@@ -11,6 +11,7 @@
 // more, infinities and NaN go to a plain `overflow` sum, so that a run that blows up still shows
 // non-finite totals.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 
@@ -22,6 +23,10 @@ class ExactSum {
   static constexpr int kLowestBit = -320;  // weight of bit 0 of digit 0
 
   void add(double term);
+  // Adds the n rounded products a[k] * b[k], exactly: the same state as add(a[k] * b[k]) for each
+  // k, about three times faster for long runs of terms (a dot product over every pebble). Terms of
+  // one exponent are summed as integers first and reach the digits once per 1,024 terms.
+  void add_products(const double* a, const double* b, std::size_t n);
   // Adds another accumulator exactly.
   void add(const ExactSum& other);
   // The correctly rounded total (plus the overflow sum when there is one).
@@ -37,6 +42,9 @@ class ExactSum {
   double overflow() const { return overflow_; }
 
  private:
+  // Adds magnitude * 2^exponent (magnitude < 2^63, exponent >= kLowestBit, below the top) exactly.
+  void add_scaled(std::uint64_t magnitude, bool negative, int exponent);
+
   std::array<std::int64_t, kDigits> digit_{};
   double overflow_ = 0.0;
   std::int64_t overflow_terms_ = 0;

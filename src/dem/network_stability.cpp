@@ -158,7 +158,7 @@ void apply(const ParticleStore& s, const PairContacts& pairs, const WallContacts
 // Exact (order-free) sum of a * b over the owned pebbles' values, over all ranks.
 double dot(const std::vector<double>& a, const std::vector<double>& b, std::size_t count, SubdomainExchange* exchange) {
   ExactSum sum[1];
-  for (std::size_t k = 0; k < count; ++k) sum[0].add(a[k] * b[k]);
+  sum[0].add_products(a.data(), b.data(), count);
   if (exchange) exchange->sum(sum, {});
   return sum[0].value();
 }

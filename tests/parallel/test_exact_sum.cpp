@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "common/exact_sum.h"
 
@@ -31,6 +33,40 @@ TEST(ExactSum, CancellationAndRoundingAreExact) {
   EXPECT_EQ(sum_of({5e-300, -5e-300}), 0.0);
   EXPECT_TRUE(std::isnan(sum_of({1.0, std::numeric_limits<double>::quiet_NaN()})));
   EXPECT_EQ(sum_of({1.0, std::numeric_limits<double>::infinity()}), std::numeric_limits<double>::infinity());
+}
+
+// add_products sums by exponent bins first; it must leave the very state of the plain loop of
+// add(a[k] * b[k]), for terms across the whole range: digits (to_words), overflow sum and value.
+TEST(ExactSum, ProductsLeaveTheStateOfThePlainLoop) {
+  std::mt19937_64 rng(11);
+  const double special[] = {0.0, -0.0, std::ldexp(1.0, -1074), -std::ldexp(3.0, -1060), std::ldexp(1.0, -330),
+                            std::ldexp(1.5, -320), std::ldexp(1.0, 127), -std::ldexp(1.0, 126), std::ldexp(1.0, 170),
+                            std::numeric_limits<double>::infinity(), 1e300, -1e300};
+  for (int trial = 0; trial < 6; ++trial) {
+    std::vector<double> a, b;
+    const int span = trial < 3 ? 8 : 400;  // narrow: many terms in one bin (flushes at 1,024); wide: every path
+    for (int k = 0; k < 5000; ++k) {
+      a.push_back(std::ldexp(std::uniform_real_distribution<double>(-1, 1)(rng), std::uniform_int_distribution<int>(-span, span / 2)(rng)));
+      b.push_back(std::ldexp(std::uniform_real_distribution<double>(-1, 1)(rng), std::uniform_int_distribution<int>(-span, span / 2)(rng)));
+      if (trial % 3 == 2 && k % 97 == 0) a.back() = special[static_cast<std::size_t>(k / 97) % std::size(special)], b.back() = 1.0;
+    }
+    ExactSum plain, batched;
+    for (std::size_t k = 0; k < a.size(); ++k) plain.add(a[k] * b[k]);
+    batched.add_products(a.data(), b.data(), a.size());
+    std::array<std::int64_t, ExactSum::kWords> wp{}, wb{};
+    plain.to_words(wp), batched.to_words(wb);
+    EXPECT_EQ(wp, wb) << "trial " << trial;
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(plain.overflow()), std::bit_cast<std::uint64_t>(batched.overflow()));
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(plain.value()), std::bit_cast<std::uint64_t>(batched.value()));
+  }
+  // All terms equal and large (2^52 <= mantissa < 2^53 each): 5,000 in one bin would overflow it
+  // without the flushes.
+  std::vector<double> big(5000, -(std::ldexp(1.0, 60) - 1024.0)), one(5000, 1.0);
+  ExactSum plain, batched;
+  for (double t : big) plain.add(t);
+  batched.add_products(big.data(), one.data(), big.size());
+  EXPECT_EQ(plain.value(), batched.value());
+  EXPECT_EQ(batched.value(), -5000.0 * (std::ldexp(1.0, 60) - 1024.0));
 }
 
 TEST(ExactSum, AnyOrderAndAnySplitGiveTheSameBits) {
