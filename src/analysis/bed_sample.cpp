@@ -107,14 +107,18 @@ BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame) {
   return b;
 }
 
-std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim) {
+namespace {
+
+// The touching contacts as records: every pair `take(first, second)` accepts, every wall contact.
+template <class Take>
+std::vector<ContactRecord> contact_records(const dem::Simulation& sim, Take&& take) {
   const auto& s = sim.particles();
   const auto& pairs = sim.pair_contacts();
   std::vector<ContactRecord> out;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     if (!(pairs.normal_force[k] > 0.0)) continue;
     const std::size_t i = pairs.first[k], j = pairs.second[k];
-    if (!pair_counted_here(s, i, j)) continue;
+    if (!take(i, j)) continue;
     const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], dz = s.z[i] - s.z[j];
     const double fn = pairs.normal_force[k];
     const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -150,6 +154,18 @@ std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim) {
   }
   sort_contact_records(out);
   return out;
+}
+
+}  // namespace
+
+std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim) {
+  const auto& s = sim.particles();
+  return contact_records(sim, [&](std::size_t i, std::size_t j) { return pair_counted_here(s, i, j); });
+}
+
+std::vector<ContactRecord> contacts_of_owned_pebbles(const dem::Simulation& sim) {
+  const auto& s = sim.particles();
+  return contact_records(sim, [&](std::size_t i, std::size_t j) { return s.is_local(i) || s.is_local(j); });
 }
 
 void sort_contact_records(std::vector<ContactRecord>& records) {

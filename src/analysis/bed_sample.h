@@ -68,6 +68,9 @@ struct ContactRecord {
 // pebble-pebble with i < j, sorted by (i, j), then pebble-wall sorted by (i, wall), so the list
 // does not depend on the order of pebbles in memory or of the contacts in the lists.
 std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim);
+// Every touching contact of the pebbles this rank owns, a pair across two ranks on both: what a
+// check of those pebbles (crushing) needs. Serially the records of touching_contacts.
+std::vector<ContactRecord> contacts_of_owned_pebbles(const dem::Simulation& sim);
 // Sorts records as touching_contacts does (after gathering those of several ranks).
 void sort_contact_records(std::vector<ContactRecord>& records);
 

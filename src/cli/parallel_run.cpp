@@ -52,12 +52,6 @@ struct ParallelRun {
   bool quiet = false;
 };
 
-void refuse_unsupported(const scenario::RunConfig& config) {
-  if (config.strength.during_loading != scenario::CrushResponse::none)
-    throw InputError(config.source + ": [strength] during_loading is not supported on more than one MPI rank yet; run it "
-                                     "serially or set during_loading = \"none\"");
-}
-
 // Splits the bed (every rank holds all of it now) and records how.
 void split(ParallelRun& r) {
   auto& sim = r.setup->simulation;
@@ -183,7 +177,6 @@ int parallel_fresh_run(const CommonRunOptions& options, const std::string& packi
   if (options.config_path.empty() || options.out_dir.empty())
     throw InputError("run: give a CONFIG and --out DIR (or --resume DIR to continue a run)");
   const auto config = io::read_config(options.config_path);
-  refuse_unsupported(config);
   parallel::on_root_then_share([&] { io::prepare_output_dir(options.out_dir, options.force); });
   ParallelRun r;
   r.dir = options.out_dir;
@@ -235,7 +228,6 @@ int parallel_resumed_run(const CommonRunOptions& options, const std::string& pac
   const std::string path = (dir / io::kCheckpointName).string();
   io::Checkpoint checkpoint = io::read_checkpoint(path);  // every rank reads it: the same checks, the same verdict
   scenario::RunConfig config = resumed_config(checkpoint, options.config_path, path);
-  refuse_unsupported(config);
   if (!packing_path.empty()) io::check_checkpoint_packing(checkpoint, io::packing_hash(load_packing(packing_path, config)), path);
   if (!options.out_dir.empty() && std::filesystem::path(options.out_dir) != dir)
     throw InputError("run --resume writes into the folder it resumes; leave out --out");

@@ -118,9 +118,11 @@ void Simulation::compute_forces(double kick_dt) {
   bool refreshed = false;
   if (max_pending_) {
     // The halo refresh goes out while the ranks agree on the largest displacement (step()); a
-    // rebuild, if they decide on one, makes the refresh moot.
+    // rebuild, if they decide on one, makes the refresh moot. A forced one (pebbles removed, which
+    // every rank of a split run asks for at the same step) skips it: the halo's send lists point at
+    // store entries that are gone.
     const double start = omp_get_wtime();
-    exchange_->refresh_halo(particles_);
+    if (!force_rebuild_) exchange_->refresh_halo(particles_);
     max_displacement2_ = exchange_->end_max();
     max_pending_ = false, refreshed = true;
     times_.neighbor_s += omp_get_wtime() - start;

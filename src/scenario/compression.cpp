@@ -112,7 +112,11 @@ void CompressionRun::constants() {
   stress_quantum_ = 2.0 * std::max(load.max_stress_Pa, load.servo_stress_Pa) / rows;
   travel_quantum_ = 0.02 * state_.height_at_contact_m / rows;
   limits_.max_overlap_fraction = config_.time.max_overlap_fraction;
-  limits_.exempt_below_E_Pa = config_.strength.during_loading == CrushResponse::soften ? config_.strength.softened_modulus_Pa : 0.0;
+  // Exempt: within a factor 2 of a softened pebble's compliance (only crushed pebbles are that soft).
+  if (config_.strength.during_loading == CrushResponse::soften) {
+    const double nu = config_.material.poisson_ratio;
+    limits_.exempt_above_compliance_1_Pa = (1.0 - nu * nu) / (2.0 * config_.strength.softened_modulus_Pa);
+  }
   limits_.platen_speed_m_s = frame_.platen >= 0 && load.mode != LoadMode::none ? speed : 0.0;
 }
 
@@ -123,25 +127,39 @@ void CompressionRun::handle_crushing() {
   const auto convention = strength.lab_energy_per_contact == "half" ? physics::LabEnergyPerContact::half
                                                                     : physics::LabEnergyPerContact::total;
   auto& store = sim_.particles();
+  dem::SubdomainExchange* exchange = sim_.exchange();  // a split run: every rank comes here at once
   auto& crushed_by_id = state_.crushed_by_id;
   if (crushed_by_id.empty()) {
     std::size_t max_id = 0;
-    for (auto id : store.id) max_id = std::max<std::size_t>(max_id, id);
+    for (std::size_t i = 0; i < store.size(); ++i) max_id = std::max<std::size_t>(max_id, store.id[i]);
+    if (exchange) max_id = static_cast<std::size_t>(exchange->max(static_cast<double>(max_id)));
     crushed_by_id.assign(max_id + 1, 0);
   }
+  // Each rank judges the pebbles it owns, from all their contacts (a pebble crushes when one of its
+  // contacts passes its critical force: no sum, so the same verdict whichever rank holds it).
   std::vector<double> W(crushed_by_id.size(), 0.0);
   for (std::size_t i = 0; i < store.size(); ++i)
     if (!crushed_by_id[store.id[i]]) W[store.id[i]] = store.crush_energy[i];
-  const auto contacts = analysis::touching_contacts(sim_);
-  const auto crushed = analysis::crushed_pebbles(contacts, W, convention);
+  const auto crushed = analysis::crushed_pebbles(analysis::contacts_of_owned_pebbles(sim_), W, convention);
+  std::vector<std::size_t> mine;  // store entries newly crushed here
+  for (std::size_t i = 0; i < store.size(); ++i)
+    if (crushed[store.id[i]] && !crushed_by_id[store.id[i]]) mine.push_back(i);
+  const std::uint64_t total = exchange ? exchange->sum(static_cast<std::uint64_t>(mine.size())) : mine.size();
+  if (total == 0) return;
+  // Every rank learns every crushed id, so that the run's state (which pebbles crushed, how many)
+  // is the same on all of them and a checkpoint holds it whole.
+  if (exchange) {
+    std::vector<std::uint64_t> flags(crushed_by_id.size(), 0);
+    for (std::size_t i : mine) flags[store.id[i]] = 1;
+    exchange->sum({}, flags);
+    for (std::size_t id = 0; id < flags.size(); ++id)
+      if (flags[id]) crushed_by_id[id] = 1;
+  } else {
+    for (std::size_t i : mine) crushed_by_id[store.id[i]] = 1;
+  }
+  state_.crushed_count += total;
   std::vector<bool> remove(store.size(), false);
-  bool any = false;
-  for (std::size_t i = 0; i < store.size(); ++i) {
-    const auto id = store.id[i];
-    if (!crushed[id] || crushed_by_id[id]) continue;
-    crushed_by_id[id] = 1;
-    ++state_.crushed_count;
-    any = true;
+  for (std::size_t i : mine) {
     if (strength.during_loading == CrushResponse::remove) {
       remove[i] = true;
     } else {
@@ -150,7 +168,7 @@ void CompressionRun::handle_crushing() {
       store.refresh_derived(i);
     }
   }
-  if (!any) return;
+  // Every rank rebuilds (the pebbles' halo copies carry the new moduli, the lists lose the removed).
   if (strength.during_loading == CrushResponse::remove) sim_.remove_particles(remove);
   else sim_.invalidate_neighbors();
 }

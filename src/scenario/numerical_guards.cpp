@@ -60,7 +60,8 @@ std::string likely_cause(const dem::Simulation& sim, const GuardLimits& limits) 
   // Impact overlap of the softest pebble against a wall at the platen speed (Hertz).
   std::size_t softest = 0;
   for (std::size_t i = 1; i < s.size(); ++i)
-    if (s.elastic_compliance[i] > s.elastic_compliance[softest] && s.youngs_modulus[i] > limits.exempt_below_E_Pa) softest = i;
+    if (s.elastic_compliance[i] > s.elastic_compliance[softest] && s.elastic_compliance[i] < limits.exempt_above_compliance_1_Pa)
+      softest = i;
   double wall_compliance = 0;
   for (const auto& w : sim.walls()) wall_compliance = std::max(wall_compliance, w.elastic_compliance());
   const double v = limits.platen_speed_m_s;
@@ -119,17 +120,16 @@ std::string local_problem(const dem::Simulation& sim, const GuardLimits& limits,
   }
 
   // Overlaps: pebble pairs and wall contacts, as a fraction of the smaller radius.
-  const auto exempt = [&](std::size_t i) { return s.youngs_modulus[i] <= limits.exempt_below_E_Pa; };
+  const auto exempt = [&](std::size_t e) { return s.elastic_compliance[e] >= limits.exempt_above_compliance_1_Pa; };
   double worst = 0;
   std::string worst_what;
   const auto& pairs = sim.pair_contacts();
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const double delta = pairs.overlap[k];
     if (delta <= 0) continue;
-    // The pair's two entries (a halo copy of another rank's pebble has a radius but no modulus
-    // here: its own rank exempts it or not).
+    // The pair's two entries, owned, periodic images or halo copies alike (all carry compliances).
     const std::size_t i = pairs.first[k], j = pairs.second[k];
-    if ((s.is_local(i) && exempt(s.owner[i])) || (s.is_local(j) && exempt(s.owner[j]))) continue;
+    if (exempt(i) || exempt(j)) continue;
     const double fraction = delta / std::min(s.radius[i], s.radius[j]);
     if (fraction > limits.max_overlap_fraction && fraction > worst) {
       worst = fraction;

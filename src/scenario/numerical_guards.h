@@ -7,6 +7,8 @@
 // step, the pebbles (by id) and the likely cause.
 #include <string>
 
+#include <limits>
+
 #include "dem/simulation.h"
 
 namespace pebbledem::scenario {
@@ -14,7 +16,10 @@ namespace pebbledem::scenario {
 struct GuardLimits {
   double max_overlap_fraction = 0.1;   // of the smaller radius of the contact
   double energy_factor = 2.0;          // kinetic energy / energy put in
-  double exempt_below_E_Pa = 0.0;      // softened (crushed) pebbles overlap freely
+  // Softened (crushed) pebbles overlap freely: those whose elastic compliance (1 - nu^2)/E is at
+  // least this [1/Pa]. A compliance, not a modulus, because the halo copies of another rank's
+  // pebbles carry their compliance only: a split run must exempt the pairs the serial run does.
+  double exempt_above_compliance_1_Pa = std::numeric_limits<double>::infinity();
   double platen_speed_m_s = 0.0;       // for the likely cause
 };
 

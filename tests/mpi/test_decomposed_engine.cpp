@@ -12,6 +12,8 @@
 #include <bit>
 #include <cmath>
 #include <map>
+#include <string>
+#include <tuple>
 
 #include "analysis/bed_sample.h"
 #include "decomposed_bed.h"
@@ -183,6 +185,51 @@ TEST(DecomposedRun, TwoRanksGiveTheSerialBitsOver1000Steps) {
   EXPECT_GT(decomposed.simulation.rebuild_count(), 5u);
   EXPECT_GT(wrapped, 0u);
   EXPECT_GT(c.halo_first_pairs_seen, 0);
+}
+
+// What a rank's crush check of its own pebbles reads (scenario/compression.cpp): every touching
+// contact of every pebble it owns, with the serial run's bits, those with another rank's pebble
+// included (touching_contacts counts such a pair on one rank only, so a check fed by it would miss
+// the contact on the other).
+TEST(DecomposedRun, EveryRankSeesEveryContactOfItsOwnPebbles) {
+  auto serial = mpitest::stirred_bed(4.0);
+  auto decomposed = mpitest::stirred_bed(4.0);
+  const auto exchange = split(decomposed.simulation, 1.1);
+  step_both(serial.simulation, decomposed.simulation, 300);
+  const auto key = [](const analysis::ContactRecord& c) { return std::make_tuple(c.i, c.j, c.wall); };
+  std::map<std::tuple<std::uint32_t, std::int64_t, std::string>, const analysis::ContactRecord*> reference;
+  const auto serial_contacts = analysis::touching_contacts(serial.simulation);
+  for (const auto& c : serial_contacts) reference[key(c)] = &c;
+  const auto& s = decomposed.simulation.particles();
+  std::map<std::uint32_t, bool> owned;
+  for (std::size_t i = 0; i < s.size(); ++i) owned[s.id[i]] = true;
+  const auto mine = analysis::contacts_of_owned_pebbles(decomposed.simulation);
+  // Serial contacts of owned pebbles: each must be among `mine`, with the same bits.
+  std::size_t expected = 0, missing = 0, differ = 0;
+  std::map<std::tuple<std::uint32_t, std::int64_t, std::string>, const analysis::ContactRecord*> seen;
+  for (const auto& c : mine) seen[key(c)] = &c;
+  for (const auto& [k, c] : reference) {
+    if (!owned.count(c->i) && !(c->j >= 0 && owned.count(static_cast<std::uint32_t>(c->j)))) continue;
+    ++expected;
+    const auto found = seen.find(k);
+    if (found == seen.end()) {
+      ++missing;
+      continue;
+    }
+    differ += !(same(found->second->normal_force_N, c->normal_force_N) && same(found->second->E_star_Pa, c->E_star_Pa) &&
+                same(found->second->R_star_m, c->R_star_m));
+  }
+  // Contacts this rank sees but does not count: those with a pebble of the other rank.
+  const std::size_t counted_here = analysis::touching_contacts(decomposed.simulation).size();
+  unsigned long long across = mine.size() - counted_here;
+  MPI_Allreduce(MPI_IN_PLACE, &across, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+  std::printf("[ measured ] rank %d: %zu contacts of its pebbles, %zu of them counted on the other rank; missing %zu, "
+              "differing %zu\n", rank(), mine.size(), mine.size() - counted_here, missing, differ);
+  EXPECT_EQ(missing, 0u);
+  EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(seen.size(), mine.size()) << "a contact listed twice";
+  EXPECT_LE(mine.size(), expected) << "contacts of pebbles this rank does not own";
+  EXPECT_GT(across, 0u) << "the scene has no contact across the sub-domain face";
 }
 
 TEST(DecomposedRun, RebalancingAtEveryRebuildKeepsTheSerialBits) {

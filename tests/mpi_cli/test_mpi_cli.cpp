@@ -12,6 +12,7 @@
 #include <fcntl.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -159,6 +160,56 @@ TEST_F(MpiCli, CheckpointOnOneRankResumesOnTwo) {
   ASSERT_EQ(run(2, {"run", "--resume", (scratch_ / "one_then_two").string(), "--quiet"}, scratch_ / "resume2.log"), 0)
       << slurp(scratch_ / "resume2.log");
   expect_serial_outputs(scratch_ / "one_then_two");
+}
+
+// The shipped packing with every pebble's crush energy W scaled by `factor`.
+static fs::path weakened_packing(const fs::path& dir, double factor) {
+  std::ifstream in(packing);
+  const fs::path out_path = dir / "weak_packing.csv";
+  std::ofstream out(out_path);
+  std::string line;
+  std::getline(in, line);
+  out << line << '\n';
+  std::size_t column = 0;
+  for (std::size_t at = 0; line.compare(at, 15, "crush_energy_J,") != 0; at = line.find(',', at) + 1) ++column;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    char scaled[32];
+    std::snprintf(scaled, sizeof scaled, "%.17g", std::stod(cells.at(column)) * factor);
+    cells[column] = scaled;
+    for (std::size_t c = 0; c < cells.size(); ++c) out << (c ? "," : "") << cells[c];
+    out << '\n';
+  }
+  return out_path;
+}
+
+// Crushing during loading on two ranks: weak pebbles (the packing's W x 0.025: 23 of the 300 crush
+// before 1 MPa when removed, 40 when softened) are removed or softened by the rank that owns them,
+// and every rank learns which.
+// The curve (its crushed_fraction column too), the contacts at peak and the pebbles must be the
+// serial run's bytes, and pebbles must have crushed (or the case proves nothing).
+TEST_F(MpiCli, CrushingDuringLoadingOnTwoRanksMatchesTheSerialRun) {
+  const fs::path weak = weakened_packing(scratch_, 0.025);
+  for (const std::string response : {"remove", "soften"}) {
+    const std::string name = "crush_" + response;
+    std::ofstream(scratch_ / (name + ".toml")) << config(0.25) << "[strength]\nduring_loading = \"" << response << "\"\n";
+    const auto crush_args = [&](const std::string& out) {
+      return std::vector<std::string>{"run", (scratch_ / (name + ".toml")).string(), "--packing", weak.string(),
+                                      "--out", (scratch_ / out).string(), "--quiet"};
+    };
+    ASSERT_EQ(run(1, crush_args(name + "_one"), scratch_ / (name + "_one.log")), 0) << slurp(scratch_ / (name + "_one.log"));
+    ASSERT_EQ(run(2, crush_args(name + "_two"), scratch_ / (name + "_two.log")), 0) << slurp(scratch_ / (name + "_two.log"));
+    for (const char* file : {"stress_strain.csv", "contacts_at_peak.csv", "particles.csv"})
+      EXPECT_TRUE(slurp(scratch_ / (name + "_two") / file) == slurp(scratch_ / (name + "_one") / file))
+          << response << ": " << file << " differs from the serial run's";
+    std::smatch m;
+    const std::string summary = slurp(scratch_ / (name + "_two") / "summary.json");
+    ASSERT_TRUE(std::regex_search(summary, m, std::regex("\"crushed_during_loading\": ([0-9]+)"))) << summary;
+    std::printf("[ measured ] %s: %s pebbles crushed during loading on 2 ranks\n", response.c_str(), m[1].str().c_str());
+    EXPECT_GT(std::stoul(m[1]), 0u) << response;
+  }
 }
 
 TEST_F(MpiCli, AnInputErrorIsReportedOnceAndStopsEveryRank) {
