@@ -477,48 +477,51 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
   fill_wall_terms(walls, constants.wall_terms);
   double t0 = omp_get_wtime(), t1 = t0, t2 = t0;
   double check = 0;  // inf or NaN in any force or velocity makes it non-finite, in any order
+  const std::uint32_t* first_start = constants.first_start.data();
 #pragma omp parallel
   {
-    if (refresh_offsets) refresh_ghosts_shared(s, domain, *refresh_offsets);  // ends with a barrier
-    {
-      // The interleaved copy of the kinematics for the kernel, refreshed at every evaluation (so
-      // that nothing that moves pebbles between steps can leave it stale).
-      const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
-      fill_kinematics(s, m * t / nt, m * (t + 1) / nt, kin);
-    }
+    // Every thread works on one share of the pebbles, [p0, p1), throughout (as kick_drift does):
+    // it refreshes its share of the periodic copies, writes the kinematics copy of its pebbles and
+    // of those copies, computes its pebbles' pairs as first (a contiguous run of the list sorted
+    // by first; pairs whose first is another rank's halo copy go to the last thread) and sums its
+    // pebbles' forces. So a thread reads what it wrote itself, from its own cache, but for the
+    // partners across the share boundary. (A split of the pairs by count and of the copy by entry
+    // put 500-900 pebbles' copies of the 8,000-pebble bed on the other core, read at random by the
+    // staging: two threads ran the kernel at 1.1x one.) A contact's result does not depend on who
+    // computes it, nor a pebble's sum.
+    const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t p0 = n * t / nt, p1 = n * (t + 1) / nt, ghosts = m - n;
+    const std::size_t g0 = ghosts * t / nt, g1 = ghosts * (t + 1) / nt;
+    if (refresh_offsets) refresh_ghost_range(s, domain, *refresh_offsets, g0, g1);
+    // The interleaved copy of the kinematics for the kernel, refreshed at every evaluation (so
+    // that nothing that moves pebbles between steps can leave it stale).
+    fill_kinematics(s, p0, p1, kin);
+    fill_kinematics(s, n + g0, n + g1, kin);
 #pragma omp barrier
 #pragma omp master
     t1 = omp_get_wtime();
-    // Static shares that line up with fill_kinematics' and the gather's (pairs are sorted by their
-    // first pebble): each thread reads the copy it wrote and sums the results it computed, from
-    // its own cache. Dynamic tasks, tried first so that a thread of a loaded machine that had lost
-    // its core held up no one, sent every line across cores: two threads made the step slower than
-    // one on an idle machine (docs/performance.md). A contact's result does not depend on who
-    // computes it.
     {
-      const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
-      const std::size_t share_end = count * (t + 1) / nt;
-      for (std::size_t begin = count * t / nt; begin < share_end; begin += kBlock) {
-        const std::size_t end = std::min(share_end, begin + kBlock);
+      const std::size_t pairs_end = t + 1 == nt ? count : first_start[p1];
+      for (std::size_t begin = first_start[p0]; begin < pairs_end; begin += kBlock) {
+        const std::size_t end = std::min(pairs_end, begin + kBlock);
         pair_kernel(begin, end, kin, law, dt, c, constants);
         rolling_torques(begin, end, s, settings, c);
       }
     }
-    {
-      const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
-      compute_wall_contacts(wall_count * t / nt, wall_count * (t + 1) / nt, s, walls, constants.wall_terms, settings, dt, wc);
-    }
+    compute_wall_contacts(wall_count * t / nt, wall_count * (t + 1) / nt, s, walls, constants.wall_terms, settings, dt, wc);
 #pragma omp barrier
-    // Every contact is evaluated (the loop's barrier). The sums. (The wall loads are summed
-    // exactly once the pebbles' sums are done: Simulation::compute_forces.)
+    // Every contact is evaluated. The sums. (The wall loads are summed exactly once the pebbles'
+    // sums are done: Simulation::compute_forces.)
 #pragma omp master
     t2 = omp_get_wtime();
     // Each pebble's sum in its fixed gather order, and the second half kick with it.
-#pragma omp for schedule(static) reduction(+ : check)
-    for (std::size_t p = 0; p < n; ++p) {
-      gather_one(p, s, c, constants.first_start.data(), wc, settings, pair_rolling, gather_wall_rolling, 0.5 * kick_dt);
-      check += (s.fx[p] + s.fy[p] + s.fz[p]) + (s.vx[p] + s.vy[p] + s.vz[p]);
+    double local_check = 0;
+    for (std::size_t p = p0; p < p1; ++p) {
+      gather_one(p, s, c, first_start, wc, settings, pair_rolling, gather_wall_rolling, 0.5 * kick_dt);
+      local_check += (s.fx[p] + s.fy[p] + s.fz[p]) + (s.vx[p] + s.vy[p] + s.vz[p]);
     }
+#pragma omp atomic
+    check += local_check;
   }
   const double t3 = omp_get_wtime();
   times.ghosts_s += t1 - t0, times.contacts_s += t2 - t1, times.sums_s += t3 - t2;

@@ -55,22 +55,28 @@ void append_periodic_ghosts(ParticleStore& store, const Domain& domain, double c
   }
 }
 
-void refresh_ghosts_shared(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets) {
+void refresh_ghost_range(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets, std::size_t begin,
+                         std::size_t end) {
   const std::size_t n = store.size();
   const double lx = domain.length(0), ly = domain.length(1), lz = domain.length(2);
-  const auto count = static_cast<std::ptrdiff_t>(offsets.size());
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t k = 0; k < count; ++k) {
-    const std::size_t g = n + static_cast<std::size_t>(k);
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::size_t g = n + k;
     const std::size_t o = store.owner[g];
     if (o == g) continue;  // a halo copy: refreshed by the halo exchange
-    const auto& off = offsets[static_cast<std::size_t>(k)];
+    const auto& off = offsets[k];
     store.x[g] = store.x[o] + off[0] * lx;
     store.y[g] = store.y[o] + off[1] * ly;
     store.z[g] = store.z[o] + off[2] * lz;
     store.vx[g] = store.vx[o], store.vy[g] = store.vy[o], store.vz[g] = store.vz[o];
     store.wx[g] = store.wx[o], store.wy[g] = store.wy[o], store.wz[g] = store.wz[o];
   }
+}
+
+void refresh_ghosts_shared(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets) {
+  const auto count = static_cast<std::ptrdiff_t>(offsets.size());
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t k = 0; k < count; ++k)
+    refresh_ghost_range(store, domain, offsets, static_cast<std::size_t>(k), static_cast<std::size_t>(k) + 1);
 }
 
 void refresh_ghosts(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets) {

@@ -30,5 +30,8 @@ void refresh_ghosts(ParticleStore& store, const Domain& domain, const std::vecto
 // The same as a worksharing loop (omp for) for a caller already inside a parallel region; ends
 // with the loop's barrier. Outside a parallel region it runs on the calling thread.
 void refresh_ghosts_shared(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets);
+// The ghosts [store.size() + begin, store.size() + end) only (one thread's share, no barrier).
+void refresh_ghost_range(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets, std::size_t begin,
+                         std::size_t end);
 
 }  // namespace pebbledem::dem
