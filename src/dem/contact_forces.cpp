@@ -483,12 +483,12 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
     // Every thread works on one share of the pebbles, [p0, p1), throughout (as kick_drift does):
     // it refreshes its share of the periodic copies, writes the kinematics copy of its pebbles and
     // of those copies, computes its pebbles' pairs as first (a contiguous run of the list sorted
-    // by first; pairs whose first is another rank's halo copy go to the last thread) and sums its
-    // pebbles' forces. So a thread reads what it wrote itself, from its own cache, but for the
-    // partners across the share boundary. (A split of the pairs by count and of the copy by entry
-    // put 500-900 pebbles' copies of the 8,000-pebble bed on the other core, read at random by the
-    // staging: two threads ran the kernel at 1.1x one.) A contact's result does not depend on who
-    // computes it, nor a pebble's sum.
+    // by first; pairs whose first is another rank's halo copy go to the last thread) and their
+    // wall contacts, and sums its pebbles' forces. So a thread reads what it wrote itself, from
+    // its own cache, but for the partners across the share boundary (4.6 % of the pairs of the
+    // 8,000-pebble bed on 2 threads). (A split of the pairs by count and of the copy by entry put
+    // 500-900 pebbles' copies on the other core, read at random by the staging.) A contact's
+    // result does not depend on who computes it, nor a pebble's sum.
     const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t p0 = n * t / nt, p1 = n * (t + 1) / nt, ghosts = m - n;
     const std::size_t g0 = ghosts * t / nt, g1 = ghosts * (t + 1) / nt;
@@ -508,7 +508,14 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
         rolling_torques(begin, end, s, settings, c);
       }
     }
-    compute_wall_contacts(wall_count * t / nt, wall_count * (t + 1) / nt, s, walls, constants.wall_terms, settings, dt, wc);
+    {
+      // Its pebbles' wall contacts: the list is grouped by pebble (NeighborSearch::build_wall_contacts),
+      // so they are the run gather_start gives; the last thread takes whatever is left.
+      const bool by_pebble = wc.gather_start.size() == n + 1;
+      const std::size_t walls_begin = by_pebble ? wc.gather_start[p0] : wall_count * t / nt;
+      const std::size_t walls_end = t + 1 == nt ? wall_count : by_pebble ? wc.gather_start[p1] : wall_count * (t + 1) / nt;
+      compute_wall_contacts(walls_begin, walls_end, s, walls, constants.wall_terms, settings, dt, wc);
+    }
 #pragma omp barrier
     // Every contact is evaluated. The sums. (The wall loads are summed exactly once the pebbles'
     // sums are done: Simulation::compute_forces.)
