@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdlib>
 
+#include "dem/contact_results.h"
 #include "dem/simd.h"
 #include "dem/wall_forces.h"
 
@@ -99,17 +100,7 @@ struct Precomputed {
 template <class In, class Mix>
 PEBBLEDEM_ALWAYS_INLINE void pair_kernel_body(std::size_t begin, std::size_t end, const In in, const ContactLaw law, double dt,
                                               PairContacts& c, const Mix mix) {
-  double* __restrict sx = c.shear_x.data();
-  double* __restrict sy = c.shear_y.data();
-  double* __restrict sz = c.shear_z.data();
-  double* __restrict fx = c.force_x.data();
-  double* __restrict fy = c.force_y.data();
-  double* __restrict fz = c.force_z.data();
-  double* __restrict fn = c.normal_force.data();
-  double* __restrict ov = c.overlap.data();
-  double* __restrict ax = c.arm_x.data();
-  double* __restrict ay = c.arm_y.data();
-  double* __restrict az = c.arm_z.data();
+  const ContactResults out = ContactResults::of(c);
 #pragma omp simd
   for (std::size_t k = begin; k < end; ++k) {
     const Kin a = in.i(k), b = in.j(k);
@@ -135,19 +126,9 @@ PEBBLEDEM_ALWAYS_INLINE void pair_kernel_body(std::size_t begin, std::size_t end
     g.vy = a.vy - b.vy + (g.nz * arm_x - g.nx * arm_z);
     g.vz = a.vz - b.vz + (g.nx * arm_y - g.ny * arm_x);
     const ContactPair pair = mix(k, in.index_i(k), in.index_j(k), a.r, b.r);
-    TangentialHistory xi{sx[k], sy[k], sz[k]};
+    TangentialHistory xi{out.sx[k], out.sy[k], out.sz[k]};
     const auto f = physics::evaluate_hertz_mindlin(g, pair, law, xi, dt);
-    sx[k] = touching ? xi.x : 0.0;
-    sy[k] = touching ? xi.y : 0.0;
-    sz[k] = touching ? xi.z : 0.0;
-    fn[k] = touching ? f.normal : 0.0;
-    ov[k] = g.overlap;
-    fx[k] = touching ? f.normal * g.nx + f.tx : 0.0;
-    fy[k] = touching ? f.normal * g.ny + f.ty : 0.0;
-    fz[k] = touching ? f.normal * g.nz + f.tz : 0.0;
-    ax[k] = touching ? g.ny * f.tz - g.nz * f.ty : 0.0;
-    ay[k] = touching ? g.nz * f.tx - g.nx * f.tz : 0.0;
-    az[k] = touching ? g.nx * f.ty - g.ny * f.tx : 0.0;
+    out.store(k, touching, g, xi, f);
   }
 }
 

@@ -1,5 +1,7 @@
 #include "dem/periodic_images.h"
 
+#include <omp.h>
+
 #include <cmath>
 #include <string>
 
@@ -73,10 +75,10 @@ void refresh_ghost_range(ParticleStore& store, const Domain& domain, const std::
 }
 
 void refresh_ghosts_shared(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets) {
-  const auto count = static_cast<std::ptrdiff_t>(offsets.size());
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t k = 0; k < count; ++k)
-    refresh_ghost_range(store, domain, offsets, static_cast<std::size_t>(k), static_cast<std::size_t>(k) + 1);
+  const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
+  const std::size_t count = offsets.size();
+  refresh_ghost_range(store, domain, offsets, count * t / nt, count * (t + 1) / nt);
+#pragma omp barrier
 }
 
 void refresh_ghosts(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets) {

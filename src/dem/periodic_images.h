@@ -27,8 +27,8 @@ void append_periodic_ghosts(ParticleStore& store, const Domain& domain, double c
 // Refreshes ghost positions and velocities from their owners (every step between rebuilds). Halo
 // copies (their own source) are left alone: the halo exchange refreshes them first.
 void refresh_ghosts(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets);
-// The same as a worksharing loop (omp for) for a caller already inside a parallel region; ends
-// with the loop's barrier. Outside a parallel region it runs on the calling thread.
+// The same for a caller already inside a parallel region: each thread its contiguous share, then
+// a barrier. Outside a parallel region it runs on the calling thread.
 void refresh_ghosts_shared(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets);
 // The ghosts [store.size() + begin, store.size() + end) only (one thread's share, no barrier).
 void refresh_ghost_range(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets, std::size_t begin,

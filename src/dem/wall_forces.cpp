@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "dem/contact_forces.h"
+#include "dem/contact_results.h"
 #include "dem/simd.h"
 #include "physics/hertz_mindlin.h"
 
@@ -93,17 +94,7 @@ void wall_kernel(std::size_t begin, std::size_t end, const ParticleStore& s, con
   const double* __restrict elastic = s.elastic_compliance.data();
   const double* __restrict shear = s.shear_compliance.data();
   const double* __restrict mass = s.mass.data();
-  double* __restrict sx = c.shear_x.data();
-  double* __restrict sy = c.shear_y.data();
-  double* __restrict sz = c.shear_z.data();
-  double* __restrict fx = c.force_x.data();
-  double* __restrict fy = c.force_y.data();
-  double* __restrict fz = c.force_z.data();
-  double* __restrict fn = c.normal_force.data();
-  double* __restrict ov = c.overlap.data();
-  double* __restrict ax = c.arm_x.data();
-  double* __restrict ay = c.arm_y.data();
-  double* __restrict az = c.arm_z.data();
+  const ContactResults out = ContactResults::of(c);
 #pragma omp simd
   for (std::size_t k = begin; k < end; ++k) {
     const std::size_t i = pebble[k], w = wall[k];
@@ -119,19 +110,9 @@ void wall_kernel(std::size_t begin, std::size_t end, const ParticleStore& s, con
     g.vz = vz[i] - wall_velocity[w] * g.nz + arm * (g.nx * wy[i] - g.ny * wx[i]);
     const ContactPair pair{1.0 / (elastic[i] + wall_elastic[w]), 1.0 / (shear[i] + wall_shear[w]), r, std::sqrt(mass[i])};
     const ContactLaw law{wall_friction[w], damping_factor, limit_force};
-    TangentialHistory xi{sx[k], sy[k], sz[k]};
+    TangentialHistory xi{out.sx[k], out.sy[k], out.sz[k]};
     const auto f = physics::evaluate_hertz_mindlin(g, pair, law, xi, dt);
-    sx[k] = touching ? xi.x : 0.0;
-    sy[k] = touching ? xi.y : 0.0;
-    sz[k] = touching ? xi.z : 0.0;
-    fn[k] = touching ? f.normal : 0.0;
-    ov[k] = g.overlap;
-    fx[k] = touching ? f.normal * g.nx + f.tx : 0.0;
-    fy[k] = touching ? f.normal * g.ny + f.ty : 0.0;
-    fz[k] = touching ? f.normal * g.nz + f.tz : 0.0;
-    ax[k] = touching ? g.ny * f.tz - g.nz * f.ty : 0.0;
-    ay[k] = touching ? g.nz * f.tx - g.nx * f.tz : 0.0;
-    az[k] = touching ? g.nx * f.ty - g.ny * f.tx : 0.0;
+    out.store(k, touching, g, xi, f);
   }
 }
 
