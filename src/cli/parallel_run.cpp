@@ -58,7 +58,7 @@ void split(ParallelRun& r) {
   double max_radius = 0;
   for (double radius : sim.particles().radius) max_radius = std::max(max_radius, radius);
   r.exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2.0 * max_radius + sim.settings().skin_m,
-                                                        r.config->parallel.max_imbalance);
+                                                        r.config->parallel.max_imbalance, grid_request(r.config->parallel));
   sim.redistribute(r.exchange.get(), true);
   r.summary["mpi_ranks"] = parallel::world_size();
   r.summary["decomposition"] = r.exchange->decomposition().describe();
@@ -268,6 +268,13 @@ int parallel_resumed_run(const CommonRunOptions& options, const std::string& pac
   const int status = drive(run, r);
   if (root() && status == 0) progress.finish(fmt::format("{} steps", run.state().iteration));
   return status;
+}
+
+parallel::GridRequest grid_request(const scenario::ParallelConfig& config) {
+  parallel::GridRequest request;
+  request.grid = {config.grid_x, config.grid_y, config.grid_z};
+  request.split_periodic = config.split_periodic;
+  return request;
 }
 
 }  // namespace pebbledem::cli

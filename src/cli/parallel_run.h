@@ -7,8 +7,13 @@
 #include <string>
 
 #include "cli/run_support.h"
+#include "parallel/decomposition.h"
+#include "scenario/config.h"
 
 namespace pebbledem::cli {
+
+// The grid a split run may take, from [parallel] grid_x/grid_y/grid_z and split_periodic.
+parallel::GridRequest grid_request(const scenario::ParallelConfig& config);
 
 int parallel_fresh_run(const CommonRunOptions& options, const std::string& packing_path, std::uint64_t checkpoint_every_steps);
 int parallel_resumed_run(const CommonRunOptions& options, const std::string& packing_path, const std::string& resume_dir,

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command_registry.h"
+#include "cli/parallel_run.h"
 #include "cli/run_support.h"
 #include "common/error.h"
 #include "io/atomic_file.h"
@@ -33,6 +34,7 @@ struct ScaleOptions {
   std::string packing_path;
   std::string json_path;
   std::string tile = "1,1";
+  std::string grid;  // "X,Y,Z" sub-domains per axis (0 = chosen); empty: the config's [parallel]
   double platen_z_m = 0;
   std::uint64_t steps = 500;
   std::uint64_t warmup = 50;
@@ -75,8 +77,11 @@ int scale_command() {
   if (ranks > 1) {
     double max_radius = 0;
     for (double r : sim.particles().radius) max_radius = std::max(max_radius, r);
+    if (!options.grid.empty() && std::sscanf(options.grid.c_str(), "%d,%d,%d", &config.parallel.grid_x, &config.parallel.grid_y,
+                                             &config.parallel.grid_z) != 3)
+      throw InputError("--grid: expected X,Y,Z sub-domains per axis (0 = chosen), e.g. 1,2,1");
     exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2.0 * max_radius + sim.settings().skin_m,
-                                                        config.parallel.max_imbalance);
+                                                        config.parallel.max_imbalance, grid_request(config.parallel));
     sim.redistribute(exchange.get(), true);
   }
   if (root)
@@ -188,6 +193,7 @@ const CommandRegistration registration{
            ->check(CLI::ExistingFile);
        command.add_option("--platen-z-m", options.platen_z_m, "Start the platen here [m] (the preload's; 0: on the bed)");
        command.add_option("--tile", options.tile, "Repeat the packing NX,NY times in x and y (the bed widened)")->capture_default_str();
+       command.add_option("--grid", options.grid, "Sub-domains per axis X,Y,Z (0 = chosen; default: the config's [parallel])");
        command.add_option("--steps", options.steps, "Timed steps per repeat")->capture_default_str();
        command.add_option("--warmup", options.warmup, "Steps before timing")->capture_default_str();
        command.add_option("--repeats", options.repeats, "Timed repeats (the median is reported)")->capture_default_str()->check(CLI::Range(1, 100));

@@ -65,7 +65,44 @@ HistorySnapshot take_history_snapshot(const ParticleStore& store, const PairCont
   return h;
 }
 
-void NeighborSearch::bin(const ParticleStore& s, double cell_size) {
+namespace {
+
+// Along a periodic axis, a rank of a run split along that axis holds two clusters of entries: its
+// sub-domain with its halo, and across the wrap the raw halo copies from the far face with the
+// images of its own pebbles there (docs/scaling.md); between them lies most of the period, empty.
+// A grid over both would span the whole period, mostly empty cells (or cells grown to bound its
+// memory). The entries above the widest empty gap are binned one period lower instead: no pair
+// spans an empty stretch as wide as a cell, so the clusters share cells without any pair between
+// them being missed, and a uniform shift keeps every cluster's neighbours in adjacent cells. The
+// distances are still taken from the raw positions. Returns the coordinate from which entries are
+// binned one period lower (+inf: no fold; a serial run's bed fills the period, never folded).
+double fold_above_widest_gap(const std::vector<double>& c, std::size_t n, double lo, double hi, double cell_size, double period) {
+  const double span = hi - lo;
+  if (!(span > 4.0 * cell_size) || !(period > 0)) return INFINITY;
+  const double bins_wanted = std::min(std::floor(span / cell_size) + 1.0, 2.0 * static_cast<double>(n) + 64.0);
+  const auto bins = static_cast<std::size_t>(bins_wanted);
+  const double width = span / static_cast<double>(bins - 1);  // bins of at least a cell
+  std::vector<std::uint8_t> occupied(bins, 0);
+  for (std::size_t i = 0; i < n; ++i) occupied[static_cast<std::size_t>((c[i] - lo) / width)] = 1;
+  std::size_t best_begin = 0, best_length = 0;
+  for (std::size_t b = 0; b < bins;) {
+    if (occupied[b]) {
+      ++b;
+      continue;
+    }
+    std::size_t e = b;
+    while (e < bins && !occupied[e]) ++e;
+    if (e - b > best_length) best_begin = b, best_length = e - b;
+    b = e;
+  }
+  // Worth it when the gap is wide: at least 4 bins, and the fold shortens the grid.
+  if (best_length < 4 || static_cast<double>(best_length) * width < 0.25 * span) return INFINITY;
+  return lo + static_cast<double>(best_begin + best_length) * width;
+}
+
+}  // namespace
+
+void NeighborSearch::bin(const ParticleStore& s, const Domain& domain, double cell_size) {
   const std::size_t n = s.extended_size();
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (std::size_t i = 0; i < n; ++i) {
@@ -80,6 +117,21 @@ void NeighborSearch::bin(const ParticleStore& s, double cell_size) {
       throw SimulationError("pebble " + std::to_string(s.pebble_id(i)) +
                             " has a non-finite position at a neighbour-list rebuild: the run has blown up "
                             "(time step too large for the stiffest contact?)");
+  const std::vector<double>* coordinate[3] = {&s.x, &s.y, &s.z};
+  for (int a = 0; a < 3; ++a) {
+    fold_at_[a] = INFINITY;
+    period_[a] = domain.periodic[a] ? domain.length(a) : 0.0;
+    if (!domain.periodic[a]) continue;
+    fold_at_[a] = fold_above_widest_gap(*coordinate[a], n, lo[a], hi[a], cell_size, period_[a]);
+    if (!std::isfinite(fold_at_[a])) continue;
+    double folded_lo = INFINITY, folded_hi = -INFINITY;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double c = folded(a, (*coordinate[a])[i]);
+      folded_lo = std::min(folded_lo, c), folded_hi = std::max(folded_hi, c);
+    }
+    if (folded_hi - folded_lo > 0.75 * (hi[a] - lo[a])) fold_at_[a] = INFINITY;  // hardly shorter: keep the raw grid
+    else lo[a] = folded_lo, hi[a] = folded_hi;
+  }
   // Bound the grid's memory whatever the spread of the pebbles (a pebble flying off must not
   // allocate a huge grid): at most ~2 cells per pebble, cells grown if needed.
   const double max_cells = 2.0 * static_cast<double>(n) + 64.0;
@@ -97,9 +149,9 @@ void NeighborSearch::bin(const ParticleStore& s, double cell_size) {
   const std::size_t total = static_cast<std::size_t>(cells_[0]) * cells_[1] * cells_[2];
   cell_of_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const auto cx = static_cast<std::size_t>((s.x[i] - origin_[0]) * inverse_cell_);
-    const auto cy = static_cast<std::size_t>((s.y[i] - origin_[1]) * inverse_cell_);
-    const auto cz = static_cast<std::size_t>((s.z[i] - origin_[2]) * inverse_cell_);
+    const auto cx = static_cast<std::size_t>((folded(0, s.x[i]) - origin_[0]) * inverse_cell_);
+    const auto cy = static_cast<std::size_t>((folded(1, s.y[i]) - origin_[1]) * inverse_cell_);
+    const auto cz = static_cast<std::size_t>((folded(2, s.z[i]) - origin_[2]) * inverse_cell_);
     cell_of_[i] = static_cast<std::uint32_t>((cz * cells_[1] + cy) * cells_[0] + cx);
   }
   csr_offsets(cell_of_, total, cell_start_);
@@ -238,12 +290,12 @@ void NeighborSearch::build_wall_contacts(const ParticleStore& s, const std::vect
   for (std::uint32_t k = 0; k < wc.size(); ++k) wc.gather_index[k] = k;  // already grouped by pebble
 }
 
-void NeighborSearch::build(const ParticleStore& s, const std::vector<PlaneWall>& walls, double skin, bool rolling,
+void NeighborSearch::build(const ParticleStore& s, const Domain& domain, const std::vector<PlaneWall>& walls, double skin, bool rolling,
                            const HistorySnapshot& history, PairContacts& pairs, WallContacts& wall_contacts) {
   double max_radius = 0.0;  // over ghosts too: a halo copy may be larger than any owned pebble
   for (std::size_t i = 0; i < s.extended_size(); ++i) max_radius = std::max(max_radius, s.radius[i]);
   rolling_ = rolling;
-  bin(s, 2.0 * max_radius + skin);
+  bin(s, domain, 2.0 * max_radius + skin);
   build_pairs(s, skin, pairs);
   build_wall_contacts(s, walls, skin, wall_contacts);
   // The grid is needed only here: give its ~16 B a pebble back until the next build.

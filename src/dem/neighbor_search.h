@@ -2,10 +2,13 @@
 // Cell list plus Verlet list with skin. The build is linear in the number of pebbles: pebbles are
 // binned into cells of at least the largest cutoff, and each owned pebble scans the 27 cells
 // around it. Contact history is carried across rebuilds by matching the pebbles' stable ids.
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include "dem/contact_list.h"
+#include "dem/domain.h"
 #include "dem/particles.h"
 #include "dem/walls.h"
 
@@ -29,24 +32,31 @@ HistorySnapshot take_history_snapshot(const ParticleStore& store, const PairCont
 class NeighborSearch {
  public:
   // Rebuilds both candidate lists for the current positions (ghosts included) with Verlet skin
-  // `skin`, then restores the tangential history of contacts present in `history`.
-  void build(const ParticleStore& store, const std::vector<PlaneWall>& walls, double skin, bool rolling,
+  // `skin`, then restores the tangential history of contacts present in `history`. `domain` gives
+  // the periodic lengths (the grid folds an empty gap along a periodic axis, bin()).
+  void build(const ParticleStore& store, const Domain& domain, const std::vector<PlaneWall>& walls, double skin, bool rolling,
              const HistorySnapshot& history, PairContacts& pairs, WallContacts& wall_contacts);
+  // Cells per axis of the last build's grid (for tests and diagnostics).
+  std::array<int, 3> grid_cells() const { return {cells_[0], cells_[1], cells_[2]}; }
   // Bytes held by the cell grid and the per-thread scratch lists (capacity).
   std::size_t memory_bytes() const;
 
  private:
-  void bin(const ParticleStore& store, double cell_size);
+  void bin(const ParticleStore& store, const Domain& domain, double cell_size);
   void build_pairs(const ParticleStore& store, double skin, PairContacts& pairs);
   void append_halo_first_pairs(const ParticleStore& store, double skin, PairContacts& pairs);
   void build_wall_contacts(const ParticleStore& store, const std::vector<PlaneWall>& walls, double skin,
                            WallContacts& wall_contacts);
 
-  // Cell grid over the bounding box of owned and ghost pebbles.
+  // Cell grid over the bounding box of owned and ghost pebbles (folded: bin()).
   double origin_[3] = {0, 0, 0};
   double inverse_cell_ = 1.0;
   bool rolling_ = false;
   int cells_[3] = {1, 1, 1};
+  // Per axis: entries at or above fold_at_ are binned one period_ lower (+inf: no fold).
+  double fold_at_[3] = {INFINITY, INFINITY, INFINITY};
+  double period_[3] = {0, 0, 0};
+  double folded(int axis, double c) const { return c >= fold_at_[axis] ? c - period_[axis] : c; }
   std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;
   std::vector<std::vector<std::uint32_t>> thread_first_, thread_second_;
   std::size_t last_total_ = 0;  // pairs in the last list

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "common/error.h"
 #include "dem/integrator.h"
 #include "dem/wall_load_sum.h"
 
@@ -93,7 +94,7 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   ghost_offsets_.clear();
   if (exchange_) exchange_->build_halo(particles_, cutoff + settings_.skin_m, ghost_offsets_);
   append_periodic_ghosts(particles_, domain_, cutoff + settings_.skin_m, ghost_offsets_);
-  search_.build(particles_, walls_, settings_.skin_m, settings_.forces.rolling_friction > 0.0, history, pairs_,
+  search_.build(particles_, domain_, walls_, settings_.skin_m, settings_.forces.rolling_friction > 0.0, history, pairs_,
                 wall_contacts_);
   force_rebuild_ = false;
   pair_constants_valid_ = false;
@@ -190,6 +191,10 @@ void Simulation::remove_particles(const std::vector<bool>& remove) {
 }
 
 void Simulation::rescale_periodic_axis(int axis, double new_length) {
+  // The sub-domain boundaries of a split run are fixed in the box's frame (and a split periodic
+  // axis ends its sub-domains at the faces); only the serial packing rescales.
+  if (exchange_ && exchange_->ranks() > 1)
+    throw SimulationError("a periodic length cannot change in a run split between MPI ranks (the packing runs serially)");
   const double centre = 0.5 * (domain_.lo[axis] + domain_.hi[axis]);
   const double factor = new_length / domain_.length(axis);
   std::vector<double>& c = axis == 0 ? particles_.x : axis == 1 ? particles_.y : particles_.z;

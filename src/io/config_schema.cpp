@@ -199,6 +199,10 @@ std::vector<SectionSpec> build_schema() {
   s.push_back({"parallel",
                {
                    real("max_imbalance", D::none, at_least(1.0), PEBBLEDEM_FIELD(parallel.max_imbalance)),
+                   integer("grid_x", K::count, closed(0, 1'000'000), PEBBLEDEM_FIELD(parallel.grid_x)),
+                   integer("grid_y", K::count, closed(0, 1'000'000), PEBBLEDEM_FIELD(parallel.grid_y)),
+                   integer("grid_z", K::count, closed(0, 1'000'000), PEBBLEDEM_FIELD(parallel.grid_z)),
+                   boolean("split_periodic", PEBBLEDEM_FIELD(parallel.split_periodic)),
                }});
   return s;
 }

@@ -94,7 +94,8 @@ struct HaloExchange::Impl {
   void maybe_rebalance(const dem::ParticleStore& s);
 };
 
-HaloExchange::HaloExchange(const dem::ParticleStore& particles, const dem::Domain& box, double halo_width, double max_imbalance)
+HaloExchange::HaloExchange(const dem::ParticleStore& particles, const dem::Domain& box, double halo_width, double max_imbalance,
+                           const GridRequest& request)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   MPI_Comm_dup(MPI_COMM_WORLD, &m.comm);
@@ -107,14 +108,15 @@ HaloExchange::HaloExchange(const dem::ParticleStore& particles, const dem::Domai
     const auto& c = coordinate(particles, a);
     const auto ua = static_cast<std::size_t>(a);
     lo[ua] = box.lo[ua], hi[ua] = box.hi[ua];
-    if (!c.empty()) {
+    m.d.periodic[ua] = box.periodic[ua], m.d.box_lo[ua] = box.lo[ua], m.d.box_hi[ua] = box.hi[ua];
+    if (!c.empty() && !box.periodic[ua]) {
       // The bed's own extent: the box of a compression reaches far above the bed along z.
       const auto [mn, mx] = std::minmax_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(particles.size()));
       lo[ua] = *mn, hi[ua] = *mx;
     }
   }
   for (auto id : particles.id) m.id_bound = std::max<std::size_t>(m.id_bound, id + 1u);
-  m.d.grid = choose_grid(m.size, box, lo, hi, halo_width);
+  m.d.grid = choose_grid(m.size, box, lo, hi, halo_width, request);
   m.place_cuts(particles, true);
 }
 
@@ -134,16 +136,20 @@ void HaloExchange::Impl::place_cuts(const dem::ParticleStore& s, bool replicated
     const auto ua = static_cast<std::size_t>(a);
     if (d.grid[ua] < 2) continue;
     const auto& c = coordinate(s, a);
-    double extent[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};  // min, -max
-    for (std::size_t i = 0; i < s.size(); ++i) extent[0] = std::min(extent[0], c[i]), extent[1] = std::min(extent[1], -c[i]);
-    if (!replicated) MPI_Allreduce(MPI_IN_PLACE, extent, 2, MPI_DOUBLE, MPI_MIN, comm);
     AxisHistogram h;
-    h.lo = extent[0];
-    h.hi = std::max(-extent[1], extent[0]) + 1e-12;
+    if (d.periodic[ua]) {  // the period, whose faces bound the end sub-domains
+      h.lo = d.box_lo[ua], h.hi = d.box_hi[ua];
+    } else {
+      double extent[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};  // min, -max
+      for (std::size_t i = 0; i < s.size(); ++i) extent[0] = std::min(extent[0], c[i]), extent[1] = std::min(extent[1], -c[i]);
+      if (!replicated) MPI_Allreduce(MPI_IN_PLACE, extent, 2, MPI_DOUBLE, MPI_MIN, comm);
+      h.lo = extent[0];
+      h.hi = std::max(-extent[1], extent[0]) + 1e-12;
+    }
     h.counts.assign(kHistogramBins, 0.0);
     for (std::size_t i = 0; i < s.size(); ++i) h.add(c[i]);
     if (!replicated) MPI_Allreduce(MPI_IN_PLACE, h.counts.data(), static_cast<int>(h.counts.size()), MPI_DOUBLE, MPI_SUM, comm);
-    d.cuts[ua] = quantile_cuts(h, d.grid[ua], halo_width);
+    d.cuts[ua] = quantile_cuts(h, d.grid[ua], halo_width, d.periodic[ua]);
   }
 }
 
@@ -276,10 +282,15 @@ void HaloExchange::build_halo(dem::ParticleStore& s, double cutoff, std::vector<
     link.neighbour[1] = m.d.neighbour(m.rank, a, +1);
     const double lo = m.d.lower(m.rank, a), hi = m.d.upper(m.rank, a);
     const auto& c = coordinate(s, a);
-    // Owned pebbles and the copies received along earlier axes (edges and corners).
+    // Owned pebbles and the copies received along earlier axes (edges and corners), raw also
+    // across the wrap of a periodic axis. A periodic axis split in two has the same neighbour on
+    // both sides: an entry near both faces goes once (its one raw copy there serves both faces,
+    // the copy near the far face and its periodic image near the other), not twice.
+    const bool same_rank_both_sides = link.neighbour[0] >= 0 && link.neighbour[0] == link.neighbour[1];
     for (std::size_t e = 0; e < s.extended_size(); ++e) {
-      if (link.neighbour[0] >= 0 && c[e] < lo + cutoff) link.send[0].push_back(static_cast<std::uint32_t>(e));
-      if (link.neighbour[1] >= 0 && c[e] >= hi - cutoff) link.send[1].push_back(static_cast<std::uint32_t>(e));
+      const bool low = link.neighbour[0] >= 0 && c[e] < lo + cutoff;
+      if (low) link.send[0].push_back(static_cast<std::uint32_t>(e));
+      if (link.neighbour[1] >= 0 && c[e] >= hi - cutoff && !(low && same_rank_both_sides)) link.send[1].push_back(static_cast<std::uint32_t>(e));
     }
     for (int d = 0; d < 2; ++d) {
       auto& out = m.out[d];
@@ -445,7 +456,7 @@ struct HaloExchange::Impl {
   double pending_max = 0;
 };
 
-HaloExchange::HaloExchange(const dem::ParticleStore&, const dem::Domain&, double, double) {
+HaloExchange::HaloExchange(const dem::ParticleStore&, const dem::Domain&, double, double, const GridRequest&) {
   throw InputError("this pebbledem was built without MPI (cmake -DPEBBLEDEM_MPI=ON): it cannot split a bed between ranks");
 }
 HaloExchange::~HaloExchange() = default;

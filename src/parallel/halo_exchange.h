@@ -5,7 +5,10 @@
 // along one axis are passed on along the next, which covers edges and corners); migration of
 // pebbles that left their sub-domain, with their contact history; load balance by moving the
 // boundaries to pebble-count quantiles when the largest rank passes max_imbalance x the mean; exact
-// reductions. Built without MPI, the constructor throws (a serial run never makes one).
+// reductions. Along a split periodic axis the end sub-domains are neighbours across the wrap, and
+// the copies cross it raw (unshifted): the receiving rank's periodic images (dem/periodic_images)
+// then put every pair across the face in the frame of its lower-id pebble, as in a serial run.
+// Built without MPI, the constructor throws (a serial run never makes one).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -34,10 +37,12 @@ struct ExchangeStatistics {
 class HaloExchange final : public dem::SubdomainExchange {
  public:
   // Collective over MPI_COMM_WORLD. Every rank holds the whole bed in `particles` (a fresh start or
-  // a gathered checkpoint): the grid (decomposition.h: choose_grid) and the first boundaries
-  // (pebble-count quantiles) come from it, identically on every rank. halo_width: the neighbour
-  // cutoff plus the skin, 2 max radius + skin [m].
-  HaloExchange(const dem::ParticleStore& particles, const dem::Domain& box, double halo_width, double max_imbalance);
+  // a gathered checkpoint): the grid (decomposition.h: choose_grid, within `request`) and the first
+  // boundaries (pebble-count quantiles) come from it, identically on every rank. halo_width: the
+  // neighbour cutoff plus the skin, 2 max radius + skin [m]. A split periodic axis keeps the box's
+  // length: the run must not rescale it (Simulation::rescale_periodic_axis refuses).
+  HaloExchange(const dem::ParticleStore& particles, const dem::Domain& box, double halo_width, double max_imbalance,
+               const GridRequest& request = {});
   ~HaloExchange() override;
 
   int rank() const override;

@@ -120,6 +120,13 @@ struct ParallelConfig {
   // Sub-domain boundaries move (to pebble-count quantiles) when the largest rank's pebble count
   // passes this multiple of the mean: 1.1 = 10 % more pebbles than the average rank.
   double max_imbalance = 1.1;
+  // Sub-domains per axis (as LAMMPS's `processors`): 0 = chosen from the rank count and the box
+  // shape, the least face area between sub-domains (docs/scaling.md). Their product must be the
+  // rank count where all three are given.
+  int grid_x = 0, grid_y = 0, grid_z = 0;
+  // Whether a periodic axis may be split when the grid is chosen (a periodic axis given in grid_*
+  // is split as asked).
+  bool split_periodic = true;
 };
 
 struct RunConfig {

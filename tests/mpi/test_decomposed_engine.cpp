@@ -34,11 +34,17 @@ int rank() {
 
 bool same(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 
-std::unique_ptr<parallel::HaloExchange> split(dem::Simulation& sim, double max_imbalance) {
+int ranks() {
+  int n = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &n);
+  return n;
+}
+
+std::unique_ptr<parallel::HaloExchange> split(dem::Simulation& sim, double max_imbalance, const parallel::GridRequest& request = {}) {
   double max_radius = 0;
   for (double r : sim.particles().radius) max_radius = std::max(max_radius, r);
   auto exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2 * max_radius + sim.settings().skin_m,
-                                                           max_imbalance);
+                                                           max_imbalance, request);
   sim.redistribute(exchange.get(), true);
   return exchange;
 }
@@ -270,3 +276,33 @@ TEST(DecomposedRun, GatheredStateResumesSeriallyBitForBit) {
   EXPECT_EQ(resumed.rebuild_count(), serial.simulation.rebuild_count());
 }
 
+
+// The periodic y axis split (docs/validation.md, case M7): on 2 ranks the two halves of y, which
+// are neighbours on both sides (across the cut and across the wrap); on 4 ranks (CTest entry
+// mpi4.*) 2 x 2 in x and y, corners across the wrap included. The halves are 1 mm wide against a
+// halo of 0.51 mm, so many pebbles are within a halo of both faces (sent once on 2 ranks). The
+// bed drifts along y at 4 m/s: pebbles wrap and migrate across the periodic face. Tolerance: none,
+// as above. A copy shifted across the wrap instead of raw (pairs in the other frame), a pebble
+// sent twice to the same neighbour, a pair missed by the folded cell grid or an image not made
+// would change bits at once.
+TEST(DecomposedRun, SplittingThePeriodicAxisGivesTheSerialBits) {
+  auto serial = mpitest::stirred_bed(4.0);
+  auto decomposed = mpitest::stirred_bed(4.0);
+  parallel::GridRequest request;
+  request.grid = ranks() == 4 ? std::array<int, 3>{2, 2, 1} : std::array<int, 3>{1, ranks(), 1};
+  const auto exchange = split(decomposed.simulation, 1.1, request);
+  ASSERT_EQ(exchange->decomposition().grid, request.grid);
+  const auto c = step_both(serial.simulation, decomposed.simulation, 1000);
+  EXPECT_EQ(c.steps_with_other_loads, 0u) << "wall loads differ from the serial run";
+  expect_same_bed(serial.simulation, decomposed.simulation, serial.frame);
+  unsigned long long migrated = exchange->statistics().migrated_pebbles;
+  MPI_Allreduce(MPI_IN_PLACE, &migrated, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+  if (rank() == 0)
+    std::printf("[ measured ] %d ranks, %s: 1000 steps, %llu rebuilds, %llu pebbles migrated, %llu halo copies on rank 0, up "
+                "to %lld pairs of a halo copy with an image of an owned pebble: all bits equal\n",
+                ranks(), exchange->decomposition().describe().c_str(),
+                static_cast<unsigned long long>(decomposed.simulation.rebuild_count()), migrated,
+                static_cast<unsigned long long>(exchange->statistics().halo_copies), c.halo_first_pairs_seen);
+  EXPECT_GT(migrated, 0u);
+  EXPECT_GT(c.halo_first_pairs_seen, 0) << "no pair across the wrap in the frame of the other rank's pebble";
+}

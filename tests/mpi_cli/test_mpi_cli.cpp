@@ -148,6 +148,19 @@ TEST_F(MpiCli, TwoRanksWriteTheSerialRunsOutputs) {
   EXPECT_EQ(log.find("bed height at seating"), log.rfind("bed height at seating")) << log;
 }
 
+// The periodic y axis split instead of z ([parallel] grid_y = 2, case M7): the two halves are
+// neighbours across the cut and across the wrap, pebbles migrate through the periodic faces; the
+// outputs are still the serial run's bytes.
+TEST_F(MpiCli, SplittingThePeriodicAxisWritesTheSerialRunsOutputs) {
+  std::ofstream(scratch_ / "bed_y.toml") << config(0.25) << "[parallel]\ngrid_y = 2\n";
+  auto a = args("periodic");
+  a[1] = (scratch_ / "bed_y.toml").string();
+  ASSERT_EQ(run(2, a, scratch_ / "periodic.log"), 0) << slurp(scratch_ / "periodic.log");
+  expect_serial_outputs(scratch_ / "periodic");
+  const std::string summary = slurp(scratch_ / "periodic" / "summary.json");
+  EXPECT_NE(summary.find("1 x 2 x 1 sub-domains"), std::string::npos) << summary;
+}
+
 TEST_F(MpiCli, CheckpointOnTwoRanksResumesOnOne) {
   ASSERT_TRUE(interrupt_after_checkpoint(2, "two_then_one")) << slurp(scratch_ / "two_then_one.log");
   ASSERT_EQ(run(1, {"run", "--resume", (scratch_ / "two_then_one").string(), "--quiet"}, scratch_ / "resume1.log"), 0)
