@@ -32,10 +32,11 @@ def grids(P, L, split):
                 yield p
 
 
-def step(N, L, P, split):
+def step(N, L, P, split, periodic=(False, True, False)):
     best = None
     for p in grids(P, L, split):
-        area = sum((p[a] - 1) * L[(a + 1) % 3] * L[(a + 2) % 3] for a in range(3))
+        # As parallel/decomposition.cpp: a periodic axis split p ways has p faces (the wrap too).
+        area = sum((p[a] if periodic[a] else p[a] - 1) * L[(a + 1) % 3] * L[(a + 2) % 3] for a in range(3) if p[a] > 1)
         if best is None or area < best[0]: best = (area, p)
     if best is None: return None
     p = best[1]
@@ -51,10 +52,10 @@ def step(N, L, P, split):
 
 
 beds = [
-    ("1M bed (A.1 tiled 5 x 25), x z split", 1e6, (200, 750, 45), (True, False, True)),
-    ("1M bed, periodic y split too (not built)", 1e6, (200, 750, 45), (True, True, True)),
-    ("16M bed (A.1 tiled 20 x 100), x z split", 16e6, (800, 3000, 45), (True, False, True)),
-    ("16M bed, periodic y split too (not built)", 16e6, (800, 3000, 45), (True, True, True)),
+    ("1M bed (A.1 tiled 5 x 25), x z split only", 1e6, (200, 750, 45), (True, False, True)),
+    ("1M bed, periodic y split too (the default)", 1e6, (200, 750, 45), (True, True, True)),
+    ("16M bed (A.1 tiled 20 x 100), x z split only", 16e6, (800, 3000, 45), (True, False, True)),
+    ("16M bed, periodic y split too (the default)", 16e6, (800, 3000, 45), (True, True, True)),
 ]
 print(f"c = {c * 1e9:.0f} ns/particle-step, alpha = {alpha * 1e6:.1f} us, beta = {beta / 1e9:.0f} GB/s")
 print(f"{'bed':44} {'P':>5} {'grid':>12} {'pebbles/rank':>13} {'halo/own':>9} {'ms/step':>8} {'E':>5}")

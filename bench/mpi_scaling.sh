@@ -20,11 +20,11 @@ out="$here/results/mpi_scaling"
 mkdir -p "$out"
 mpirun_() { mpirun -np "$1" --oversubscribe --allow-run-as-root "${@:2}"; }
 echo "== $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores"
-run() {  # ranks tile steps repeats tag
+run() {  # ranks tile steps repeats tag [grid X,Y,Z]
   local json="$out/$5.json"
   echo "-- $5: load before $(cut -d' ' -f1-3 /proc/loadavg)"
   mpirun_ "$1" "$build/pebbledem" scale --packing "$packing" --platen-z-m "$platen_z" --tile "$2" --steps "$3" --repeats "$4" \
-      --warmup 5 --json "$json" 2>/dev/null
+      --warmup 5 ${6:+--grid "$6"} --json "$json" 2>/dev/null
 }
 for r in $(seq 1 "$rounds"); do
   run 1 1,1 400 3 8k_1rank_$r
@@ -32,13 +32,14 @@ for r in $(seq 1 "$rounds"); do
   run 1 4,8 40 3 256k_1rank_$r
   run 2 4,8 40 3 256k_2ranks_$r
 done
-run 2 5,25 20 2 1M_2ranks
+run 2 5,25 20 2 1M_2ranks             # split in the periodic y (the grid chosen)
+run 2 5,25 20 2 1M_2ranks_x_split 2,1,1  # split in x, the choice before session 5
 echo "-- load at the end $(cut -d' ' -f1-3 /proc/loadavg)"
 python3 - "$out" <<'PY'
 import glob, json, statistics, sys
 out = sys.argv[1]
-for case in ["8k_1rank", "8k_2ranks", "256k_1rank", "256k_2ranks", "1M_2ranks"]:
-    runs = [json.load(open(f)) for f in sorted(glob.glob(f"{out}/{case}*.json"))]
+for case in ["8k_1rank", "8k_2ranks", "256k_1rank", "256k_2ranks", "1M_2ranks", "1M_2ranks_x_split"]:
+    runs = [json.load(open(f)) for f in sorted(glob.glob(f"{out}/{case}*.json")) if case.endswith("split") or "split" not in f]
     if not runs: continue
     rate = statistics.median(r["particle_steps_per_s_median"] for r in runs)
     compute = statistics.median(max(r["rank_compute_ns_per_particle_step"]) for r in runs)
