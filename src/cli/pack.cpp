@@ -4,11 +4,13 @@
 #include <fmt/format.h>
 
 #include "cli/command_registry.h"
+#include "cli/parallel_run.h"
 #include "cli/run_support.h"
 #include "io/atomic_file.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
 #include "io/vtu_writer.h"
+#include "parallel/mpi_session.h"
 #include "scenario/packing.h"
 
 namespace pebbledem::cli {
@@ -66,17 +68,23 @@ const CommandRegistration registration{
        add_common_run_options(command, options);
        return [] {
          const auto config = io::read_config(options.config_path);
-         io::prepare_output_dir(options.out_dir, options.force);
+         // Under mpirun every rank packs its sub-domain; rank 0 writes the outputs.
+         const bool split = parallel::world_size() > 1, root = parallel::world_rank() == 0;
+         parallel::on_root_then_share([&] { io::prepare_output_dir(options.out_dir, options.force); });
          const int threads = apply_threads(options);
-         scenario::ProgressReporter progress("pack", options.quiet);
-         const auto packed = scenario::pack_bed(config, progress);
-         write_packing_outputs(options.out_dir, packed, provenance(config, threads));
+         scenario::ProgressReporter progress("pack", options.quiet || !root);
+         const scenario::PackSplit split_packing = split ? pack_split(config) : scenario::PackSplit{};
+         const auto packed = scenario::pack_bed(config, progress, split ? &split_packing : nullptr);
+         if (!root) return packed.settled ? 0 : 4;
+         auto summary = provenance(config, threads);
+         if (split) summary["mpi_ranks"] = parallel::world_size(), summary["decomposition"] = *split_packing.description;
+         write_packing_outputs(options.out_dir, packed, summary);
          std::cout << packed.timestep_description << "\n" << packed.moduli.description << "\n" << describe_packing(packed) << "\n"
                    << "wrote " << options.out_dir << "/packing.csv\n";
          return packed.settled ? 0 : 4;
        };
      },
-     "Pack a pebble bed (compaction or pouring) and write packing.csv"}};
+     "Pack a pebble bed (compaction or pouring) and write packing.csv; under mpirun split between the ranks"}};
 }  // namespace
 
 }  // namespace pebbledem::cli

@@ -189,17 +189,19 @@ int parallel_fresh_run(const CommonRunOptions& options, const std::string& packi
     particles = load_packing(packing_path, config);  // every rank reads the file
     r.summary["packing_file"] = packing_path;
   } else {
-    // Rank 0 packs (the packing is serial); the others wait without spinning, then receive it.
+    // All ranks pack together (the bed split as the run will be); rank 0 gets it back whole,
+    // writes the packing's outputs and hands every rank the whole bed, as a packing file would.
+    const auto split_packing = pack_split(config);
+    scenario::ProgressReporter pack_progress("pack", options.quiet || !root());
+    auto packed = scenario::pack_bed(config, pack_progress, &split_packing);
     if (root()) {
-      scenario::ProgressReporter pack_progress("pack", options.quiet);
-      auto packed = scenario::pack_bed(config, pack_progress);
       std::cout << describe_packing(packed) << "\n";
+      r.summary["packing_decomposition"] = *split_packing.description;
       write_packing_outputs(options.out_dir, packed, r.summary);
       r.summary["packing_fraction_bulk"] = packed.packing_fraction_bulk;
       r.summary["packing_wall_time_s"] = packed.wall_time_s;
       particles = std::move(packed.particles);
     }
-    parallel::idle_barrier();
     parallel::broadcast_store(particles);
   }
   r.packing_hash = io::packing_hash(particles);
@@ -275,6 +277,33 @@ parallel::GridRequest grid_request(const scenario::ParallelConfig& config) {
   request.grid = {config.grid_x, config.grid_y, config.grid_z};
   request.split_periodic = config.split_periodic;
   return request;
+}
+
+scenario::PackSplit pack_split(const scenario::RunConfig& config) {
+  auto request = grid_request(config.parallel);
+  if (config.pack.method == scenario::PackMethod::compaction) {
+    if (request.grid[1] > 1)
+      throw InputError(fmt::format("{}: [parallel] grid_y = {}: the compaction packing shrinks the periodic y, which cannot be "
+                                   "split; leave grid_y at 0 (chosen) or 1",
+                                   config.source, request.grid[1]));
+    request.grid[1] = 1;
+  }
+  scenario::PackSplit split;
+  split.make_exchange = [&config, request, description = split.description](const dem::Simulation& sim)
+      -> std::unique_ptr<dem::SubdomainExchange> {
+    double max_radius = 0;
+    for (double radius : sim.particles().radius) max_radius = std::max(max_radius, radius);
+    auto exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2.0 * max_radius + sim.settings().skin_m,
+                                                             config.parallel.max_imbalance, request);
+    *description = exchange->decomposition().describe();
+    return exchange;
+  };
+  split.gather = [](const dem::Simulation& sim) {
+    dem::SimulationState local;
+    sim.save_state(local);
+    return std::move(parallel::gather_state(local).particles);
+  };
+  return split;
 }
 
 }  // namespace pebbledem::cli

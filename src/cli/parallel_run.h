@@ -9,11 +9,17 @@
 #include "cli/run_support.h"
 #include "parallel/decomposition.h"
 #include "scenario/config.h"
+#include "scenario/packing.h"
 
 namespace pebbledem::cli {
 
 // The grid a split run may take, from [parallel] grid_x/grid_y/grid_z and split_periodic.
 parallel::GridRequest grid_request(const scenario::ParallelConfig& config);
+
+// The packing split between the ranks mpirun started (all of them pack together; the bed comes
+// back whole on rank 0). The compaction keeps the periodic y whole (it shrinks it): a config that
+// asks for [parallel] grid_y > 1 there is refused.
+scenario::PackSplit pack_split(const scenario::RunConfig& config);
 
 int parallel_fresh_run(const CommonRunOptions& options, const std::string& packing_path, std::uint64_t checkpoint_every_steps);
 int parallel_resumed_run(const CommonRunOptions& options, const std::string& packing_path, const std::string& resume_dir,

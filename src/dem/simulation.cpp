@@ -192,9 +192,10 @@ void Simulation::remove_particles(const std::vector<bool>& remove) {
 
 void Simulation::rescale_periodic_axis(int axis, double new_length) {
   // The sub-domain boundaries of a split run are fixed in the box's frame (and a split periodic
-  // axis ends its sub-domains at the faces); only the serial packing rescales.
-  if (exchange_ && exchange_->ranks() > 1)
-    throw SimulationError("a periodic length cannot change in a run split between MPI ranks (the packing runs serially)");
+  // axis ends its sub-domains at the faces): an axis the ranks divide keeps its length. Along an
+  // undivided one the rescale is local to each rank (the packing's compaction on several ranks).
+  if (exchange_ && exchange_->splits_axis(axis))
+    throw SimulationError("a periodic length cannot change along an axis split between MPI ranks");
   const double centre = 0.5 * (domain_.lo[axis] + domain_.hi[axis]);
   const double factor = new_length / domain_.length(axis);
   std::vector<double>& c = axis == 0 ? particles_.x : axis == 1 ? particles_.y : particles_.z;

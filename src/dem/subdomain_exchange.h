@@ -36,6 +36,9 @@ class SubdomainExchange {
   virtual ~SubdomainExchange() = default;
   virtual int rank() const = 0;
   virtual int ranks() const = 0;
+  // Whether the sub-domains divide this axis (its length is then fixed: the boundaries and a
+  // split periodic axis's end faces are in the box's frame).
+  virtual bool splits_axis(int axis) const = 0;
 
   // At a rebuild, with no ghosts in the store and periodic axes wrapped: owned pebbles that lie
   // outside this rank's sub-domain leave for their new rank, with the contact history that

@@ -126,6 +126,7 @@ HaloExchange::~HaloExchange() {
 
 int HaloExchange::rank() const { return impl_->rank; }
 int HaloExchange::ranks() const { return impl_->size; }
+bool HaloExchange::splits_axis(int axis) const { return impl_->d.grid[static_cast<std::size_t>(axis)] > 1; }
 const Decomposition& HaloExchange::decomposition() const { return impl_->d; }
 const ExchangeStatistics& HaloExchange::statistics() const { return impl_->stats; }
 
@@ -462,6 +463,7 @@ HaloExchange::HaloExchange(const dem::ParticleStore&, const dem::Domain&, double
 HaloExchange::~HaloExchange() = default;
 int HaloExchange::rank() const { return 0; }
 int HaloExchange::ranks() const { return 1; }
+bool HaloExchange::splits_axis(int) const { return false; }
 void HaloExchange::migrate(dem::ParticleStore&, dem::HistorySnapshot&, const dem::RebuildReference*, bool) {}
 void HaloExchange::build_halo(dem::ParticleStore&, double, std::vector<dem::ImageOffset>&) {}
 void HaloExchange::refresh_halo(dem::ParticleStore&) {}

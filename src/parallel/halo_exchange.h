@@ -47,6 +47,7 @@ class HaloExchange final : public dem::SubdomainExchange {
 
   int rank() const override;
   int ranks() const override;
+  bool splits_axis(int axis) const override;
   void migrate(dem::ParticleStore& store, dem::HistorySnapshot& history, const dem::RebuildReference* reference,
                bool replicated) override;
   void build_halo(dem::ParticleStore& store, double cutoff, std::vector<dem::ImageOffset>& offsets) override;

@@ -99,7 +99,7 @@ void measure_packing(const dem::ParticleStore& s, double area_m2, double& height
   bulk = z_hi > z_lo ? slab / (area_m2 * (z_hi - z_lo)) : total;
 }
 
-PackResult pack_bed(const RunConfig& config, ProgressReporter& progress) {
+PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const PackSplit* split) {
   const double start_wall = omp_get_wtime();
   const auto& bed = config.bed;
   const std::size_t n = bed.n_pebbles;
@@ -159,6 +159,11 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress) {
     settings.forces.gravity_z = -config.time.gravity_m_s2;
   }
   dem::Simulation sim(std::move(particles), box.domain, walls, settings);
+  std::unique_ptr<dem::SubdomainExchange> exchange;
+  if (split) {
+    exchange = split->make_exchange(sim);
+    sim.redistribute(exchange.get(), true);
+  }
   const double dt = settings.timestep_s;
   const double ke_threshold = config.pack.kinetic_energy_per_pebble_J * static_cast<double>(n);
   const auto compaction_steps = static_cast<std::uint64_t>(std::ceil(config.pack.compaction_time_s / dt));
@@ -200,7 +205,7 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress) {
     for (std::uint64_t k = 0; k < max_relax_steps; ++k) {
       control_lid();
       sim.step();
-      if (k % 100 == 0 && analysis::kinetic_energy(sim.particles()) < ke_threshold) break;
+      if (k % 100 == 0 && analysis::kinetic_energy(sim) < ke_threshold) break;
     }
     lid_wall.velocity = 0.0;
     result.lid_relaxation_steps = sim.step_count() - result.compaction_steps;
@@ -223,7 +228,7 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress) {
   for (; k < max_relax_steps; ++k) {
     sim.step();
     if (k % 100 == 0) {
-      ke = analysis::kinetic_energy(sim.particles());
+      ke = analysis::kinetic_energy(sim);
       if (k >= min_steps && ke < ke_threshold) {
         result.settled = true;
         break;
@@ -239,14 +244,16 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress) {
       }
     }
   }
-  result.final_kinetic_energy_J = analysis::kinetic_energy(sim.particles());
+  result.final_kinetic_energy_J = analysis::kinetic_energy(sim);
   result.steps = sim.step_count();
   result.settling_steps = result.steps - result.compaction_steps - result.lid_relaxation_steps;
   result.rebuilds = sim.rebuild_count();
   result.phase_times = sim.phase_times();
   result.simulated_time_s = sim.time();
-  // Hand back the pebbles in id order (stable output whatever the internal sorting).
-  dem::ParticleStore& final_particles = sim.particles();
+  // Hand back the pebbles in id order (stable output whatever the internal sorting and split).
+  dem::ParticleStore gathered;
+  if (split) gathered = split->gather(sim);
+  dem::ParticleStore& final_particles = split ? gathered : sim.particles();
   final_particles.clear_ghosts();
   dem::wrap_into_box(final_particles, sim.domain());
   std::vector<std::uint32_t> order(final_particles.size());

@@ -7,6 +7,8 @@
 //    kinetic energy has died away.
 //  - pour: random insertion into a tall box, gravity and friction from the start, settle.
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 
 #include "dem/particles.h"
@@ -38,8 +40,21 @@ struct PackResult {
   ModulusAssignment moduli;
 };
 
-// Creates the pebbles (radii, moduli, W from the config's distributions and seed) and packs them.
-PackResult pack_bed(const RunConfig& config, ProgressReporter& progress);
+// A packing split between MPI ranks (the CLI's `mpirun -np N pebbledem pack`; scenario stays free of
+// MPI). Every rank inserts the whole bed identically (the same seeded streams), then
+// `make_exchange` splits it; the dynamics run decomposed, every decision (the lid, the kinetic
+// energy checks) on values reduced exactly over the ranks, so the packing has the serial one's
+// bits; at the end `gather` returns the whole bed on rank 0 (empty elsewhere). The compaction
+// rescales the periodic y, so the exchange must not split y for it.
+struct PackSplit {
+  std::function<std::unique_ptr<dem::SubdomainExchange>(const dem::Simulation&)> make_exchange;
+  std::function<dem::ParticleStore(const dem::Simulation&)> gather;
+  std::shared_ptr<std::string> description = std::make_shared<std::string>();  // the split, once made
+};
+
+// Creates the pebbles (radii, moduli, W from the config's distributions and seed) and packs them;
+// split between ranks when `split` is given (the result's particles then on rank 0 only).
+PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const PackSplit* split = nullptr);
 
 // Random sequential insertion without overlap into [lo, hi] (periodic along y when periodic_y),
 // each pebble's centre at least its radius inside non-periodic bounds. Throws SimulationError when

@@ -161,6 +161,28 @@ TEST_F(MpiCli, SplittingThePeriodicAxisWritesTheSerialRunsOutputs) {
   EXPECT_NE(summary.find("1 x 2 x 1 sub-domains"), std::string::npos) << summary;
 }
 
+// `mpirun -np 2 pebbledem pack` (case M8): the compaction packing of a 300-pebble bed (random
+// insertion, y shrinking, relaxation under the lid, settling under gravity: 216,942 steps) split
+// between the ranks along x or z, every lid and kinetic-energy decision on exactly reduced values.
+// packing.csv must be the serial packing's bytes; a grid that splits the shrinking y is refused.
+TEST_F(MpiCli, PackingOnTwoRanksWritesTheSerialPacking) {
+  std::ofstream(scratch_ / "pack.toml") << "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.675\nhalf_width_y_mm = 1.256\n";
+  const auto pack_args = [&](const std::string& out, const std::string& config) {
+    return std::vector<std::string>{"pack", (scratch_ / config).string(), "--out", (scratch_ / out).string(), "--quiet"};
+  };
+  ASSERT_EQ(run(1, pack_args("pack1", "pack.toml"), scratch_ / "pack1.log"), 0) << slurp(scratch_ / "pack1.log");
+  ASSERT_EQ(run(2, pack_args("pack2", "pack.toml"), scratch_ / "pack2.log"), 0) << slurp(scratch_ / "pack2.log");
+  const std::string serial = slurp(scratch_ / "pack1" / "packing.csv");
+  EXPECT_GT(serial.size(), 10000u);
+  EXPECT_TRUE(slurp(scratch_ / "pack2" / "packing.csv") == serial) << "the 2-rank packing differs from the serial one";
+  const std::string summary = slurp(scratch_ / "pack2" / "packing_summary.json");
+  EXPECT_NE(summary.find("\"mpi_ranks\": 2"), std::string::npos);
+  EXPECT_NE(summary.find("sub-domains, "), std::string::npos) << "no split recorded: " << summary;
+  std::ofstream(scratch_ / "pack_y.toml") << slurp(scratch_ / "pack.toml") << "[parallel]\ngrid_y = 2\n";
+  EXPECT_EQ(run(2, pack_args("pack_y", "pack_y.toml"), scratch_ / "pack_y.log"), 2);
+  EXPECT_NE(slurp(scratch_ / "pack_y.log").find("[parallel] grid_y = 2"), std::string::npos) << slurp(scratch_ / "pack_y.log");
+}
+
 TEST_F(MpiCli, CheckpointOnTwoRanksResumesOnOne) {
   ASSERT_TRUE(interrupt_after_checkpoint(2, "two_then_one")) << slurp(scratch_ / "two_then_one.log");
   ASSERT_EQ(run(1, {"run", "--resume", (scratch_ / "two_then_one").string(), "--quiet"}, scratch_ / "resume1.log"), 0)
