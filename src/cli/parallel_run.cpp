@@ -52,14 +52,17 @@ struct ParallelRun {
   bool quiet = false;
 };
 
-// Splits the bed (every rank holds all of it now) and records how.
-void split(ParallelRun& r) {
+// Splits the bed and records how: every rank holds all of it (`replicated`: a gathered
+// checkpoint) or its part of it (a distributed start).
+void split(ParallelRun& r, bool replicated) {
   auto& sim = r.setup->simulation;
   double max_radius = 0;
   for (double radius : sim.particles().radius) max_radius = std::max(max_radius, radius);
+  if (!replicated) max_radius = parallel::all_max(max_radius);
   r.exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2.0 * max_radius + sim.settings().skin_m,
-                                                        r.config->parallel.max_imbalance, grid_request(r.config->parallel));
-  sim.redistribute(r.exchange.get(), true);
+                                                        r.config->parallel.max_imbalance, grid_request(r.config->parallel),
+                                                        replicated);
+  sim.redistribute(r.exchange.get(), replicated);
   r.summary["mpi_ranks"] = parallel::world_size();
   r.summary["decomposition"] = r.exchange->decomposition().describe();
   if (root()) std::cout << fmt::format("split between {} MPI ranks: {}\n", parallel::world_size(), r.exchange->decomposition().describe());
@@ -184,13 +187,21 @@ int parallel_fresh_run(const CommonRunOptions& options, const std::string& packi
   r.threads = apply_threads(options);
   r.checkpoint_every_steps = checkpoint_every_steps;
   r.summary = provenance(config, r.threads);
+  // A distributed start: each rank holds only its part of the bed from the outset. From a packing
+  // file every rank reads the rows (about 120 B a pebble, no engine arrays) and keeps a contiguous
+  // block of them; a bed packed here comes back whole on rank 0 and stays there. The split then
+  // sends every pebble to its rank.
   dem::ParticleStore particles;
   if (!packing_path.empty()) {
-    particles = load_packing(packing_path, config);  // every rank reads the file
+    const auto packing = io::read_packing_csv(packing_path, io::packing_defaults(config));
+    r.packing_hash = io::packing_hash(packing);
+    const auto n = packing.size(), ranks = static_cast<std::size_t>(parallel::world_size());
+    const auto rank = static_cast<std::size_t>(parallel::world_rank());
+    io::add_to_store(packing, particles, n * rank / ranks, n * (rank + 1) / ranks);
     r.summary["packing_file"] = packing_path;
   } else {
-    // All ranks pack together (the bed split as the run will be); rank 0 gets it back whole,
-    // writes the packing's outputs and hands every rank the whole bed, as a packing file would.
+    // All ranks pack together (the bed split as the run will be); rank 0 gets it back whole and
+    // writes the packing's outputs.
     const auto split_packing = pack_split(config);
     scenario::ProgressReporter pack_progress("pack", options.quiet || !root());
     auto packed = scenario::pack_bed(config, pack_progress, &split_packing);
@@ -201,24 +212,29 @@ int parallel_fresh_run(const CommonRunOptions& options, const std::string& packi
       r.summary["packing_fraction_bulk"] = packed.packing_fraction_bulk;
       r.summary["packing_wall_time_s"] = packed.wall_time_s;
       particles = std::move(packed.particles);
+      r.packing_hash = io::packing_hash(particles);
     }
-    parallel::broadcast_store(particles);
   }
-  r.packing_hash = io::packing_hash(particles);
-  auto setup = scenario::make_compression(config, std::move(particles));
+  // The box, the time step and the skin from the whole bed, exactly (parallel/mpi_session).
+  const scenario::BedReduction reduce{parallel::all_max, parallel::all_sum};
+  auto setup = scenario::make_compression(config, std::move(particles), &reduce);
   r.setup = &setup;
   if (root()) std::cout << setup.timestep_description << "\n";
   r.summary["timestep_s"] = setup.simulation.settings().timestep_s;
   r.summary["timestep"] = setup.timestep_description;
-  r.summary["pebbles"] = setup.simulation.particles().size();
+  setup.simulation.reset_springs();  // the springs the evaluation on this rank's part advanced
+  split(r, false);
+  r.summary["pebbles"] = r.exchange->sum(static_cast<std::uint64_t>(setup.simulation.particles().size()));
+  // The forces of the start on the split bed (make_compression computed them on this rank's part
+  // alone): the serial run's first forces, bit for bit.
+  setup.simulation.recompute_forces();
   const bool vtu = config.output.vtu_snapshots > 0;
   if (root()) r.files = std::make_unique<io::CompressionFiles>(options.out_dir, vtu);
   r.observer = std::make_unique<parallel::ParallelCompressionFiles>(options.out_dir, vtu, r.files.get());
   scenario::ProgressReporter progress("run", options.quiet || !root());
-  // The programme starts on the whole bed (its first row and snapshot, the guards' first state),
-  // exactly as a serial run; then the bed is split.
+  // The programme starts on the split bed (its first row and snapshot, the guards' first state):
+  // every value it reads is reduced exactly over the ranks, as in the run.
   scenario::CompressionRun run(setup, config, *r.observer, progress);
-  split(r);
   const int status = drive(run, r);
   if (root() && status == 0) progress.finish(fmt::format("{} steps", run.state().iteration));
   return status;
@@ -266,7 +282,7 @@ int parallel_resumed_run(const CommonRunOptions& options, const std::string& pac
   r.observer = std::make_unique<parallel::ParallelCompressionFiles>(dir, vtu, r.files.get());
   scenario::ProgressReporter progress("run", options.quiet || !root());
   scenario::CompressionRun run(setup, config, *r.observer, progress, std::move(checkpoint.compression));
-  split(r);
+  split(r, true);
   const int status = drive(run, r);
   if (root() && status == 0) progress.finish(fmt::format("{} steps", run.state().iteration));
   return status;

@@ -110,6 +110,7 @@ void NeighborSearch::bin(const ParticleStore& s, const Domain& domain, double ce
     lo[1] = std::min(lo[1], s.y[i]), hi[1] = std::max(hi[1], s.y[i]);
     lo[2] = std::min(lo[2], s.z[i]), hi[2] = std::max(hi[2], s.z[i]);
   }
+  if (n == 0) lo[0] = lo[1] = lo[2] = hi[0] = hi[1] = hi[2] = 0.0;  // no pebble here (a rank before its share arrives)
   // A run that has blown up: min/max skip NaN (which would then index outside the grid) and an
   // infinite extent never fits the cell bound below (the loop would not end).
   for (std::size_t i = 0; i < n; ++i)

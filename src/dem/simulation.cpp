@@ -156,6 +156,13 @@ std::vector<Vec3> Simulation::wall_shear_loads() const {
   return sum_wall_shear_exactly(walls_, wall_contacts_, exchange_);
 }
 
+void Simulation::reset_springs() {
+  for (auto* v : {&pairs_.shear_x, &pairs_.shear_y, &pairs_.shear_z, &wall_contacts_.shear_x, &wall_contacts_.shear_y,
+                  &wall_contacts_.shear_z})
+    std::fill(v->begin(), v->end(), 0.0);
+  pending_history_.reset();
+}
+
 void Simulation::redistribute(SubdomainExchange* exchange, bool replicated) {
   exchange_ = exchange;
   rebuild_neighbors(true, replicated);

@@ -86,6 +86,10 @@ class Simulation {
   // kick uses them: after walls or pebbles were moved by hand. Advances the tangential springs by
   // one step's slip, as the force evaluation at construction does.
   void recompute_forces() { compute_forces(0.0); }
+  // Sets every tangential spring back to zero, as before the first force evaluation. A distributed
+  // start needs it: construction evaluated the forces on one rank's part of the bed (advancing the
+  // springs of the pairs inside it), and the evaluation after the split advances them once more.
+  void reset_springs();
   // Restores time and step count (checkpoint restart).
   void set_clock(double time, std::uint64_t steps) { time_ = time, steps_ = steps; }
 

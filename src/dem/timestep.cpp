@@ -21,6 +21,11 @@ double hertz_contact_duration(double m_star, double R_star, double E_star, doubl
   return 2.868 * std::pow(m_star * m_star / (R_star * E_star * E_star * impact_speed), 0.2);
 }
 
+void TimestepEstimate::choose() {
+  // LIGGGHTS' own limits at the default safety factor 0.2: 20 % of Rayleigh, 10 % of Hertz.
+  chosen_s = std::min(safety_factor * rayleigh_s, 0.5 * safety_factor * hertz_s);
+}
+
 std::string TimestepEstimate::describe() const {
   return fmt::format("time step {:.3g} s = min({:.2f} x Rayleigh {:.3g} s, {:.2f} x Hertz contact time {:.3g} s at 1 m/s)",
                      chosen_s, safety_factor, rayleigh_s, 0.5 * safety_factor, hertz_s);
@@ -43,8 +48,7 @@ TimestepEstimate estimate_timestep(const ParticleStore& s, const std::vector<Pla
                                                              1.0 / (s.elastic_compliance[i] + wall_compliance), impact_speed));
   }
   e.safety_factor = safety_factor;
-  // LIGGGHTS' own limits at the default safety factor 0.2: 20 % of Rayleigh, 10 % of Hertz.
-  e.chosen_s = std::min(safety_factor * e.rayleigh_s, 0.5 * safety_factor * e.hertz_s);
+  e.choose();
   return e;
 }
 

@@ -20,6 +20,8 @@ struct TimestepEstimate {
   double hertz_s = 0;  // Hertz contact duration of the stiffest contact at impact_speed
   double safety_factor = 0;
   double chosen_s = 0;
+  // chosen_s from the limits above (again after they were reduced over the ranks of a split start).
+  void choose();
   std::string describe() const;
 };
 

@@ -218,18 +218,23 @@ std::string hashed_config_text(const scenario::RunConfig& config) {
 
 std::uint64_t config_hash(const scenario::RunConfig& config) { return fnv1a(hashed_config_text(config)); }
 
-std::uint64_t packing_hash(const dem::ParticleStore& p) {
+namespace {
+// The packing's arrays in a fixed order: a store and the packing file it was read from (whose
+// columns the store takes unchanged) hash alike.
+template <class Pebbles>
+std::uint64_t hash_packing_arrays(const Pebbles& p, std::size_t n) {
   std::uint64_t h = fnv1a("packing");
-  const auto add = [&h](const auto& v, std::size_t n) {
-    h = fnv1a(std::string_view(reinterpret_cast<const char*>(v.data()), n * sizeof(v[0])), h);
-  };
-  const std::size_t n = p.size();
+  const auto add = [&h, n](const auto& v) { h = fnv1a(std::string_view(reinterpret_cast<const char*>(v.data()), n * sizeof(v[0])), h); };
   for (const auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.radius, &p.density,
                         &p.youngs_modulus, &p.poisson_ratio, &p.crush_energy})
-    add(*v, n);
-  add(p.id, n);
+    add(*v);
+  add(p.id);
   return h;
 }
+}  // namespace
+
+std::uint64_t packing_hash(const dem::ParticleStore& p) { return hash_packing_arrays(p, p.size()); }
+std::uint64_t packing_hash(const Packing& p) { return hash_packing_arrays(p, p.size()); }
 
 std::string encode_checkpoint(const Checkpoint& checkpoint) {
   Checkpoint& c = const_cast<Checkpoint&>(checkpoint);  // the writer only reads

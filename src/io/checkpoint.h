@@ -17,6 +17,7 @@
 
 #include "analysis/bed_sample.h"
 #include "dem/simulation_state.h"
+#include "io/packing_csv.h"
 #include "scenario/compression.h"
 #include "scenario/config.h"
 
@@ -43,6 +44,9 @@ std::string hashed_config_text(const scenario::RunConfig& config);
 std::uint64_t config_hash(const scenario::RunConfig& config);
 // FNV-1a of the packing a run started from: geometry, properties and velocities of every pebble.
 std::uint64_t packing_hash(const dem::ParticleStore& particles);
+// The same from the rows of a packing file, without making a store of them (equal to the hash of
+// the store add_to_store makes from them).
+std::uint64_t packing_hash(const Packing& packing);
 std::uint64_t fnv1a(std::string_view bytes, std::uint64_t seed = 14695981039346656037ull);
 
 std::string encode_checkpoint(const Checkpoint& checkpoint);

@@ -369,10 +369,13 @@ Packing parse_packing_csv(std::string_view text, std::string source, const Packi
   return parser.finish();
 }
 
-void add_to_store(const Packing& packing, dem::ParticleStore& store) {
+void add_to_store(const Packing& packing, dem::ParticleStore& store) { add_to_store(packing, store, 0, packing.size()); }
+
+void add_to_store(const Packing& packing, dem::ParticleStore& store, std::size_t begin, std::size_t end) {
   if (store.extended_size() != store.size()) throw std::logic_error("add_to_store: the store already has ghosts");
-  store.reserve(store.size() + packing.size());
-  for (std::size_t k = 0; k < packing.size(); ++k) {
+  end = std::min(end, packing.size());
+  store.reserve(store.size() + (end > begin ? end - begin : 0));
+  for (std::size_t k = begin; k < end; ++k) {
     const std::size_t i = store.add({packing.x[k], packing.y[k], packing.z[k]}, packing.radius[k], packing.density[k],
                                     packing.youngs_modulus[k], packing.poisson_ratio[k], packing.crush_energy[k]);
     store.id[i] = packing.id[k];

@@ -60,5 +60,7 @@ Packing parse_packing_csv(std::string_view text, std::string source, const Packi
 
 // Appends the pebbles to a store (before it has ghosts), keeping their ids and velocities.
 void add_to_store(const Packing& packing, dem::ParticleStore& store);
+// Rows [begin, end) only (a rank's block of the rows in a distributed start).
+void add_to_store(const Packing& packing, dem::ParticleStore& store, std::size_t begin, std::size_t end);
 
 }  // namespace pebbledem::io

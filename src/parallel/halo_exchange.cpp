@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "dem/neighbor_search.h"
+#include "parallel/mpi_session.h"
 #include "parallel/pebble_records.h"
 
 namespace pebbledem::parallel {
@@ -87,6 +88,7 @@ struct HaloExchange::Impl {
   std::vector<double> out[2], in[2];   // message buffers, reused
   std::vector<int> destination_of_id;  // migration scratch, by id
   double pending_max = 0;               // begin_max .. end_max
+  bool cuts_just_placed = false;        // by the constructor: the first migrate does not rebalance
   MPI_Request pending = MPI_REQUEST_NULL;
   ExchangeStatistics stats;
 
@@ -95,7 +97,7 @@ struct HaloExchange::Impl {
 };
 
 HaloExchange::HaloExchange(const dem::ParticleStore& particles, const dem::Domain& box, double halo_width, double max_imbalance,
-                           const GridRequest& request)
+                           const GridRequest& request, bool replicated)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   MPI_Comm_dup(MPI_COMM_WORLD, &m.comm);
@@ -103,21 +105,32 @@ HaloExchange::HaloExchange(const dem::ParticleStore& particles, const dem::Domai
   MPI_Comm_size(m.comm, &m.size);
   m.halo_width = halo_width;
   m.max_imbalance = max_imbalance;
-  std::array<double, 3> lo{}, hi{};
+  // The bed's own extent along the non-periodic axes (the box of a compression reaches far above
+  // the bed along z), over all ranks when each holds part of the bed: -min and max per axis.
+  double extent[6];
   for (int a = 0; a < 3; ++a) {
     const auto& c = coordinate(particles, a);
+    const auto end = c.begin() + static_cast<std::ptrdiff_t>(particles.size());
+    extent[2 * a] = particles.size() ? -*std::min_element(c.begin(), end) : -std::numeric_limits<double>::infinity();
+    extent[2 * a + 1] = particles.size() ? *std::max_element(c.begin(), end) : -std::numeric_limits<double>::infinity();
+  }
+  double ids = 0;
+  for (auto id : particles.id) ids = std::max(ids, static_cast<double>(id) + 1.0);
+  if (!replicated) {
+    MPI_Allreduce(MPI_IN_PLACE, extent, 6, MPI_DOUBLE, MPI_MAX, m.comm);
+    MPI_Allreduce(MPI_IN_PLACE, &ids, 1, MPI_DOUBLE, MPI_MAX, m.comm);
+  }
+  m.id_bound = static_cast<std::size_t>(ids);
+  std::array<double, 3> lo{}, hi{};
+  for (int a = 0; a < 3; ++a) {
     const auto ua = static_cast<std::size_t>(a);
     lo[ua] = box.lo[ua], hi[ua] = box.hi[ua];
     m.d.periodic[ua] = box.periodic[ua], m.d.box_lo[ua] = box.lo[ua], m.d.box_hi[ua] = box.hi[ua];
-    if (!c.empty() && !box.periodic[ua]) {
-      // The bed's own extent: the box of a compression reaches far above the bed along z.
-      const auto [mn, mx] = std::minmax_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(particles.size()));
-      lo[ua] = *mn, hi[ua] = *mx;
-    }
+    if (!box.periodic[ua] && std::isfinite(extent[2 * a])) lo[ua] = -extent[2 * a], hi[ua] = extent[2 * a + 1];
   }
-  for (auto id : particles.id) m.id_bound = std::max<std::size_t>(m.id_bound, id + 1u);
   m.d.grid = choose_grid(m.size, box, lo, hi, halo_width, request);
-  m.place_cuts(particles, true);
+  m.place_cuts(particles, replicated);
+  m.cuts_just_placed = true;
 }
 
 HaloExchange::~HaloExchange() {
@@ -172,7 +185,8 @@ void HaloExchange::migrate(dem::ParticleStore& s, dem::HistorySnapshot& history,
   std::vector<double>* x0 = reference ? reference->x0 : nullptr;
   std::vector<double>* y0 = reference ? reference->y0 : nullptr;
   std::vector<double>* z0 = reference ? reference->z0 : nullptr;
-  if (!replicated) m.maybe_rebalance(s);
+  if (!replicated && !m.cuts_just_placed) m.maybe_rebalance(s);
+  m.cuts_just_placed = false;
   const std::size_t n = s.size();
   std::vector<int> destination(n);
   for (std::size_t i = 0; i < n; ++i) destination[i] = m.d.owner_of(s.x[i], s.y[i], s.z[i]);
@@ -409,24 +423,7 @@ std::uint64_t HaloExchange::sum(std::uint64_t value) {
 void HaloExchange::sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   const double start = MPI_Wtime();
-  constexpr auto W = static_cast<std::size_t>(ExactSum::kWords);
-  thread_local std::vector<std::int64_t> words;
-  thread_local std::vector<double> overflow;
-  words.resize(sums.size() * W + counts.size());
-  overflow.resize(sums.size());
-  for (std::size_t k = 0; k < sums.size(); ++k) {
-    sums[k].to_words(std::span<std::int64_t, ExactSum::kWords>(words.data() + k * W, W));
-    overflow[k] = sums[k].overflow();
-  }
-  for (std::size_t k = 0; k < counts.size(); ++k) words[sums.size() * W + k] = static_cast<std::int64_t>(counts[k]);
-  MPI_Allreduce(MPI_IN_PLACE, words.data(), static_cast<int>(words.size()), MPI_INT64_T, MPI_SUM, impl_->comm);
-  // Terms out of the exact range (a run blowing up) are rare: their plain sums only when there are some.
-  bool any_overflow = false;
-  for (std::size_t k = 0; k < sums.size(); ++k) any_overflow = any_overflow || words[k * W + W - 1] != 0;
-  if (any_overflow) MPI_Allreduce(MPI_IN_PLACE, overflow.data(), static_cast<int>(overflow.size()), MPI_DOUBLE, MPI_SUM, impl_->comm);
-  for (std::size_t k = 0; k < sums.size(); ++k)
-    sums[k].from_words(std::span<const std::int64_t, ExactSum::kWords>(words.data() + k * W, W), overflow[k]);
-  for (std::size_t k = 0; k < counts.size(); ++k) counts[k] = static_cast<std::uint64_t>(words[sums.size() * W + k]);
+  all_sum(sums, counts);  // parallel/mpi_session: the words of each accumulator added as integers
   const double took = MPI_Wtime() - start;
   impl_->stats.reduction_seconds += took;
   impl_->stats.fastest_sum_seconds = std::min(impl_->stats.fastest_sum_seconds, took);
@@ -457,7 +454,7 @@ struct HaloExchange::Impl {
   double pending_max = 0;
 };
 
-HaloExchange::HaloExchange(const dem::ParticleStore&, const dem::Domain&, double, double, const GridRequest&) {
+HaloExchange::HaloExchange(const dem::ParticleStore&, const dem::Domain&, double, double, const GridRequest&, bool) {
   throw InputError("this pebbledem was built without MPI (cmake -DPEBBLEDEM_MPI=ON): it cannot split a bed between ranks");
 }
 HaloExchange::~HaloExchange() = default;

@@ -36,13 +36,16 @@ struct ExchangeStatistics {
 
 class HaloExchange final : public dem::SubdomainExchange {
  public:
-  // Collective over MPI_COMM_WORLD. Every rank holds the whole bed in `particles` (a fresh start or
-  // a gathered checkpoint): the grid (decomposition.h: choose_grid, within `request`) and the first
-  // boundaries (pebble-count quantiles) come from it, identically on every rank. halo_width: the
-  // neighbour cutoff plus the skin, 2 max radius + skin [m]. A split periodic axis keeps the box's
-  // length: the run must not rescale it (Simulation::rescale_periodic_axis refuses).
+  // Collective over MPI_COMM_WORLD. With `replicated`, every rank holds the whole bed in
+  // `particles` (a gathered checkpoint); without, each holds some part of it (a distributed start:
+  // a block of the packing's rows, or all of it on rank 0 and none elsewhere), and the first
+  // migrate() sends every pebble to its rank. The grid (decomposition.h: choose_grid, within
+  // `request`) and the first boundaries (pebble-count quantiles) come from the whole bed either
+  // way, identically on every rank. halo_width: the neighbour cutoff plus the skin,
+  // 2 max radius + skin [m], the same on every rank. A split periodic axis keeps the box's length:
+  // the run must not rescale it (Simulation::rescale_periodic_axis refuses).
   HaloExchange(const dem::ParticleStore& particles, const dem::Domain& box, double halo_width, double max_imbalance,
-               const GridRequest& request = {});
+               const GridRequest& request = {}, bool replicated = true);
   ~HaloExchange() override;
 
   int rank() const override;

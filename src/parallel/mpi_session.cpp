@@ -82,6 +82,33 @@ double broadcast_from_root(double value) {
   return value;
 }
 
+double all_max(double value) {
+  if (world_size() > 1) MPI_Allreduce(MPI_IN_PLACE, &value, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  return value;
+}
+
+void all_sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) {
+  if (world_size() < 2) return;
+  constexpr auto W = static_cast<std::size_t>(ExactSum::kWords);
+  thread_local std::vector<std::int64_t> words;
+  thread_local std::vector<double> overflow;
+  words.resize(sums.size() * W + counts.size());
+  overflow.resize(sums.size());
+  for (std::size_t k = 0; k < sums.size(); ++k) {
+    sums[k].to_words(std::span<std::int64_t, ExactSum::kWords>(words.data() + k * W, W));
+    overflow[k] = sums[k].overflow();
+  }
+  for (std::size_t k = 0; k < counts.size(); ++k) words[sums.size() * W + k] = static_cast<std::int64_t>(counts[k]);
+  MPI_Allreduce(MPI_IN_PLACE, words.data(), static_cast<int>(words.size()), MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
+  // Terms out of the exact range (a run blowing up) are rare: their plain sums only when there are some.
+  bool any_overflow = false;
+  for (std::size_t k = 0; k < sums.size(); ++k) any_overflow = any_overflow || words[k * W + W - 1] != 0;
+  if (any_overflow) MPI_Allreduce(MPI_IN_PLACE, overflow.data(), static_cast<int>(overflow.size()), MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  for (std::size_t k = 0; k < sums.size(); ++k)
+    sums[k].from_words(std::span<const std::int64_t, ExactSum::kWords>(words.data() + k * W, W), overflow[k]);
+  for (std::size_t k = 0; k < counts.size(); ++k) counts[k] = static_cast<std::uint64_t>(words[sums.size() * W + k]);
+}
+
 std::vector<double> all_gather(double value) {
   std::vector<double> all(static_cast<std::size_t>(world_size()), value);
   if (running()) MPI_Allgather(&value, 1, MPI_DOUBLE, all.data(), 1, MPI_DOUBLE, MPI_COMM_WORLD);
@@ -122,6 +149,8 @@ void abort_all(int exit_code) { std::exit(exit_code); }
 void barrier() {}
 double broadcast_from_root(double value) { return value; }
 std::vector<double> all_gather(double value) { return {value}; }
+double all_max(double value) { return value; }
+void all_sum(std::span<ExactSum>, std::span<std::uint64_t>) {}
 void on_root_then_share(const std::function<void()>& action) { action(); }
 
 #endif

@@ -4,9 +4,13 @@
 // when started on its own. Built without MPI (PEBBLEDEM_MPI off) every function gives a one-rank
 // run's answer (rank 0 of 1, a barrier does nothing, a broadcast or gather returns its own value,
 // abort_all exits), so callers need no #ifdef.
+#include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
+
+#include "common/exact_sum.h"
 
 namespace pebbledem::parallel {
 
@@ -38,6 +42,11 @@ void barrier();
 std::vector<double> all_gather(double value);
 // Rank 0's value on every rank.
 double broadcast_from_root(double value);
+// The largest value over all ranks, on every rank.
+double all_max(double value);
+// Exact accumulators and counters summed elementwise over all ranks in place (the words of each
+// ExactSum are added as integers: the result does not depend on the rank count or order).
+void all_sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts);
 // Runs `action` on rank 0 only; an exception it throws is thrown on every rank (an InputError as
 // an InputError, anything else as a std::runtime_error with the same message), so that all ranks
 // stop together after an error that only rank 0 could see (a results folder that exists).

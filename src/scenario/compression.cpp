@@ -17,9 +17,10 @@
 
 namespace pebbledem::scenario {
 
-CompressionSetup make_compression(const RunConfig& config, dem::ParticleStore particles) {
+CompressionSetup make_compression(const RunConfig& config, dem::ParticleStore particles, const BedReduction* reduce) {
   double top = 0;
   for (std::size_t i = 0; i < particles.size(); ++i) top = std::max(top, particles.z[i] + particles.radius[i]);
+  if (reduce) top = reduce->max(top);
   BedBox box = make_bed_box(config, top, config.bed.half_width_y_m, config.load.mode != LoadMode::none);
   dem::SimulationSettings settings;
   settings.forces.friction = config.contact.friction;
@@ -27,11 +28,18 @@ CompressionSetup make_compression(const RunConfig& config, dem::ParticleStore pa
   settings.forces.limit_force = config.contact.limit_force;
   settings.forces.rolling_friction = config.contact.rolling_friction;
   settings.forces.gravity_z = -config.time.gravity_m_s2;
-  const auto estimate = dem::estimate_timestep(particles, box.walls, config.time.safety_factor, 1.0);
+  auto estimate = dem::estimate_timestep(particles, box.walls, config.time.safety_factor, 1.0);
+  if (reduce) {
+    estimate.rayleigh_s = -reduce->max(-estimate.rayleigh_s), estimate.hertz_s = -reduce->max(-estimate.hertz_s);
+    estimate.choose();
+  }
   settings.timestep_s = config.time.timestep_s > 0 ? config.time.timestep_s : estimate.chosen_s;
-  double mean_radius = 0;
-  for (double r : particles.radius) mean_radius += r;
-  mean_radius /= static_cast<double>(std::max<std::size_t>(1, particles.size()));
+  // The mean radius exactly (the same bits whatever the split of the bed between ranks).
+  ExactSum radii[1];
+  std::uint64_t count[1] = {particles.size()};
+  for (double r : particles.radius) radii[0].add(r);
+  if (reduce) reduce->sum(radii, count);
+  const double mean_radius = radii[0].value() / static_cast<double>(std::max<std::uint64_t>(1, count[0]));
   settings.skin_m = config.time.skin_fraction * mean_radius;
   std::string description = config.time.timestep_s > 0 ? fmt::format("time step {:.3g} s (set by the user)", settings.timestep_s)
                                                        : estimate.describe();
@@ -56,12 +64,16 @@ CompressionRun::CompressionRun(CompressionSetup& setup, const RunConfig& config,
   const LoadConfig& load = config.load;
   CompressionState& st = state_;
   const auto& p = sim_.particles();
-  const std::size_t n = p.size();
   st.start_steps = sim_.step_count();
-  st.initial_pebbles = n;
-  for (std::size_t i = 0; i < n; ++i) st.mean_diameter_m += 2.0 * p.radius[i], st.mean_density_kg_m3 += p.density[i];
-  st.mean_diameter_m /= static_cast<double>(std::max<std::size_t>(1, n));
-  st.mean_density_kg_m3 /= static_cast<double>(std::max<std::size_t>(1, n));
+  // Over the whole bed, exactly: a split run's ranks each hold their part (a distributed start).
+  ExactSum sums[2];
+  std::uint64_t count[1] = {p.size()};
+  for (std::size_t i = 0; i < p.size(); ++i) sums[0].add(2.0 * p.radius[i]), sums[1].add(p.density[i]);
+  if (auto* exchange = sim_.exchange()) exchange->sum(sums, count);
+  const double n = static_cast<double>(std::max<std::uint64_t>(1, count[0]));
+  st.initial_pebbles = count[0];
+  st.mean_diameter_m = sums[0].value() / n;
+  st.mean_density_kg_m3 = sums[1].value() / n;
   const dem::PlaneWall* platen = frame_.platen >= 0 ? &sim_.walls()[frame_.platen] : nullptr;
   st.bottom_m = frame_.bottom >= 0 ? sim_.walls()[frame_.bottom].offset : 0.0;
   st.height_at_contact_m = platen ? platen_z(*platen) - st.bottom_m : 0.0;

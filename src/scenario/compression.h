@@ -6,10 +6,12 @@
 // contact. Results stream to an observer (the CLI writes files; tests inspect numbers).
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "analysis/bed_sample.h"
+#include "common/exact_sum.h"
 #include "dem/simulation.h"
 #include "dem/simulation_state.h"
 #include "scenario/config.h"
@@ -73,8 +75,18 @@ struct CompressionSetup {
   std::string timestep_description;
 };
 
+// Reductions over the ranks of a split run whose ranks each hold only part of the bed when it is
+// set up (the distributed start of cli/parallel_run.cpp; scenario stays free of MPI).
+struct BedReduction {
+  std::function<double(double)> max;                                                // largest over ranks
+  std::function<void(std::span<ExactSum>, std::span<std::uint64_t>)> sum;           // elementwise, in place
+};
+
 // The bed box around a packing, the platen placed on the highest pebble, friction and gravity on.
-CompressionSetup make_compression(const RunConfig& config, dem::ParticleStore particles);
+// With `reduce`, `particles` is this rank's part of the bed: the box, the time step and the skin
+// come from the whole bed all the same (the Simulation's first forces are then this part's alone:
+// split it and recompute them before stepping).
+CompressionSetup make_compression(const RunConfig& config, dem::ParticleStore particles, const BedReduction* reduce = nullptr);
 
 // Everything the loading programme keeps from one step to the next, as plain data, so that a
 // checkpoint (io/checkpoint.h) can store it beside the simulation's state.

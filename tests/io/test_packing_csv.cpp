@@ -11,6 +11,7 @@
 
 #include "common/error.h"
 #include "dem/particles.h"
+#include "io/checkpoint.h"
 #include "io/line_reader.h"
 #include "io/packing_csv.h"
 #include "io/table_reader.h"
@@ -68,6 +69,27 @@ dem::ParticleStore awkward_store() {
 }
 
 }  // namespace
+
+// A distributed start (cli/parallel_run.cpp): each rank makes a store of its block of the rows,
+// and the packing's hash (which a checkpoint keeps to refuse a resume from another packing) comes
+// from the rows without a store of the whole bed.
+TEST(PackingCsv, RowBlocksMakeTheWholeStoreAndTheRowsHashLikeIt) {
+  const auto dir = scratch("packing_blocks");
+  io::write_packing_csv(dir / "packing.csv", awkward_store());
+  io::Packing p = io::read_packing_csv(dir / "packing.csv", io::PackingDefaults{});
+  dem::ParticleStore whole, first, rest;
+  io::add_to_store(p, whole);
+  io::add_to_store(p, first, 0, 1);
+  io::add_to_store(p, rest, 1, 99);  // clamped to the rows there are
+  ASSERT_EQ(first.size(), 1u);
+  ASSERT_EQ(rest.size(), 2u);
+  EXPECT_EQ(first.id[0], whole.id[0]);
+  EXPECT_EQ(rest.id[1], whole.id[2]);
+  expect_bits(rest.x, {whole.x[1], whole.x[2]}, "x");
+  EXPECT_EQ(io::packing_hash(p), io::packing_hash(whole));
+  p.crush_energy[2] = std::nextafter(p.crush_energy[2], INFINITY);
+  EXPECT_NE(io::packing_hash(p), io::packing_hash(whole)) << "the hash ignores a column";
+}
 
 TEST(PackingCsv, WriteReadRoundTripIsBitExact) {
   const auto dir = scratch("packing_roundtrip");

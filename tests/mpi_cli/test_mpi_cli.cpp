@@ -1,5 +1,6 @@
-// `mpirun -np 2 pebbledem run` end to end (docs/validation.md, cases M4-M5): the shipped 300-pebble
-// bed loaded to 1 MPa and back. Tolerance: none. stress_strain.csv (the whole stress-strain
+// `mpirun -np 2 pebbledem run` end to end (docs/validation.md, cases M4-M8): the shipped 300-pebble
+// bed loaded to 1 MPa and back. A fresh run starts distributed: each rank makes a store of its
+// block of the packing's rows only, and the split sends every pebble to its rank. Tolerance: none. stress_strain.csv (the whole stress-strain
 // curve), contacts_at_peak.csv and particles.csv of the 2-rank run must be the serial run's bytes,
 // and so must those of runs interrupted on one rank count and resumed on the other. A split that
 // perturbed a single force in its last bit would change the curve's printed digits within the
@@ -161,25 +162,33 @@ TEST_F(MpiCli, SplittingThePeriodicAxisWritesTheSerialRunsOutputs) {
   EXPECT_NE(summary.find("1 x 2 x 1 sub-domains"), std::string::npos) << summary;
 }
 
-// `mpirun -np 2 pebbledem pack` (case M8): the compaction packing of a 300-pebble bed (random
-// insertion, y shrinking, relaxation under the lid, settling under gravity: 216,942 steps) split
-// between the ranks along x or z, every lid and kinetic-energy decision on exactly reduced values.
-// packing.csv must be the serial packing's bytes; a grid that splits the shrinking y is refused.
-TEST_F(MpiCli, PackingOnTwoRanksWritesTheSerialPacking) {
-  std::ofstream(scratch_ / "pack.toml") << "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.675\nhalf_width_y_mm = 1.256\n";
-  const auto pack_args = [&](const std::string& out, const std::string& config) {
-    return std::vector<std::string>{"pack", (scratch_ / config).string(), "--out", (scratch_ / out).string(), "--quiet"};
+// `mpirun -np 2 pebbledem pack` and `mpirun -np 2 pebbledem run` without a packing (case M8): the
+// compaction packing of a 300-pebble bed (random insertion, y shrinking, relaxation under the lid,
+// settling under gravity: 216,942 steps) split between the ranks along x or z, every lid and
+// kinetic-energy decision on exactly reduced values; the run then starts from the bed gathered on
+// rank 0 alone, which the split scatters (the distributed start with one rank holding all of it).
+// packing.csv and the run's outputs must be the serial ones' bytes; a grid that splits the
+// shrinking y is refused.
+TEST_F(MpiCli, PackingOnTwoRanksWritesTheSerialPackingAndRun) {
+  std::ofstream(scratch_ / "pack.toml") << "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.675\nhalf_width_y_mm = 1.256\n"
+                                        << "[load]\nmax_stress_MPa = 1\nplaten_velocity_m_s = 0.25\n[output]\nstress_rows = 60\n";
+  const auto command = [&](const char* verb, const std::string& out, const std::string& config) {
+    return std::vector<std::string>{verb, (scratch_ / config).string(), "--out", (scratch_ / out).string(), "--quiet"};
   };
-  ASSERT_EQ(run(1, pack_args("pack1", "pack.toml"), scratch_ / "pack1.log"), 0) << slurp(scratch_ / "pack1.log");
-  ASSERT_EQ(run(2, pack_args("pack2", "pack.toml"), scratch_ / "pack2.log"), 0) << slurp(scratch_ / "pack2.log");
-  const std::string serial = slurp(scratch_ / "pack1" / "packing.csv");
+  ASSERT_EQ(run(1, command("run", "packrun1", "pack.toml"), scratch_ / "packrun1.log"), 0) << slurp(scratch_ / "packrun1.log");
+  ASSERT_EQ(run(2, command("pack", "pack2", "pack.toml"), scratch_ / "pack2.log"), 0) << slurp(scratch_ / "pack2.log");
+  ASSERT_EQ(run(2, command("run", "packrun2", "pack.toml"), scratch_ / "packrun2.log"), 0) << slurp(scratch_ / "packrun2.log");
+  const std::string serial = slurp(scratch_ / "packrun1" / "packing.csv");
   EXPECT_GT(serial.size(), 10000u);
   EXPECT_TRUE(slurp(scratch_ / "pack2" / "packing.csv") == serial) << "the 2-rank packing differs from the serial one";
+  EXPECT_TRUE(slurp(scratch_ / "packrun2" / "packing.csv") == serial) << "the 2-rank run's packing differs";
+  for (const char* name : {"stress_strain.csv", "contacts_at_peak.csv", "particles.csv"})
+    EXPECT_TRUE(slurp(scratch_ / "packrun2" / name) == slurp(scratch_ / "packrun1" / name)) << name << " differs from the serial run's";
   const std::string summary = slurp(scratch_ / "pack2" / "packing_summary.json");
   EXPECT_NE(summary.find("\"mpi_ranks\": 2"), std::string::npos);
   EXPECT_NE(summary.find("sub-domains, "), std::string::npos) << "no split recorded: " << summary;
   std::ofstream(scratch_ / "pack_y.toml") << slurp(scratch_ / "pack.toml") << "[parallel]\ngrid_y = 2\n";
-  EXPECT_EQ(run(2, pack_args("pack_y", "pack_y.toml"), scratch_ / "pack_y.log"), 2);
+  EXPECT_EQ(run(2, command("pack", "pack_y", "pack_y.toml"), scratch_ / "pack_y.log"), 2);
   EXPECT_NE(slurp(scratch_ / "pack_y.log").find("[parallel] grid_y = 2"), std::string::npos) << slurp(scratch_ / "pack_y.log");
 }
 
