@@ -140,8 +140,10 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
   const std::uint64_t halo = r.exchange->sum(stats.halo_copies);
   dem::SimulationState local;
   run.simulation().save_state(local);
+  const auto peak_rss = parallel::all_gather(peak_rss_bytes());  // before the gather adds the whole bed on rank 0
   dem::SimulationState whole = parallel::gather_state(local);
   if (!root()) return 0;
+  r.summary["rank_peak_rss_bytes"] = peak_rss;
   const dem::Simulation gathered(std::move(whole));
   double height = 0, total = 0, bulk = 0;
   scenario::measure_packing(gathered.particles(), r.setup->frame.area_m2, height, total, bulk);

@@ -20,6 +20,7 @@
 #include "common/error.h"
 #include "io/atomic_file.h"
 #include "io/config_reader.h"
+#include "io/packing_csv.h"
 #include "parallel/halo_exchange.h"
 #include "parallel/mpi_session.h"
 #include "parallel/state_transfer.h"
@@ -35,6 +36,7 @@ struct ScaleOptions {
   std::string json_path;
   std::string tile = "1,1";
   std::string grid;  // "X,Y,Z" sub-domains per axis (0 = chosen); empty: the config's [parallel]
+  std::string write_packing;  // write the (tiled) bed as a packing file and stop
   double platen_z_m = 0;
   std::uint64_t steps = 500;
   std::uint64_t warmup = 50;
@@ -64,6 +66,11 @@ int scale_command() {
   config.bed.half_width_x_m *= nx;
   config.bed.half_width_y_m *= ny;
   const std::size_t pebbles = packing.size();
+  if (!options.write_packing.empty()) {  // the widened bed as a file (a `run --packing` of it)
+    if (root) io::write_packing_csv(options.write_packing, packing);
+    if (root) std::cerr << fmt::format("scale: wrote {} pebbles ({} x {} tiles) to {}\n", pebbles, nx, ny, options.write_packing);
+    return 0;
+  }
   auto setup = scenario::make_compression(config, std::move(packing));
   dem::Simulation& sim = setup.simulation;
   dem::PlaneWall& platen = sim.walls()[static_cast<std::size_t>(setup.frame.platen)];
@@ -199,6 +206,8 @@ const CommandRegistration registration{
        command.add_option("--repeats", options.repeats, "Timed repeats (the median is reported)")->capture_default_str()->check(CLI::Range(1, 100));
        command.add_option("--threads", options.threads, "OpenMP threads per rank (default: OMP_NUM_THREADS)")->check(CLI::Range(1, 1024));
        command.add_option("--json", options.json_path, "Also write the figures as JSON");
+       command.add_option("--write-packing", options.write_packing,
+                          "Write the (tiled) bed as a packing CSV and stop (a bed for `run --packing`)");
        return scale_command;
      },
      "MPI scale-out benchmark: a packed (optionally tiled) bed compressed for N steps on the ranks mpirun started"}};
