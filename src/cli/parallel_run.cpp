@@ -273,9 +273,16 @@ int parallel_resumed_run(const CommonRunOptions& options, const std::string& pac
     std::cout << fmt::format("resuming {} at step {} (simulated time {:.6g} s, {}, {} rows written) on {} MPI ranks\n", dir.string(),
                              checkpoint.simulation.steps, checkpoint.simulation.time, programme.phase, programme.result.samples,
                              parallel::world_size());
-  // Every rank holds the whole saved bed (a serial state, or one gathered from any number of ranks).
-  scenario::CompressionSetup setup{dem::Simulation(std::move(checkpoint.simulation)), checkpoint.frame,
-                                   checkpoint.timestep_description};
+  // Every rank read the whole saved bed (a serial run's state, or one gathered from any number of
+  // ranks) and makes a Simulation of a block of it, without lists; the split sends every pebble to
+  // its rank. A state saved right after pebbles were removed (its rebuild reference still the old
+  // size) becomes the whole bed on every rank instead, which then keeps its part.
+  const bool distributed = dem::make_list_free(checkpoint.simulation);
+  scenario::CompressionSetup setup{
+      distributed ? dem::Simulation(parallel::block_of_state(std::move(checkpoint.simulation), parallel::world_rank(),
+                                                             parallel::world_size()))
+                  : dem::Simulation(std::move(checkpoint.simulation)),
+      checkpoint.frame, checkpoint.timestep_description};
   r.setup = &setup;
   const bool vtu = config.output.vtu_snapshots > 0;
   parallel::on_root_then_share([&] {
@@ -284,7 +291,7 @@ int parallel_resumed_run(const CommonRunOptions& options, const std::string& pac
   r.observer = std::make_unique<parallel::ParallelCompressionFiles>(dir, vtu, r.files.get());
   scenario::ProgressReporter progress("run", options.quiet || !root());
   scenario::CompressionRun run(setup, config, *r.observer, progress, std::move(checkpoint.compression));
-  split(r, true);
+  split(r, !distributed);
   const int status = drive(run, r);
   if (root() && status == 0) progress.finish(fmt::format("{} steps", run.state().iteration));
   return status;

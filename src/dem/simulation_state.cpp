@@ -43,6 +43,22 @@ bool is_list_free(const SimulationState& s) {
          s.particles.extended_size() == n && s.x0.size() == n && s.y0.size() == n && s.z0.size() == n;
 }
 
+bool make_list_free(SimulationState& s) {
+  if (is_list_free(s)) return true;
+  const std::size_t n = s.particles.size();
+  if (s.x0.size() != n || s.y0.size() != n || s.z0.size() != n) return false;
+  // Checkpoints do not store ghost ids (the restoring constructor derives them): the snapshot
+  // names a pair's ghost partner by its owner's id.
+  if (s.particles.ghost_id.size() != s.particles.extended_size() - n) s.particles.derive_ghost_ids();
+  if (!s.pending_history) s.pending_history = take_history_snapshot(s.particles, s.pairs, s.wall_contacts);
+  s.particles.clear_ghosts();
+  s.pairs = PairContacts{};
+  s.wall_contacts = WallContacts{};
+  s.ghost_offsets.clear();
+  s.force_rebuild = true;
+  return true;
+}
+
 // Copy-assignment member by member, so that a state kept in memory (the numerical guards' last
 // good state) reuses its vectors' capacity instead of allocating at every save.
 void Simulation::save_state(SimulationState& s) const {

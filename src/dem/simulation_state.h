@@ -47,6 +47,12 @@ inline SimulationState save_state(const Simulation& sim) {
 // wrapping periodic positions or resetting the reference, so the run goes on bit for bit. (After
 // remove_particles the reference still has the old size: that state takes a full rebuild.)
 bool is_list_free(const SimulationState& state);
+// Makes a state with lists (a serial run's checkpoint) list-free: the touching contacts' springs
+// become the pending history (or the pending history stays, after a removal), lists and ghosts
+// go. A Simulation made from it rebuilds the same lists with the same springs, as one made from
+// the state itself does at its next rebuild. False (nothing changed) when the rebuild reference
+// does not match the pebbles (a state saved right after pebbles were removed).
+bool make_list_free(SimulationState& state);
 
 // Checks that a state (read from a file) can be stepped without reading out of bounds, looping
 // or allocating without bound: array sizes agree, every index points inside its array, CSR

@@ -5,6 +5,7 @@
 #include <thread>
 #include <cstring>
 #include <numeric>
+#include <stdexcept>
 
 #include "dem/neighbor_search.h"
 #include "parallel/pebble_records.h"
@@ -64,6 +65,39 @@ int my_rank() {
 }
 
 }  // namespace
+
+dem::SimulationState block_of_state(dem::SimulationState whole, int rank, int ranks) {
+  if (!dem::is_list_free(whole)) throw std::logic_error("block_of_state: the state has lists");
+  const std::size_t n = whole.particles.size(), r = static_cast<std::size_t>(rank), p = static_cast<std::size_t>(ranks);
+  const std::size_t begin = n * r / p, end = n * (r + 1) / p;
+  std::vector<std::uint32_t> keep(end - begin);
+  std::iota(keep.begin(), keep.end(), static_cast<std::uint32_t>(begin));
+  std::size_t id_bound = 0;
+  for (auto id : whole.particles.id) id_bound = std::max<std::size_t>(id_bound, id + 1u);
+  std::vector<std::uint8_t> in_block(id_bound, 0);
+  for (auto k : keep) in_block[whole.particles.id[k]] = 1;
+  whole.particles.permute(keep);
+  for (auto* v : {&whole.x0, &whole.y0, &whole.z0}) {
+    std::vector<double> kept(v->begin() + static_cast<std::ptrdiff_t>(begin), v->begin() + static_cast<std::ptrdiff_t>(end));
+    v->swap(kept);
+  }
+  // Every entry that names a pebble of the block goes with it (migration passes it on with the
+  // pebble, so every rank ends with every entry of its pebbles).
+  HistoryEntries all, mine;
+  append_entries(*whole.pending_history, all);
+  const auto named = [&](double id) { const auto k = static_cast<std::size_t>(id); return k < id_bound && in_block[k]; };
+  for (std::size_t e = 0; e < all.pairs.size(); e += kHistoryRecord)
+    if (named(all.pairs[e]) || named(all.pairs[e + 1]))
+      mine.pairs.insert(mine.pairs.end(), all.pairs.begin() + static_cast<std::ptrdiff_t>(e),
+                        all.pairs.begin() + static_cast<std::ptrdiff_t>(e + kHistoryRecord));
+  for (std::size_t e = 0; e < all.walls.size(); e += kHistoryRecord)
+    if (named(all.walls[e]))
+      mine.walls.insert(mine.walls.end(), all.walls.begin() + static_cast<std::ptrdiff_t>(e),
+                        all.walls.begin() + static_cast<std::ptrdiff_t>(e + kHistoryRecord));
+  whole.pending_history = snapshot_from_entries(mine, id_bound);
+  whole.force_rebuild = false;
+  return whole;
+}
 
 dem::SimulationState gather_state(const dem::SimulationState& local) {
   const dem::ParticleStore& s = local.particles;

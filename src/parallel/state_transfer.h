@@ -16,6 +16,13 @@ namespace pebbledem::parallel {
 // several ranks (a state saved before the bed was split) are taken once.
 dem::SimulationState gather_state(const dem::SimulationState& local);
 
+// This rank's share of a list-free state that every rank holds whole (a checkpoint read for a
+// resume on several ranks): a contiguous block of its pebbles with their rebuild reference and the
+// contact history that names them. `force_rebuild` is cleared, so that the Simulation made from it
+// builds no list on the block alone and keeps the history for its split
+// (Simulation::redistribute without `replicated`, which sends every pebble to its rank).
+dem::SimulationState block_of_state(dem::SimulationState whole, int rank, int ranks);
+
 // Rank 0's pebbles on every rank (a packing made on rank 0). The store has no ghosts.
 void broadcast_store(dem::ParticleStore& store);
 // A barrier that waits without spinning (sleeps between tests): for ranks that wait while rank 0

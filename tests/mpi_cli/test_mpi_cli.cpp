@@ -199,6 +199,15 @@ TEST_F(MpiCli, CheckpointOnTwoRanksResumesOnOne) {
   expect_serial_outputs(scratch_ / "two_then_one");
 }
 
+// A gathered checkpoint resumed on as many ranks: every rank takes a block of it and the split
+// sends the pebbles home, with their springs (the distributed resume).
+TEST_F(MpiCli, CheckpointOnTwoRanksResumesOnTwo) {
+  ASSERT_TRUE(interrupt_after_checkpoint(2, "two_then_two")) << slurp(scratch_ / "two_then_two.log");
+  ASSERT_EQ(run(2, {"run", "--resume", (scratch_ / "two_then_two").string(), "--quiet"}, scratch_ / "resume22.log"), 0)
+      << slurp(scratch_ / "resume22.log");
+  expect_serial_outputs(scratch_ / "two_then_two");
+}
+
 TEST_F(MpiCli, CheckpointOnOneRankResumesOnTwo) {
   ASSERT_TRUE(interrupt_after_checkpoint(1, "one_then_two")) << slurp(scratch_ / "one_then_two.log");
   ASSERT_EQ(run(2, {"run", "--resume", (scratch_ / "one_then_two").string(), "--quiet"}, scratch_ / "resume2.log"), 0)

@@ -45,7 +45,8 @@ dem::Simulation lattice_scene() {
   return sim;
 }
 
-std::vector<double> fingerprint(const dem::Simulation& sim) {
+// Every pebble's state, the wall loads, time and rebuilds, and (with `lists`) the springs in list order.
+std::vector<double> fingerprint(const dem::Simulation& sim, bool lists = true) {
   std::vector<double> out;
   const auto& s = sim.particles();
   for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz})
@@ -53,8 +54,9 @@ std::vector<double> fingerprint(const dem::Simulation& sim) {
   for (const auto* v : {&s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz}) out.insert(out.end(), v->begin(), v->end());
   for (const auto& load : sim.wall_loads()) out.push_back(load.normal);
   for (const auto& shear : sim.wall_shear_loads()) out.insert(out.end(), {shear.x, shear.y});
-  for (const auto* v : {&sim.pair_contacts().shear_x, &sim.pair_contacts().shear_y, &sim.pair_contacts().shear_z})
-    out.insert(out.end(), v->begin(), v->end());
+  if (lists)
+    for (const auto* v : {&sim.pair_contacts().shear_x, &sim.pair_contacts().shear_y, &sim.pair_contacts().shear_z})
+      out.insert(out.end(), v->begin(), v->end());
   out.push_back(sim.time());
   out.push_back(static_cast<double>(sim.rebuild_count()));
   return out;
@@ -81,6 +83,29 @@ TEST(StateRestore, RestoredSimulationContinuesBitForBit) {
               static_cast<unsigned long long>(rebuilds_at_save),
               static_cast<unsigned long long>(original.rebuild_count() - rebuilds_at_save), a.size());
   EXPECT_GE(original.rebuild_count() - rebuilds_at_save, 5u);
+  EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ after the restart";
+}
+
+// The form a resume on several ranks starts from (parallel_run.cpp: every rank takes a block of
+// it): a serial state with lists made list-free goes on with the same bits (its lists rebuilt
+// from the pending springs at once, the rebuild schedule unchanged).
+TEST(StateRestore, AStateMadeListFreeContinuesBitForBit) {
+  const ScopedThreads one(1);
+  auto original = lattice_scene();
+  for (int k = 0; k < 700; ++k) original.step();
+  auto saved = dem::save_state(original);
+  ASSERT_FALSE(dem::is_list_free(saved));
+  ASSERT_TRUE(dem::make_list_free(saved));
+  EXPECT_TRUE(dem::is_list_free(saved));
+  EXPECT_GT(saved.pending_history->pair_other.size(), 5u) << "no springs to carry: the scene does not test it";
+  EXPECT_TRUE(dem::validate_state(saved, 1000).empty()) << dem::validate_state(saved, 1000);
+  for (int k = 0; k < 900; ++k) original.step();
+  dem::Simulation restored(std::move(saved));
+  for (int k = 0; k < 900; ++k) restored.step();
+  const auto a = fingerprint(original, false), b = fingerprint(restored, false);
+  ASSERT_EQ(a.size(), b.size());
+  std::size_t differing = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) differing += std::memcmp(&a[k], &b[k], sizeof(double)) != 0;
   EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ after the restart";
 }
 
