@@ -1,8 +1,6 @@
 #include "parallel/state_transfer.h"
 
 #include <algorithm>
-#include <chrono>
-#include <thread>
 #include <cstring>
 #include <numeric>
 #include <stdexcept>
@@ -146,39 +144,6 @@ dem::SimulationState gather_state(const dem::SimulationState& local) {
   out.rebuilds = local.rebuilds;
   out.times = local.times;
   return out;
-}
-
-void broadcast_store(dem::ParticleStore& store) {
-#ifdef PEBBLEDEM_HAVE_MPI
-  if (!mpi_running()) return;
-  std::vector<double> records;
-  long long count = 0;
-  if (my_rank() == 0) {
-    for (std::size_t i = 0; i < store.size(); ++i) pack_pebble(store, i, nullptr, nullptr, nullptr, records);
-    count = static_cast<long long>(records.size());
-  }
-  MPI_Bcast(&count, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
-  records.resize(static_cast<std::size_t>(count));
-  MPI_Bcast(records.data(), static_cast<int>(count), MPI_DOUBLE, 0, MPI_COMM_WORLD);
-  if (my_rank() == 0) return;
-  store = dem::ParticleStore{};
-  for (std::size_t at = 0; at < records.size(); at += kPebbleRecord) unpack_pebble(&records[at], store, nullptr, nullptr, nullptr);
-#else
-  (void)store;
-#endif
-}
-
-void idle_barrier() {
-#ifdef PEBBLEDEM_HAVE_MPI
-  if (!mpi_running()) return;
-  MPI_Request request;
-  MPI_Ibarrier(MPI_COMM_WORLD, &request);
-  for (int done = 0;;) {
-    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
-    if (done) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-#endif
 }
 
 std::vector<analysis::ContactRecord> gather_contacts(const std::vector<analysis::ContactRecord>& local) {

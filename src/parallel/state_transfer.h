@@ -23,11 +23,6 @@ dem::SimulationState gather_state(const dem::SimulationState& local);
 // (Simulation::redistribute without `replicated`, which sends every pebble to its rank).
 dem::SimulationState block_of_state(dem::SimulationState whole, int rank, int ranks);
 
-// Rank 0's pebbles on every rank (a packing made on rank 0). The store has no ghosts.
-void broadcast_store(dem::ParticleStore& store);
-// A barrier that waits without spinning (sleeps between tests): for ranks that wait while rank 0
-// packs the bed alone, so that they leave it the cores.
-void idle_barrier();
 
 // Every rank's touching contacts on rank 0, sorted as analysis::touching_contacts sorts them.
 std::vector<analysis::ContactRecord> gather_contacts(const std::vector<analysis::ContactRecord>& local);
