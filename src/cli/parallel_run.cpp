@@ -56,10 +56,7 @@ struct ParallelRun {
 // checkpoint) or its part of it (a distributed start).
 void split(ParallelRun& r, bool replicated) {
   auto& sim = r.setup->simulation;
-  double max_radius = 0;
-  for (double radius : sim.particles().radius) max_radius = std::max(max_radius, radius);
-  if (!replicated) max_radius = parallel::all_max(max_radius);
-  r.exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2.0 * max_radius + sim.settings().skin_m,
+  r.exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), parallel::halo_width(sim, !replicated),
                                                         r.config->parallel.max_imbalance, grid_request(r.config->parallel),
                                                         replicated);
   sim.redistribute(r.exchange.get(), replicated);
@@ -307,19 +304,20 @@ parallel::GridRequest grid_request(const scenario::ParallelConfig& config) {
 scenario::PackSplit pack_split(const scenario::RunConfig& config) {
   auto request = grid_request(config.parallel);
   if (config.pack.method == scenario::PackMethod::compaction) {
-    if (request.grid[1] > 1)
-      throw InputError(fmt::format("{}: [parallel] grid_y = {}: the compaction packing shrinks the periodic y, which cannot be "
-                                   "split; leave grid_y at 0 (chosen) or 1",
-                                   config.source, request.grid[1]));
+    // The compaction shrinks the periodic y: it stays whole, so x and z take all the ranks.
+    const int ranks = parallel::world_size();
+    if (request.grid[1] > 1 || (request.grid[0] > 0 && request.grid[2] > 0 && request.grid[0] * request.grid[2] != ranks))
+      throw InputError(fmt::format("{}: [parallel] grid_x/grid_y/grid_z = {}/{}/{}: the compaction packing shrinks the periodic y, "
+                                   "which cannot be split, so grid_x x grid_z must be the {} ranks (0 = chosen)",
+                                   config.source, request.grid[0], request.grid[1], request.grid[2], ranks));
     request.grid[1] = 1;
   }
   scenario::PackSplit split;
-  split.make_exchange = [&config, request, description = split.description](const dem::Simulation& sim)
-      -> std::unique_ptr<dem::SubdomainExchange> {
-    double max_radius = 0;
-    for (double radius : sim.particles().radius) max_radius = std::max(max_radius, radius);
-    auto exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2.0 * max_radius + sim.settings().skin_m,
-                                                             config.parallel.max_imbalance, request);
+  split.make_exchange = [max_imbalance = config.parallel.max_imbalance, request,
+                         description = split.description](const dem::Simulation& sim) -> std::unique_ptr<dem::SubdomainExchange> {
+    // Every rank holds the whole inserted bed: the same halo width everywhere without a reduction.
+    auto exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), parallel::halo_width(sim, false),
+                                                             max_imbalance, request);
     *description = exchange->decomposition().describe();
     return exchange;
   };

@@ -82,12 +82,10 @@ int scale_command() {
   platen.velocity = config.load.platen_velocity_m_s;
   std::unique_ptr<parallel::HaloExchange> exchange;
   if (ranks > 1) {
-    double max_radius = 0;
-    for (double r : sim.particles().radius) max_radius = std::max(max_radius, r);
     if (!options.grid.empty() && std::sscanf(options.grid.c_str(), "%d,%d,%d", &config.parallel.grid_x, &config.parallel.grid_y,
                                              &config.parallel.grid_z) != 3)
       throw InputError("--grid: expected X,Y,Z sub-domains per axis (0 = chosen), e.g. 1,2,1");
-    exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2.0 * max_radius + sim.settings().skin_m,
+    exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), parallel::halo_width(sim, false),
                                                         config.parallel.max_imbalance, grid_request(config.parallel));
     sim.redistribute(exchange.get(), true);
   }

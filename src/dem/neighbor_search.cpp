@@ -27,8 +27,8 @@ HistorySnapshot take_history_snapshot(const ParticleStore& store, const PairCont
   // Ids are stable but need not be dense (crushed pebbles may have been removed); halo copies of
   // other ranks' pebbles carry ids too.
   std::size_t n_ids = 0;
-  for (auto id : store.id) n_ids = std::max<std::size_t>(n_ids, id + 1u);
-  for (auto id : store.ghost_id) n_ids = std::max<std::size_t>(n_ids, id + 1u);
+  for (auto id : store.id) n_ids = std::max<std::size_t>(n_ids, std::size_t{id} + 1);
+  for (auto id : store.ghost_id) n_ids = std::max<std::size_t>(n_ids, std::size_t{id} + 1);
   std::vector<std::uint32_t> keys, order;
   // Pairs that touch (non-zero spring) are the only history worth keeping.
   for (std::size_t k = 0; k < pairs.size(); ++k)
@@ -97,7 +97,8 @@ double fold_above_widest_gap(const std::vector<double>& c, std::size_t n, double
   }
   // Worth it when the gap is wide: at least 4 bins, and the fold shortens the grid.
   if (best_length < 4 || static_cast<double>(best_length) * width < 0.25 * span) return INFINITY;
-  return lo + static_cast<double>(best_begin + best_length) * width;
+  // Fold in the middle of the gap: two empty bins or more from any entry, whatever the rounding.
+  return lo + (static_cast<double>(best_begin) + 0.5 * static_cast<double>(best_length)) * width;
 }
 
 }  // namespace

@@ -64,8 +64,11 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   particles_.clear_ghosts();
   if (!keep_reference) wrap_into_box(particles_, domain_);
   if (exchange_) {
+    // The reference travels with its pebbles, unless it is stale (a state saved right after
+    // pebbles were removed: the forced full rebuild that follows sets it afresh).
     const RebuildReference reference{&x0_, &y0_, &z0_};
-    exchange_->migrate(particles_, history, keep_reference ? &reference : nullptr, replicated);
+    const bool reference_matches = x0_.size() == particles_.size();
+    exchange_->migrate(particles_, history, keep_reference && reference_matches ? &reference : nullptr, replicated);
   }
   if (!keep_reference && particles_.size() > 1 && settings_.sort_every_rebuilds > 0 &&
       rebuilds_ % settings_.sort_every_rebuilds == 0) {
@@ -91,11 +94,16 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   double cutoff = 0;
   for (std::size_t i = 0; i < particles_.size(); ++i) cutoff = std::max(cutoff, 2.0 * particles_.radius[i]);
   if (exchange_) cutoff = exchange_->max(cutoff);  // the same halo width on every rank
+  // A rebuild that keeps the reference (a restart, a split) lists the pairs where the pebbles are
+  // now, up to m = sqrt(max_displacement2_) from the positions the rebuild criterion measures
+  // from: a pair out of reach now may have been in reach there and may close by 2 m more than the
+  // skin before the next rebuild. The reach grows by 2 m, so the lists hold every pair the
+  // reference's lists held (the extra candidates are apart: exact zeros).
+  const double skin = settings_.skin_m + (keep_reference ? 2.0 * std::sqrt(max_displacement2_) : 0.0);
   ghost_offsets_.clear();
-  if (exchange_) exchange_->build_halo(particles_, cutoff + settings_.skin_m, ghost_offsets_);
-  append_periodic_ghosts(particles_, domain_, cutoff + settings_.skin_m, ghost_offsets_);
-  search_.build(particles_, domain_, walls_, settings_.skin_m, settings_.forces.rolling_friction > 0.0, history, pairs_,
-                wall_contacts_);
+  if (exchange_) exchange_->build_halo(particles_, cutoff + skin, ghost_offsets_);
+  append_periodic_ghosts(particles_, domain_, cutoff + skin, ghost_offsets_);
+  search_.build(particles_, domain_, walls_, skin, settings_.forces.rolling_friction > 0.0, history, pairs_, wall_contacts_);
   force_rebuild_ = false;
   pair_constants_valid_ = false;
   if (keep_reference) {
@@ -165,7 +173,10 @@ void Simulation::reset_springs() {
 
 void Simulation::redistribute(SubdomainExchange* exchange, bool replicated) {
   exchange_ = exchange;
+  // A rebuild the state still owes (pebbles were removed just before it was saved) stays owed.
+  const bool owed = force_rebuild_ && x0_.size() != particles_.size();
   rebuild_neighbors(true, replicated);
+  force_rebuild_ = owed;
 }
 
 void Simulation::step() {

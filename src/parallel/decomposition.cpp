@@ -67,10 +67,10 @@ std::array<int, 3> choose_grid(int ranks, const dem::Domain& box, const std::arr
   std::array<double, 3> length{};
   for (int a = 0; a < 3; ++a) length[static_cast<std::size_t>(a)] = std::max(hi[static_cast<std::size_t>(a)] - lo[static_cast<std::size_t>(a)], 0.0);
   const bool whole_grid_given = request.grid[0] > 0 && request.grid[1] > 0 && request.grid[2] > 0;
-  if (whole_grid_given && request.grid[0] * request.grid[1] * request.grid[2] != ranks)
+  const long long product = static_cast<long long>(request.grid[0]) * request.grid[1] * request.grid[2];
+  if (whole_grid_given && product != ranks)
     throw InputError(fmt::format("[parallel] grid_x x grid_y x grid_z = {} x {} x {} = {} sub-domains, but the run has {} MPI ranks",
-                                 request.grid[0], request.grid[1], request.grid[2],
-                                 request.grid[0] * request.grid[1] * request.grid[2], ranks));
+                                 request.grid[0], request.grid[1], request.grid[2], product, ranks));
   std::array<int, 3> best{0, 0, 0};
   double best_area = std::numeric_limits<double>::infinity();
   std::string why_not;  // why the requested grid does not fit, for the error

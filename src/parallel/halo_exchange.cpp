@@ -1,6 +1,18 @@
 #include "parallel/halo_exchange.h"
 
 #include "common/error.h"
+#include "parallel/mpi_session.h"
+
+namespace pebbledem::parallel {
+
+double halo_width(const dem::Simulation& sim, bool over_all_ranks) {
+  double max_radius = 0;
+  for (double radius : sim.particles().radius) max_radius = std::max(max_radius, radius);
+  if (over_all_ranks) max_radius = all_max(max_radius);
+  return 2.0 * max_radius + sim.settings().skin_m;
+}
+
+}  // namespace pebbledem::parallel
 
 #ifdef PEBBLEDEM_HAVE_MPI
 
@@ -12,7 +24,6 @@
 #include <limits>
 
 #include "dem/neighbor_search.h"
-#include "parallel/mpi_session.h"
 #include "parallel/pebble_records.h"
 
 namespace pebbledem::parallel {

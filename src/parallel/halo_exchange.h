@@ -13,6 +13,7 @@
 #include <memory>
 #include <string>
 
+#include "dem/simulation.h"
 #include "dem/subdomain_exchange.h"
 #include "parallel/decomposition.h"
 
@@ -33,6 +34,10 @@ struct ExchangeStatistics {
   double fastest_refresh_seconds = 1e300;
   double fastest_sum_seconds = 1e300;
 };
+
+// The halo width of a split of `sim`'s bed: the neighbour cutoff plus the skin, 2 max radius +
+// skin [m]; over all ranks (collective) when `over_all_ranks` (each rank holds part of the bed).
+double halo_width(const dem::Simulation& sim, bool over_all_ranks);
 
 class HaloExchange final : public dem::SubdomainExchange {
  public:

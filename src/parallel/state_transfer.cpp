@@ -71,7 +71,7 @@ dem::SimulationState block_of_state(dem::SimulationState whole, int rank, int ra
   std::vector<std::uint32_t> keep(end - begin);
   std::iota(keep.begin(), keep.end(), static_cast<std::uint32_t>(begin));
   std::size_t id_bound = 0;
-  for (auto id : whole.particles.id) id_bound = std::max<std::size_t>(id_bound, id + 1u);
+  for (auto id : whole.particles.id) id_bound = std::max<std::size_t>(id_bound, std::size_t{id} + 1);
   std::vector<std::uint8_t> in_block(id_bound, 0);
   for (auto k : keep) in_block[whole.particles.id[k]] = 1;
   whole.particles.permute(keep);

@@ -283,8 +283,9 @@ TEST(DecomposedRun, GatheredStateResumesSeriallyBitForBit) {
 // halo of 0.51 mm, so many pebbles are within a halo of both faces (sent once on 2 ranks). The
 // bed drifts along y at 4 m/s: pebbles wrap and migrate across the periodic face. Tolerance: none,
 // as above. A copy shifted across the wrap instead of raw (pairs in the other frame), a pebble
-// sent twice to the same neighbour, a pair missed by the folded cell grid or an image not made
-// would change bits at once.
+// sent twice to the same neighbour (caught: this fails when the de-duplication is removed) or an
+// image not made would change bits at once. The halves are too narrow to leave an empty gap, so
+// the cell grid's fold does not happen here: tests/dem/test_neighbor_search.cpp checks it.
 TEST(DecomposedRun, SplittingThePeriodicAxisGivesTheSerialBits) {
   auto serial = mpitest::stirred_bed(4.0);
   auto decomposed = mpitest::stirred_bed(4.0);

@@ -189,7 +189,7 @@ TEST_F(MpiCli, PackingOnTwoRanksWritesTheSerialPackingAndRun) {
   EXPECT_NE(summary.find("sub-domains, "), std::string::npos) << "no split recorded: " << summary;
   std::ofstream(scratch_ / "pack_y.toml") << slurp(scratch_ / "pack.toml") << "[parallel]\ngrid_y = 2\n";
   EXPECT_EQ(run(2, command("pack", "pack_y", "pack_y.toml"), scratch_ / "pack_y.log"), 2);
-  EXPECT_NE(slurp(scratch_ / "pack_y.log").find("[parallel] grid_y = 2"), std::string::npos) << slurp(scratch_ / "pack_y.log");
+  EXPECT_NE(slurp(scratch_ / "pack_y.log").find("[parallel] grid_x/grid_y/grid_z = 0/2/0"), std::string::npos) << slurp(scratch_ / "pack_y.log");
 }
 
 TEST_F(MpiCli, CheckpointOnTwoRanksResumesOnOne) {
