@@ -57,12 +57,15 @@ if(PEBBLEDEM_MPI)
     set_tests_properties(mpi.${t} PROPERTIES LABELS mpi PROCESSORS 2
       ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;OMPI_MCA_mpi_yield_when_idle=1")
   endforeach()
-  # The periodic split on a 2 x 2 grid (corners across the wrap): 4 ranks, oversubscribed on 2 cores.
-  add_test(NAME mpi4.DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits
-           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 4 --oversubscribe --allow-run-as-root ${MPIEXEC_PREFLAGS}
-                   $<TARGET_FILE:test_mpi> ${MPIEXEC_POSTFLAGS} --gtest_filter=DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits)
-  set_tests_properties(mpi4.DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits PROPERTIES LABELS mpi PROCESSORS 2
-    ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;OMPI_MCA_mpi_yield_when_idle=1")
+  # The periodic split on 3 ranks (1 x 3 x 1: each slab's two neighbours differ, one across the
+  # wrap) and on a 2 x 2 grid (corners across the wrap), oversubscribed on 2 cores.
+  foreach(np 3 4)
+    add_test(NAME mpi${np}.DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe --allow-run-as-root ${MPIEXEC_PREFLAGS}
+                     $<TARGET_FILE:test_mpi> ${MPIEXEC_POSTFLAGS} --gtest_filter=DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits)
+    set_tests_properties(mpi${np}.DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits PROPERTIES LABELS mpi PROCESSORS 2
+      ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;OMPI_MCA_mpi_yield_when_idle=1")
+  endforeach()
 endif()
 
 # The command line under mpirun (tests/mpi_cli/): an ordinary test executable that starts

@@ -278,8 +278,9 @@ TEST(DecomposedRun, GatheredStateResumesSeriallyBitForBit) {
 
 
 // The periodic y axis split (docs/validation.md, case M7): on 2 ranks the two halves of y, which
-// are neighbours on both sides (across the cut and across the wrap); on 4 ranks (CTest entry
-// mpi4.*) 2 x 2 in x and y, corners across the wrap included. The halves are 1 mm wide against a
+// are neighbours on both sides (across the cut and across the wrap); on 3 ranks (CTest entry
+// mpi3.*) three slabs of 0.67 mm, each with two different neighbours; on 4 ranks (mpi4.*) 2 x 2 in
+// x and y, corners across the wrap included. The halves are 1 mm wide against a
 // halo of 0.51 mm, so many pebbles are within a halo of both faces (sent once on 2 ranks). The
 // bed drifts along y at 4 m/s: pebbles wrap and migrate across the periodic face. Tolerance: none,
 // as above. A copy shifted across the wrap instead of raw (pairs in the other frame), a pebble
