@@ -162,6 +162,25 @@ TEST_F(MpiCli, SplittingThePeriodicAxisWritesTheSerialRunsOutputs) {
   EXPECT_NE(summary.find("1 x 2 x 1 sub-domains"), std::string::npos) << summary;
 }
 
+// Both periodic axes split (x made periodic too, `[parallel] grid_x = 2, grid_y = 2`) on 4 ranks,
+// oversubscribed: every rank's neighbours along x and along y are one rank on both sides, corners
+// cross both wraps. The outputs are the serial run's of the same bed.
+TEST_F(MpiCli, SplittingBothPeriodicAxesOnFourRanksWritesTheSerialRunsOutputs) {
+  const std::string bed = "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.25\nhalf_width_y_mm = 1.0\nperiodic_x = true\n"
+                          "[load]\nmax_stress_MPa = 1\nplaten_velocity_m_s = 0.25\n[output]\nstress_rows = 60\nvtu_snapshots = 0\n";
+  std::ofstream(scratch_ / "bed_xy.toml") << bed << "[parallel]\ngrid_x = 2\ngrid_y = 2\n";
+  const auto xy_args = [&](const std::string& out) {
+    return std::vector<std::string>{"run", (scratch_ / "bed_xy.toml").string(), "--packing", packing.string(),
+                                    "--out", (scratch_ / out).string(), "--quiet"};
+  };
+  ASSERT_EQ(run(1, xy_args("xy1"), scratch_ / "xy1.log"), 0) << slurp(scratch_ / "xy1.log");
+  ASSERT_EQ(run(4, xy_args("xy4"), scratch_ / "xy4.log"), 0) << slurp(scratch_ / "xy4.log");
+  for (const char* name : {"stress_strain.csv", "contacts_at_peak.csv", "particles.csv"})
+    EXPECT_TRUE(slurp(scratch_ / "xy4" / name) == slurp(scratch_ / "xy1" / name)) << name << " differs from the serial run's";
+  const std::string summary = slurp(scratch_ / "xy4" / "summary.json");
+  EXPECT_NE(summary.find("2 x 2 x 1 sub-domains, x cuts at"), std::string::npos) << summary;
+}
+
 // `mpirun -np 2 pebbledem pack` and `mpirun -np 2 pebbledem run` without a packing (case M8): the
 // compaction packing of a 300-pebble bed (random insertion, y shrinking, relaxation under the lid,
 // settling under gravity: 216,942 steps) split between the ranks along x or z, every lid and
