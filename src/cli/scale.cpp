@@ -67,8 +67,10 @@ int scale_command() {
   config.bed.half_width_y_m *= ny;
   const std::size_t pebbles = packing.size();
   if (!options.write_packing.empty()) {  // the widened bed as a file (a `run --packing` of it)
-    if (root) io::write_packing_csv(options.write_packing, packing);
-    if (root) std::cerr << fmt::format("scale: wrote {} pebbles ({} x {} tiles) to {}\n", pebbles, nx, ny, options.write_packing);
+    if (root) {
+      io::write_packing_csv(options.write_packing, packing);
+      std::cerr << fmt::format("scale: wrote {} pebbles ({} x {} tiles) to {}\n", pebbles, nx, ny, options.write_packing);
+    }
     return 0;
   }
   auto setup = scenario::make_compression(config, std::move(packing));

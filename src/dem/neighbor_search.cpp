@@ -95,8 +95,8 @@ double fold_above_widest_gap(const std::vector<double>& c, std::size_t n, double
     if (e - b > best_length) best_begin = b, best_length = e - b;
     b = e;
   }
-  // Worth it when the gap is wide: at least 4 bins, and the fold shortens the grid.
-  if (best_length < 4 || static_cast<double>(best_length) * width < 0.25 * span) return INFINITY;
+  // A gap of at least 4 bins (bin() keeps the fold only if it shortens the grid by a quarter).
+  if (best_length < 4) return INFINITY;
   // Fold in the middle of the gap: two empty bins or more from any entry, whatever the rounding.
   return lo + (static_cast<double>(best_begin) + 0.5 * static_cast<double>(best_length)) * width;
 }

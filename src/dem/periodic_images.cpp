@@ -24,6 +24,13 @@ void wrap_into_box(ParticleStore& store, const Domain& domain) {
   }
 }
 
+void check_periodic_lengths(const Domain& domain, double cutoff) {
+  for (int axis = 0; axis < 3; ++axis)
+    if (domain.periodic[axis] && !(domain.length(axis) > 2.0 * cutoff))
+      throw SimulationError("periodic length " + std::to_string(domain.length(axis)) + " m along axis " + std::to_string(axis) +
+                            " is not above twice the neighbour cutoff " + std::to_string(cutoff) + " m");
+}
+
 std::vector<ImageOffset> build_periodic_ghosts(ParticleStore& store, const Domain& domain, double cutoff) {
   store.clear_ghosts();
   std::vector<ImageOffset> offsets;
@@ -32,13 +39,11 @@ std::vector<ImageOffset> build_periodic_ghosts(ParticleStore& store, const Domai
 }
 
 void append_periodic_ghosts(ParticleStore& store, const Domain& domain, double cutoff, std::vector<ImageOffset>& offsets) {
+  check_periodic_lengths(domain, cutoff);
   std::vector<double>* coordinate[3] = {&store.x, &store.y, &store.z};
   for (int axis = 0; axis < 3; ++axis) {
     if (!domain.periodic[axis]) continue;
     const double length = domain.length(axis);
-    if (!(length > 2.0 * cutoff))
-      throw SimulationError("periodic length " + std::to_string(length) + " m along axis " + std::to_string(axis) +
-                            " is not above twice the neighbour cutoff " + std::to_string(cutoff) + " m");
     // Scan owned pebbles and the ghosts made for earlier axes, so edges and corners get images.
     const std::size_t scan_end = store.extended_size();
     for (std::size_t i = 0; i < scan_end; ++i) {

@@ -16,6 +16,10 @@ using ImageOffset = std::array<std::int8_t, 3>;  // ghost = owner + offset * box
 // Moves owned pebbles that left a periodic axis back into [lo, hi).
 void wrap_into_box(ParticleStore& store, const Domain& domain);
 
+// Throws SimulationError if a periodic length of `domain` is not above 2 * cutoff (a pair would
+// see two images of a pebble).
+void check_periodic_lengths(const Domain& domain, double cutoff);
+
 // Drops old ghosts and creates images of every pebble within `cutoff` of a periodic face (images
 // of images near edges and corners too). Returns each ghost's offset, ghost k at size() + k.
 // Throws SimulationError if a periodic length is not above 2 * cutoff (a pair would see two images).

@@ -49,6 +49,21 @@ struct CpuSpent {
 
 const std::vector<double>& coordinate(const dem::ParticleStore& s, int axis) { return axis == 0 ? s.x : axis == 1 ? s.y : s.z; }
 
+// The bed's extent per axis as {-min, max} pairs (-inf for a rank without pebbles), over all ranks
+// unless every rank holds the whole bed (`replicated`): the box of a compression reaches far
+// above the bed along z, so the grid and the cuts go by the pebbles.
+std::array<double, 6> bed_extent(const dem::ParticleStore& s, bool replicated, MPI_Comm comm) {
+  std::array<double, 6> extent;
+  extent.fill(-std::numeric_limits<double>::infinity());
+  for (int a = 0; a < 3; ++a) {
+    const auto& c = coordinate(s, a);
+    for (std::size_t i = 0; i < s.size(); ++i)
+      extent[2 * a] = std::max(extent[2 * a], -c[i]), extent[2 * a + 1] = std::max(extent[2 * a + 1], c[i]);
+  }
+  if (!replicated) MPI_Allreduce(MPI_IN_PLACE, extent.data(), 6, MPI_DOUBLE, MPI_MAX, comm);
+  return extent;
+}
+
 // Sends `out[d]` to neighbour[d] and receives `in[d]` from it, for d = 0 (low) and 1 (high); a
 // missing neighbour (-1) sends and receives nothing. Sizes travel first unless `known_in` gives
 // them (a refresh: the same pebbles as at the halo build, one message each way).
@@ -116,28 +131,17 @@ HaloExchange::HaloExchange(const dem::ParticleStore& particles, const dem::Domai
   MPI_Comm_size(m.comm, &m.size);
   m.halo_width = halo_width;
   m.max_imbalance = max_imbalance;
-  // The bed's own extent along the non-periodic axes (the box of a compression reaches far above
-  // the bed along z), over all ranks when each holds part of the bed: -min and max per axis.
-  double extent[6];
-  for (int a = 0; a < 3; ++a) {
-    const auto& c = coordinate(particles, a);
-    const auto end = c.begin() + static_cast<std::ptrdiff_t>(particles.size());
-    extent[2 * a] = particles.size() ? -*std::min_element(c.begin(), end) : -std::numeric_limits<double>::infinity();
-    extent[2 * a + 1] = particles.size() ? *std::max_element(c.begin(), end) : -std::numeric_limits<double>::infinity();
-  }
+  const auto extent = bed_extent(particles, replicated, m.comm);
   double ids = 0;
   for (auto id : particles.id) ids = std::max(ids, static_cast<double>(id) + 1.0);
-  if (!replicated) {
-    MPI_Allreduce(MPI_IN_PLACE, extent, 6, MPI_DOUBLE, MPI_MAX, m.comm);
-    MPI_Allreduce(MPI_IN_PLACE, &ids, 1, MPI_DOUBLE, MPI_MAX, m.comm);
-  }
+  if (!replicated) MPI_Allreduce(MPI_IN_PLACE, &ids, 1, MPI_DOUBLE, MPI_MAX, m.comm);
   m.id_bound = static_cast<std::size_t>(ids);
   std::array<double, 3> lo{}, hi{};
   for (int a = 0; a < 3; ++a) {
     const auto ua = static_cast<std::size_t>(a);
     lo[ua] = box.lo[ua], hi[ua] = box.hi[ua];
     m.d.periodic[ua] = box.periodic[ua], m.d.box_lo[ua] = box.lo[ua], m.d.box_hi[ua] = box.hi[ua];
-    if (!box.periodic[ua] && std::isfinite(extent[2 * a])) lo[ua] = -extent[2 * a], hi[ua] = extent[2 * a + 1];
+    if (!box.periodic[ua] && std::isfinite(extent[ua * 2])) lo[ua] = -extent[ua * 2], hi[ua] = extent[ua * 2 + 1];
   }
   m.d.grid = choose_grid(m.size, box, lo, hi, halo_width, request);
   m.place_cuts(particles, replicated);
@@ -157,6 +161,7 @@ const ExchangeStatistics& HaloExchange::statistics() const { return impl_->stats
 // Boundaries at pebble-count quantiles of each split axis: from this rank's pebbles when every rank
 // holds the whole bed, else from the histograms summed over ranks.
 void HaloExchange::Impl::place_cuts(const dem::ParticleStore& s, bool replicated) {
+  const auto extent = bed_extent(s, replicated, comm);
   for (int a = 0; a < 3; ++a) {
     const auto ua = static_cast<std::size_t>(a);
     if (d.grid[ua] < 2) continue;
@@ -165,11 +170,8 @@ void HaloExchange::Impl::place_cuts(const dem::ParticleStore& s, bool replicated
     if (d.periodic[ua]) {  // the period, whose faces bound the end sub-domains
       h.lo = d.box_lo[ua], h.hi = d.box_hi[ua];
     } else {
-      double extent[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};  // min, -max
-      for (std::size_t i = 0; i < s.size(); ++i) extent[0] = std::min(extent[0], c[i]), extent[1] = std::min(extent[1], -c[i]);
-      if (!replicated) MPI_Allreduce(MPI_IN_PLACE, extent, 2, MPI_DOUBLE, MPI_MIN, comm);
-      h.lo = extent[0];
-      h.hi = std::max(-extent[1], extent[0]) + 1e-12;
+      h.lo = -extent[ua * 2];
+      h.hi = std::max(extent[ua * 2 + 1], h.lo) + 1e-12;
     }
     h.counts.assign(kHistogramBins, 0.0);
     for (std::size_t i = 0; i < s.size(); ++i) h.add(c[i]);

@@ -10,6 +10,7 @@
 
 #include "common/error.h"
 #include "dem/network_stability.h"
+#include "dem/periodic_images.h"
 #include "dem/timestep.h"
 #include "analysis/crush_prediction.h"
 #include "physics/damping.h"
@@ -42,15 +43,11 @@ CompressionSetup make_compression(const RunConfig& config, dem::ParticleStore pa
   const double mean_radius = radii[0].value() / static_cast<double>(std::max<std::uint64_t>(1, count[0]));
   settings.skin_m = config.time.skin_fraction * mean_radius;
   if (reduce) {
-    // The check the construction makes on its part of the bed (dem/periodic_images), on the whole
-    // bed's largest pebble, so that every rank fails together or none does.
+    // The check the construction makes on its part of the bed, on the whole bed's largest pebble,
+    // so that every rank fails together or none does.
     double max_radius = 0;
     for (double r : particles.radius) max_radius = std::max(max_radius, r);
-    const double cutoff = 2.0 * reduce->max(max_radius) + settings.skin_m;
-    for (int a = 0; a < 3; ++a)
-      if (box.domain.periodic[a] && !(box.domain.length(a) > 2.0 * cutoff))
-        throw SimulationError(fmt::format("periodic length {:.4g} mm along axis {} is not above twice the neighbour cutoff "
-                                          "{:.4g} mm", box.domain.length(a) * 1e3, a, cutoff * 1e3));
+    dem::check_periodic_lengths(box.domain, 2.0 * reduce->max(max_radius) + settings.skin_m);
   }
   std::string description = config.time.timestep_s > 0 ? fmt::format("time step {:.3g} s (set by the user)", settings.timestep_s)
                                                        : estimate.describe();
