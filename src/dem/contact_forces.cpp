@@ -415,6 +415,12 @@ PEBBLEDEM_ALWAYS_INLINE void gather_one(std::size_t p, ParticleStore& s, const P
     tx -= arm * walls.arm_x[k], ty -= arm * walls.arm_y[k], tz -= arm * walls.arm_z[k];
     if (wall_rolling) tx += walls.roll_x[k], ty += walls.roll_y[k], tz += walls.roll_z[k];
   }
+  if (settings.local_damping > 0.0) {
+    const double a = settings.local_damping;
+    const auto damped = [a](double f, double v) { return f - a * std::fabs(f) * static_cast<double>((v > 0.0) - (v < 0.0)); };
+    fx = damped(fx, s.vx[p]), fy = damped(fy, s.vy[p]), fz = damped(fz, s.vz[p]);
+    tx = damped(tx, s.wx[p]), ty = damped(ty, s.wy[p]), tz = damped(tz, s.wz[p]);
+  }
   s.fx[p] = fx, s.fy[p] = fy, s.fz[p] = fz;
   s.tx[p] = tx, s.ty[p] = ty, s.tz[p] = tz;
   if (half > 0.0) {

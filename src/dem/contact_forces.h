@@ -20,6 +20,14 @@ struct ForceSettings {
   bool limit_force = false;
   double rolling_friction = 0.0;
   double gravity_z = -9.81;  // [m/s2]
+  // Non-viscous ("local") damping, as Cundall's, PFC's and Yade's NewtonIntegrator damping: each
+  // component of a pebble's force and torque loses local_damping times its magnitude in the
+  // direction of the pebble's velocity (its angular velocity for the torque), at the half step.
+  // It drains the energy of collective, slowly decaying modes that the contacts' viscous damping
+  // hardly touches, so a bed comes to rest in fewer steps; a bed at rest has no damping force, so
+  // it does not change what a static equilibrium is. 0 (the default, and every loading run) is
+  // off. Used for packing only ([pack] local_damping).
+  double local_damping = 0.0;
 };
 
 // Per-pair material terms of the current Verlet list: E* = 1/(C_i + C_j), G* and sqrt(m*), mixed

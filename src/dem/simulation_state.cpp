@@ -175,7 +175,8 @@ std::string validate_state(const SimulationState& s, std::size_t id_limit) {
   const auto& st = s.settings;
   if (!(st.timestep_s > 0) || !std::isfinite(st.timestep_s) || !(st.skin_m > 0) || !std::isfinite(st.skin_m) ||
       !std::isfinite(st.forces.friction) || !std::isfinite(st.forces.damping_factor) ||
-      !std::isfinite(st.forces.rolling_friction) || !std::isfinite(st.forces.gravity_z))
+      !std::isfinite(st.forces.rolling_friction) || !std::isfinite(st.forces.gravity_z) ||
+      !(st.forces.local_damping >= 0.0 && st.forces.local_damping < 1.0))
     return "settings hold a non-positive or non-finite time step, skin or force parameter";
   if (!std::isfinite(s.time) || !std::isfinite(s.max_displacement2)) return "clock or displacement is not finite";
 

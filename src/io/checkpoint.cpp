@@ -48,7 +48,7 @@ void serialize(A& a, dem::Domain& d) {
 template <class A>
 void serialize(A& a, dem::SimulationSettings& s) {
   serialize(a, s.forces.friction), serialize(a, s.forces.damping_factor), serialize(a, s.forces.limit_force);
-  serialize(a, s.forces.rolling_friction), serialize(a, s.forces.gravity_z);
+  serialize(a, s.forces.rolling_friction), serialize(a, s.forces.gravity_z), serialize(a, s.forces.local_damping);
   serialize(a, s.timestep_s), serialize(a, s.skin_m), serialize(a, s.sort_every_rebuilds);
 }
 

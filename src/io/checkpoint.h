@@ -23,7 +23,7 @@
 
 namespace pebbledem::io {
 
-inline constexpr std::uint32_t kCheckpointFormat = 3;  // 2: the time-step state of the contact-network check; 3: no tangential wall loads
+inline constexpr std::uint32_t kCheckpointFormat = 4;  // 2: the time-step state of the contact-network check; 3: no tangential wall loads; 4: local damping
 inline constexpr const char* kCheckpointName = "checkpoint.bin";
 
 struct Checkpoint {

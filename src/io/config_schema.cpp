@@ -21,6 +21,7 @@ Range at_least(double lo) { return {lo, kInf, false, false}; }
 Range closed(double lo, double hi) { return {lo, hi, false, false}; }
 Range open(double lo, double hi) { return {lo, hi, true, true}; }
 Range left_open(double lo, double hi) { return {lo, hi, true, false}; }
+Range right_open(double lo, double hi) { return {lo, hi, false, true}; }
 // Poisson's ratio of an isotropic solid lies strictly between -1 and 1/2.
 Range poisson() { return open(-1.0, 0.5); }
 
@@ -165,8 +166,10 @@ std::vector<SectionSpec> build_schema() {
                    real("insertion_expansion", D::none, at_least(1.0), PEBBLEDEM_FIELD(pack.insertion_expansion)),
                    real("compaction_time", D::time, positive(), PEBBLEDEM_FIELD(pack.compaction_time_s)),
                    real("jamming_stress", D::stress, positive(), PEBBLEDEM_FIELD(pack.jamming_stress_Pa)),
+                   real("lid_speed", D::velocity, positive(), PEBBLEDEM_FIELD(pack.lid_speed_m_s)),
                    real("kinetic_energy_per_pebble", D::energy, positive(), PEBBLEDEM_FIELD(pack.kinetic_energy_per_pebble_J)),
                    real("max_relaxation_time", D::time, positive(), PEBBLEDEM_FIELD(pack.max_relaxation_time_s)),
+                   real("local_damping", D::none, right_open(0.0, 1.0), PEBBLEDEM_FIELD(pack.local_damping)),
                    integer("seed", K::seed, non_negative(), PEBBLEDEM_FIELD(pack.seed)),
                }});
   s.push_back({"load",

@@ -76,8 +76,16 @@ struct PackConfig {
   double insertion_expansion = 2.5;         // y extent of the insertion volume / final y extent
   double compaction_time_s = 2e-3;          // time over which the periodic y extent shrinks
   double jamming_stress_Pa = 1e3;           // the compaction lid backs off above this stress
+  // The lid's top speed, both ways. The compaction overshoots the jamming stress by four orders
+  // (15-19 MPa for bed A.1) and the lid backs off at this speed, which sets most of the relaxation
+  // under the lid; a faster lid chatters on the bed's top layer once it is there (docs/performance.md).
+  double lid_speed_m_s = 0.05;
   double kinetic_energy_per_pebble_J = 1e-12;  // relaxation ends below this mean kinetic energy
   double max_relaxation_time_s = 0.05;
+  // Non-viscous damping of the packing's dynamics (dem::ForceSettings::local_damping): 0, off, keeps
+  // the paper beds' packings; about 0.3-0.7 (PFC's default 0.7, Yade's scripts 0.2-0.4) brings a
+  // large bed to rest in far fewer steps (docs/performance.md).
+  double local_damping = 0.0;
   std::uint64_t seed = 1;
 };
 

@@ -138,6 +138,7 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
   settings.forces.damping_factor = physics::damping_factor(config.contact.restitution);
   settings.forces.limit_force = config.contact.limit_force;
   settings.forces.rolling_friction = config.contact.rolling_friction;
+  settings.forces.local_damping = config.pack.local_damping;
   const auto estimate = dem::estimate_timestep(particles, box.walls, config.time.safety_factor, 1.0);
   settings.timestep_s = config.time.timestep_s > 0 ? config.time.timestep_s : estimate.chosen_s;
   result.timestep_s = settings.timestep_s;
@@ -185,7 +186,7 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
     // stores more elastic energy than that stress allows; the bed then reaches the densest
     // frictionless packing it can, reported as the packing fraction.
     dem::PlaneWall& lid_wall = sim.walls()[box.frame.platen];
-    const double lid_speed = 0.05;  // [m/s], well below the pebbles' elastic wave speeds
+    const double lid_speed = config.pack.lid_speed_m_s;  // well below the pebbles' elastic wave speeds
     const double jamming_stress = config.pack.jamming_stress_Pa;
     const auto control_lid = [&]() {
       const double stress = sim.wall_loads()[box.frame.platen].normal / box.frame.area_m2;

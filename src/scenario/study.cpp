@@ -37,11 +37,15 @@ RunConfig scaled_bed(const RunConfig& config, std::size_t pebbles) {
 
 namespace {
 
-// The packing depends on these alone (E and friction act only after the frictionless compaction).
+// Beds whose geometry and [pack] settings agree share one packing, as the paper's beds of one
+// radius distribution do (E and friction act only after the frictionless compaction).
 std::string packing_key(const RunConfig& c) {
-  return fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", c.bed.n_pebbles, c.bed.radius_m, static_cast<int>(c.bed.radius_distribution),
-                     c.bed.radius_sigma_m, c.bed.half_width_x_m, c.bed.half_width_y_m, c.bed.periodic_x, c.pack.seed,
-                     static_cast<int>(c.pack.method), c.pack.target_packing_fraction);
+  const PackConfig& p = c.pack;
+  return fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", c.bed.n_pebbles, c.bed.radius_m,
+                     static_cast<int>(c.bed.radius_distribution), c.bed.radius_sigma_m, c.bed.half_width_x_m,
+                     c.bed.half_width_y_m, c.bed.periodic_x, p.seed, static_cast<int>(p.method), p.target_packing_fraction,
+                     p.insertion_expansion, p.compaction_time_s, p.jamming_stress_Pa, p.lid_speed_m_s, p.kinetic_energy_per_pebble_J,
+                     p.max_relaxation_time_s, p.local_damping);
 }
 
 std::string describe_parameters(const RunConfig& c) {

@@ -65,3 +65,26 @@ TEST(SmallBed, PacksCompressesAndBalancesForcesAtPeak) {
   // Quasi-static by its own inertial number at peak.
   EXPECT_LT(balance.inertial_number, 1e-3);
 }
+
+// [pack] local_damping drains the slow collective modes of the frictionless compaction and the
+// settling: the same small bed comes to rest in far fewer steps (measured 71,772 against 202,172,
+// most of the saving in the relaxation under the lid and the settling), still a random dense
+// packing. The damped bed is a little denser (total 0.6255 against 0.6126: the undamped bed,
+// released from under the lid, springs up and loosens); a damping of the wrong sign pumps energy
+// in and never settles.
+TEST(SmallBed, LocalDampingPacksTheSameBedInFewerSteps) {
+  scenario::ProgressReporter quiet("test", true);
+  auto undamped_config = scenes::small_bed_config();
+  auto damped_config = undamped_config;
+  damped_config.pack.local_damping = 0.7;
+  const auto undamped = scenario::pack_bed(undamped_config, quiet);
+  const auto damped = scenario::pack_bed(damped_config, quiet);
+  ASSERT_TRUE(undamped.settled);
+  ASSERT_TRUE(damped.settled);
+  EXPECT_EQ(damped.compaction_steps, undamped.compaction_steps);
+  EXPECT_LT(static_cast<double>(damped.steps), 0.5 * static_cast<double>(undamped.steps))
+      << damped.steps << " against " << undamped.steps;
+  EXPECT_GT(damped.packing_fraction_bulk, 0.58);
+  EXPECT_LT(damped.packing_fraction_bulk, 0.66);
+  EXPECT_NEAR(damped.packing_fraction_total, undamped.packing_fraction_total, 0.03);
+}

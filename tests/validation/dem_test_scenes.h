@@ -19,6 +19,7 @@ struct SceneOptions {
   double timestep_s = 1e-8;
   double skin_m = 1e-4;
   double rolling_friction = 0.0;
+  double local_damping = 0.0;
 };
 
 inline dem::Simulation make_scene(dem::ParticleStore particles, std::vector<dem::PlaneWall> walls,
@@ -28,6 +29,7 @@ inline dem::Simulation make_scene(dem::ParticleStore particles, std::vector<dem:
   settings.forces.damping_factor = physics::damping_factor(o.restitution);
   settings.forces.gravity_z = o.gravity_z;
   settings.forces.rolling_friction = o.rolling_friction;
+  settings.forces.local_damping = o.local_damping;
   settings.timestep_s = o.timestep_s;
   settings.skin_m = o.skin_m;
   if (domain.hi == domain.lo) domain.lo = {-1, -1, -1}, domain.hi = {1, 1, 1};
