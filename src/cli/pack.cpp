@@ -1,4 +1,8 @@
 // `pebbledem pack CONFIG --out DIR`: pack the configured bed and write packing.csv.
+// `pebbledem pack [CONFIG] --resume DIR` continues a packing from DIR/checkpoint.bin.
+#include <omp.h>
+
+#include <csignal>
 #include <iostream>
 
 #include <fmt/format.h>
@@ -6,11 +10,14 @@
 #include "cli/command_registry.h"
 #include "cli/parallel_run.h"
 #include "cli/run_support.h"
+#include "common/error.h"
 #include "io/atomic_file.h"
+#include "io/checkpoint.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
 #include "io/vtu_writer.h"
 #include "parallel/mpi_session.h"
+#include "parallel/state_transfer.h"
 #include "scenario/packing.h"
 
 namespace pebbledem::cli {
@@ -61,30 +68,162 @@ void write_packing_outputs(const std::filesystem::path& dir, const scenario::Pac
 
 namespace {
 CommonRunOptions options;
+std::string resume_dir;
+std::uint64_t checkpoint_every_steps = 0;
+
+volatile std::sig_atomic_t stop_signal = 0;
+extern "C" void on_pack_stop_signal(int sig) { stop_signal = sig; }
+
+// Signals and the wall clock are looked at every so many steps and, split, agreed by all ranks
+// (a signal reaches them at different steps; rank 0's clock decides).
+constexpr std::uint64_t kAgreeEvery = 64;
+
+bool root() { return parallel::world_rank() == 0; }
+
+// Checkpoints of a packing: every [output] checkpoint_interval_s of wall time (and every
+// --checkpoint-every-steps steps), and on SIGINT or SIGTERM, which then stops it. Split, every rank
+// saves its part and rank 0 writes the gathered state, which any number of ranks resumes.
+struct PackCheckpoints {
+  std::filesystem::path path;
+  const scenario::RunConfig* config = nullptr;
+  nlohmann::json summary;
+  bool split = false;
+  double next_by_clock = 0;
+  std::uint64_t steps_since_save = 0;
+  int interrupted_by = 0;
+
+  void save(const dem::Simulation& sim, const scenario::PackingProgress& progress) const {
+    dem::SimulationState local;
+    sim.save_state(local);
+    dem::SimulationState whole = split ? parallel::gather_state(local) : std::move(local);
+    if (!root()) return;
+    io::Checkpoint c;
+    c.config_hash = io::config_hash(*config);
+    c.config_text = io::hashed_config_text(*config);
+    c.summary_json = summary.dump();
+    c.simulation = std::move(whole);
+    c.is_packing = true;
+    c.packing = progress;
+    io::write_checkpoint(path, c);
+  }
+
+  bool after_step(const dem::Simulation& sim, const scenario::PackingProgress& progress) {
+    ++steps_since_save;
+    const std::uint64_t step = sim.step_count();
+    bool by_clock = false;
+    if (step % kAgreeEvery == 0) {
+      const double interval = config->output.checkpoint_interval_s;
+      int sig = static_cast<int>(stop_signal);
+      if (split) sig = static_cast<int>(parallel::all_max(sig));
+      if (sig) {
+        save(sim, progress);
+        interrupted_by = sig;
+        return true;
+      }
+      const bool due = interval > 0 && root() && omp_get_wtime() >= next_by_clock;
+      by_clock = split ? parallel::all_max(due ? 1.0 : 0.0) > 0 : due;
+    }
+    const bool by_steps = checkpoint_every_steps > 0 && steps_since_save >= checkpoint_every_steps;
+    if (by_clock || by_steps) {
+      save(sim, progress);
+      next_by_clock = omp_get_wtime() + config->output.checkpoint_interval_s;
+      steps_since_save = 0;
+    }
+    return false;
+  }
+};
+
+int pack_command() {
+  const bool resuming = !resume_dir.empty();
+  if (!resuming && (options.config_path.empty() || options.out_dir.empty()))
+    throw InputError("pack: give a CONFIG and --out DIR (or --resume DIR to continue a packing)");
+  if (resuming && !options.out_dir.empty() && std::filesystem::path(options.out_dir) != std::filesystem::path(resume_dir))
+    throw InputError("pack --resume writes into the folder it resumes; leave out --out");
+  const std::filesystem::path dir = resuming ? std::filesystem::path(resume_dir) : std::filesystem::path(options.out_dir);
+  const std::filesystem::path path = dir / io::kCheckpointName;
+  // Under mpirun every rank packs its sub-domain; rank 0 writes the outputs.
+  const bool split = parallel::world_size() > 1;
+  scenario::PackControl control;
+  scenario::RunConfig config;
+  nlohmann::json summary;
+  if (resuming) {
+    // Every rank reads the checkpoint: the same checks, the same verdict, the whole bed on each.
+    io::Checkpoint checkpoint = io::read_checkpoint(path);
+    config = resumed_config(checkpoint, options.config_path, path.string(), true);
+    summary = nlohmann::json::parse(checkpoint.summary_json, nullptr, false);
+    if (!summary.is_object()) throw InputError(path.string() + ": its summary is not a JSON object");
+    summary["resumed_at_steps"].push_back(checkpoint.simulation.steps);
+    control.resume_state = std::move(checkpoint.simulation);
+    control.resume = checkpoint.packing;
+    parallel::on_root_then_share([&] {
+      std::error_code ec;  // temporaries of files being written when the packing was killed
+      for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
+        if (entry.path().filename().string().find(".tmp.") != std::string::npos) std::filesystem::remove(entry.path(), ec);
+    });
+    if (root())
+      std::cout << fmt::format("resuming the packing in {} at step {} ({}, step {} of it)\n", dir.string(),
+                               control.resume_state->steps,
+                               control.resume.phase == 0 ? "compaction" : control.resume.phase == 1 ? "relaxation under the lid" : "settling",
+                               control.resume.k);
+  } else {
+    config = io::read_config(options.config_path);
+    parallel::on_root_then_share([&] { io::prepare_output_dir(options.out_dir, options.force); });
+  }
+  const int threads = apply_threads(options);
+  if (!resuming) summary = provenance(config, threads);
+  summary["threads"] = threads;
+  PackCheckpoints checkpoints;
+  checkpoints.path = path;
+  checkpoints.config = &config;
+  checkpoints.summary = summary;
+  checkpoints.split = split;
+  checkpoints.next_by_clock = omp_get_wtime() + config.output.checkpoint_interval_s;
+  control.after_step = [&](const dem::Simulation& sim, const scenario::PackingProgress& progress) {
+    return checkpoints.after_step(sim, progress);
+  };
+
+  scenario::ProgressReporter progress("pack", options.quiet || !root());
+  const scenario::PackSplit split_packing = split ? pack_split(config) : scenario::PackSplit{};
+  stop_signal = 0;
+  std::signal(SIGINT, on_pack_stop_signal);
+  std::signal(SIGTERM, on_pack_stop_signal);
+  const auto packed = scenario::pack_bed(config, progress, split ? &split_packing : nullptr, &control);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  if (packed.stopped) {
+    const int sig = checkpoints.interrupted_by;
+    if (root())
+      std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: pebbledem pack --resume {}\n",
+                               sig == SIGINT ? "SIGINT" : "SIGTERM", packed.steps, path.string(), dir.string());
+    return 128 + sig;
+  }
+  if (!root()) return packed.settled ? 0 : 4;
+  if (split) summary["mpi_ranks"] = parallel::world_size(), summary["decomposition"] = *split_packing.description;
+  write_packing_outputs(dir, packed, summary);
+  std::error_code ec;
+  std::filesystem::remove(path, ec);  // the packing is complete: nothing left to resume
+  std::cout << packed.timestep_description << "\n" << packed.moduli.description << "\n" << describe_packing(packed) << "\n"
+            << "wrote " << dir.string() << "/packing.csv\n";
+  return packed.settled ? 0 : 4;
+}
 
 const CommandRegistration registration{
     {"pack", 20,
      [](CLI::App& command) -> std::function<int()> {
        add_common_run_options(command, options);
-       return [] {
-         const auto config = io::read_config(options.config_path);
-         // Under mpirun every rank packs its sub-domain; rank 0 writes the outputs.
-         const bool split = parallel::world_size() > 1, root = parallel::world_rank() == 0;
-         parallel::on_root_then_share([&] { io::prepare_output_dir(options.out_dir, options.force); });
-         const int threads = apply_threads(options);
-         scenario::ProgressReporter progress("pack", options.quiet || !root);
-         const scenario::PackSplit split_packing = split ? pack_split(config) : scenario::PackSplit{};
-         const auto packed = scenario::pack_bed(config, progress, split ? &split_packing : nullptr);
-         if (!root) return packed.settled ? 0 : 4;
-         auto summary = provenance(config, threads);
-         if (split) summary["mpi_ranks"] = parallel::world_size(), summary["decomposition"] = *split_packing.description;
-         write_packing_outputs(options.out_dir, packed, summary);
-         std::cout << packed.timestep_description << "\n" << packed.moduli.description << "\n" << describe_packing(packed) << "\n"
-                   << "wrote " << options.out_dir << "/packing.csv\n";
-         return packed.settled ? 0 : 4;
-       };
+       // With --resume the config and the folder come from the checkpoint.
+       command.get_option("config")->required(false);
+       command.get_option("--out")->required(false);
+       command.add_option("--resume", resume_dir,
+                          "Continue the packing whose checkpoint.bin is in this folder (written every [output] "
+                          "checkpoint_interval_s and on SIGINT/SIGTERM)")
+           ->check(CLI::ExistingDirectory);
+       command.add_option("--checkpoint-every-steps", checkpoint_every_steps, "Also write a checkpoint every N steps")
+           ->check(CLI::PositiveNumber);
+       return [] { return pack_command(); };
      },
-     "Pack a pebble bed (compaction or pouring) and write packing.csv; under mpirun split between the ranks"}};
+     "Pack a pebble bed (compaction or pouring) and write packing.csv; under mpirun split between the ranks; "
+     "checkpointed, resumed with --resume DIR"}};
 }  // namespace
 
 }  // namespace pebbledem::cli

@@ -8,6 +8,8 @@
 #include <chrono>
 #include <ctime>
 
+#include <fmt/format.h>
+
 #include "common/error.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
@@ -69,7 +71,11 @@ dem::ParticleStore tile_packing(const dem::ParticleStore& s, int nx, int ny, dou
   return out;
 }
 
-scenario::RunConfig resumed_config(const io::Checkpoint& checkpoint, const std::string& config_path, const std::string& path) {
+scenario::RunConfig resumed_config(const io::Checkpoint& checkpoint, const std::string& config_path, const std::string& path,
+                                   bool packing) {
+  if (checkpoint.is_packing != packing)
+    throw InputError(fmt::format("{}: a checkpoint of pebbledem {}: resume it with pebbledem {} --resume DIR", path,
+                                 checkpoint.is_packing ? "pack" : "run", checkpoint.is_packing ? "pack" : "run"));
   if (!config_path.empty()) {
     scenario::RunConfig config = io::read_config(config_path);
     io::check_checkpoint_matches(checkpoint, config, path);

@@ -35,8 +35,9 @@ dem::ParticleStore load_packing(const std::filesystem::path& path, const scenari
 dem::ParticleStore tile_packing(const dem::ParticleStore& s, int nx, int ny, double hx, double hy);
 // The config a resumed run continues with: `config_path` if given (checked against the
 // checkpoint's), else the checkpoint's own (checked against its hash). `path` names the checkpoint
-// in errors.
-scenario::RunConfig resumed_config(const io::Checkpoint& checkpoint, const std::string& config_path, const std::string& path);
+// in errors. A checkpoint of the other command (`pack` for `run`, or the reverse) is refused.
+scenario::RunConfig resumed_config(const io::Checkpoint& checkpoint, const std::string& config_path, const std::string& path,
+                                   bool packing = false);
 // CPU time of the whole process [s] and its peak resident memory so far [bytes].
 double process_cpu_s();
 double peak_rss_bytes();

@@ -142,10 +142,22 @@ void serialize(A& a, scenario::CompressionState& s) {
 }
 
 template <class A>
+void serialize(A& a, scenario::PackingProgress& p) {
+  serialize(a, p.phase), serialize(a, p.k), serialize(a, p.compaction_steps), serialize(a, p.lid_relaxation_steps);
+  serialize(a, p.lid_height_m), serialize(a, p.y_start_m), serialize(a, p.wall_time_s_before);
+  serialize(a, p.timestep_description, 4096);
+}
+
+template <class A>
 void serialize_payload(A& a, Checkpoint& c) {
   serialize(a, c.config_text, kMaxConfigBytes);
   serialize(a, c.summary_json, kMaxConfigBytes);
   serialize(a, c.simulation);
+  serialize(a, c.is_packing);
+  if (c.is_packing) {
+    serialize(a, c.packing);
+    return;
+  }
   serialize(a, c.frame);
   serialize(a, c.timestep_description, 4096);
   serialize(a, c.compression);
@@ -277,6 +289,16 @@ Checkpoint decode_checkpoint(std::string_view bytes, const std::string& source) 
   serialize_payload(a, c);
   if (!a.at_end()) a.fail("data after the end of the checkpoint");
 
+  if (c.is_packing) {
+    const auto& p = c.packing;
+    if (c.simulation.particles.size() > kMaxPebbles) throw InputError(fmt::format("{}: checkpoint holds {} pebbles", source, c.simulation.particles.size()));
+    if (auto e = dem::validate_state(c.simulation, c.simulation.particles.size()); !e.empty())
+      throw InputError(source + ": inconsistent checkpoint: " + e);
+    if (p.phase > scenario::PackingProgress::settling || p.compaction_steps + p.lid_relaxation_steps > c.simulation.steps ||
+        !finite_all({p.lid_height_m, p.y_start_m, p.wall_time_s_before}) || !(p.y_start_m >= 0))
+      throw InputError(source + ": inconsistent checkpoint: the packing's phase or step counts do not fit its state");
+    return c;
+  }
   const auto& s = c.compression;
   if (s.initial_pebbles > kMaxPebbles || s.initial_pebbles < c.simulation.particles.size())
     throw InputError(fmt::format("{}: checkpoint counts {} pebbles at the start and {} now", source, s.initial_pebbles,

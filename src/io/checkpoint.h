@@ -1,5 +1,5 @@
 #pragma once
-// Checkpoints of `pebbledem run` (checkpoint.bin in the results folder): a versioned binary file
+// Checkpoints of `pebbledem run` and `pebbledem pack` (checkpoint.bin in the results folder): a versioned binary file
 // with everything needed to continue the run bit for bit: the simulation's full state
 // (dem/simulation_state.h), the loading programme's state (scenario::CompressionState, which also
 // counts the rows already in stress_strain.csv.partial and the snapshots written), the oedometer
@@ -20,10 +20,11 @@
 #include "io/packing_csv.h"
 #include "scenario/compression.h"
 #include "scenario/config.h"
+#include "scenario/packing.h"
 
 namespace pebbledem::io {
 
-inline constexpr std::uint32_t kCheckpointFormat = 4;  // 2: the time-step state of the contact-network check; 3: no tangential wall loads; 4: local damping
+inline constexpr std::uint32_t kCheckpointFormat = 4;  // 2: the time-step state of the contact-network check; 3: no tangential wall loads; 4: local damping, packing checkpoints
 inline constexpr const char* kCheckpointName = "checkpoint.bin";
 
 struct Checkpoint {
@@ -36,6 +37,9 @@ struct Checkpoint {
   analysis::OedometerFrame frame;
   std::string timestep_description;
   scenario::CompressionState compression;
+  // A checkpoint of `pebbledem pack` instead (frame, time-step description and compression unused).
+  bool is_packing = false;
+  scenario::PackingProgress packing;
 };
 
 // FNV-1a of the effective config without what cannot change the results (the file it came from,

@@ -99,16 +99,69 @@ void measure_packing(const dem::ParticleStore& s, double area_m2, double& height
   bulk = z_hi > z_lo ? slab / (area_m2 * (z_hi - z_lo)) : total;
 }
 
-PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const PackSplit* split) {
+namespace {
+
+// The inserted bed as a Simulation at the start of the packing: random insertion without overlap,
+// per-pebble E and W from their seeded streams, the first phase's settings (compaction:
+// frictionless, no gravity, lid on; pouring: friction and gravity from the start).
+dem::Simulation make_inserted_bed(const RunConfig& config, const std::vector<double>& radii, const ModulusAssignment& moduli,
+                                  const BedBox& box, double insert_height, double expansion, PackResult& result) {
+  const auto& bed = config.bed;
+  const std::size_t n = radii.size();
+  stats::RandomStream position_stream(config.pack.seed, 2), strength_stream(config.pack.seed, 4);
+  const stats::Weibull strength = strength_distribution(config.strength, config.material.preset);
+  const bool compaction = config.pack.method == PackMethod::compaction;
+  dem::ParticleStore particles;
+  particles.reserve(n);
+  const double lo[3] = {-bed.half_width_x_m, -expansion * bed.half_width_y_m, 0.0};
+  const double hi[3] = {bed.half_width_x_m, expansion * bed.half_width_y_m, insert_height};
+  insert_without_overlap(particles, radii, lo, hi, bed.periodic_x, true, position_stream);
+  for (std::size_t i = 0; i < n; ++i) {
+    particles.density[i] = config.material.density_kg_m3;
+    particles.youngs_modulus[i] = moduli.E_Pa[i];
+    particles.poisson_ratio[i] = config.material.poisson_ratio;
+    particles.crush_energy[i] = strength.sample(strength_stream);
+    particles.refresh_derived(i);
+  }
+
+  dem::SimulationSettings settings;
+  settings.forces.damping_factor = physics::damping_factor(config.contact.restitution);
+  settings.forces.limit_force = config.contact.limit_force;
+  settings.forces.rolling_friction = config.contact.rolling_friction;
+  settings.forces.local_damping = config.pack.local_damping;
+  const auto estimate = dem::estimate_timestep(particles, box.walls, config.time.safety_factor, 1.0);
+  settings.timestep_s = config.time.timestep_s > 0 ? config.time.timestep_s : estimate.chosen_s;
+  result.timestep_description = config.time.timestep_s > 0 ? fmt::format("time step {:.3g} s (set by the user)", settings.timestep_s)
+                                                           : estimate.describe();
+  double mean_radius = 0;
+  for (double r : radii) mean_radius += r;
+  mean_radius /= static_cast<double>(n);
+  settings.skin_m = config.time.skin_fraction * mean_radius;
+
+  auto walls = box.walls;
+  if (compaction) {
+    settings.forces.friction = 0.0;
+    settings.forces.gravity_z = 0.0;
+    for (auto& w : walls) w.friction = 0.0;
+  } else {
+    settings.forces.friction = config.contact.friction;
+    settings.forces.gravity_z = -config.time.gravity_m_s2;
+  }
+  return dem::Simulation(std::move(particles), box.domain, walls, settings);
+}
+
+}  // namespace
+
+PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const PackSplit* split, PackControl* control) {
   const double start_wall = omp_get_wtime();
   const auto& bed = config.bed;
   const std::size_t n = bed.n_pebbles;
-  stats::RandomStream radius_stream(config.pack.seed, 1), position_stream(config.pack.seed, 2);
-  stats::RandomStream modulus_stream(config.pack.seed, 3), strength_stream(config.pack.seed, 4);
+  // Radii and moduli come from their seeded streams whether the packing starts or resumes: the lid
+  // height and the result's modulus classes need them, and they cost n draws.
+  stats::RandomStream radius_stream(config.pack.seed, 1), modulus_stream(config.pack.seed, 3);
   const std::vector<double> radii = draw_radii(bed, n, radius_stream);
   PackResult result;
   result.moduli = assign_moduli(config, n, modulus_stream);
-  const stats::Weibull strength = strength_distribution(config.strength, config.material.preset);
 
   double pebble_volume = 0;
   for (double r : radii) pebble_volume += sphere_volume(r);
@@ -119,131 +172,126 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
   // Pouring inserts into a column about 2.2 times the final height (insertion fraction ~0.29).
   const double insert_height = compaction ? lid : lid * 2.2;
   result.lid_height_m = compaction ? lid : 0.0;
-
-  dem::ParticleStore particles;
-  particles.reserve(n);
-  const double lo[3] = {-bed.half_width_x_m, -expansion * bed.half_width_y_m, 0.0};
-  const double hi[3] = {bed.half_width_x_m, expansion * bed.half_width_y_m, insert_height};
-  insert_without_overlap(particles, radii, lo, hi, bed.periodic_x, true, position_stream);
-  for (std::size_t i = 0; i < n; ++i) {
-    particles.density[i] = config.material.density_kg_m3;
-    particles.youngs_modulus[i] = result.moduli.E_Pa[i];
-    particles.poisson_ratio[i] = config.material.poisson_ratio;
-    particles.crush_energy[i] = strength.sample(strength_stream);
-    particles.refresh_derived(i);
-  }
-
   BedBox box = make_bed_box(config, insert_height, expansion * bed.half_width_y_m, compaction);
-  dem::SimulationSettings settings;
-  settings.forces.damping_factor = physics::damping_factor(config.contact.restitution);
-  settings.forces.limit_force = config.contact.limit_force;
-  settings.forces.rolling_friction = config.contact.rolling_friction;
-  settings.forces.local_damping = config.pack.local_damping;
-  const auto estimate = dem::estimate_timestep(particles, box.walls, config.time.safety_factor, 1.0);
-  settings.timestep_s = config.time.timestep_s > 0 ? config.time.timestep_s : estimate.chosen_s;
-  result.timestep_s = settings.timestep_s;
-  result.timestep_description = config.time.timestep_s > 0 ? fmt::format("time step {:.3g} s (set by the user)", settings.timestep_s)
-                                                           : estimate.describe();
-  double mean_radius = 0;
-  for (double r : radii) mean_radius += r;
-  mean_radius /= static_cast<double>(n);
-  settings.skin_m = config.time.skin_fraction * mean_radius;
 
-  // Phase 1 (compaction): frictionless, no gravity, lid on, shrink y.
-  auto walls = box.walls;
-  if (compaction) {
-    settings.forces.friction = 0.0;
-    settings.forces.gravity_z = 0.0;
-    for (auto& w : walls) w.friction = 0.0;
-  } else {
-    settings.forces.friction = config.contact.friction;
-    settings.forces.gravity_z = -config.time.gravity_m_s2;
-  }
-  dem::Simulation sim(std::move(particles), box.domain, walls, settings);
+  const bool resuming = control && control->resume_state;
+  PackingProgress state;
+  if (resuming) state = control->resume;
+  else state.phase = compaction ? PackingProgress::compaction : PackingProgress::settling;
+  dem::Simulation sim = resuming ? dem::Simulation(std::move(*control->resume_state))
+                                 : make_inserted_bed(config, radii, result.moduli, box, insert_height, expansion, result);
+  if (resuming) result.timestep_description = state.timestep_description;
+  else state.timestep_description = result.timestep_description, state.y_start_m = sim.domain().length(1);
   std::unique_ptr<dem::SubdomainExchange> exchange;
   if (split) {
+    // Every rank holds the whole bed here (inserted, or the gathered checkpoint): the split keeps
+    // each rank's part.
     exchange = split->make_exchange(sim);
     sim.redistribute(exchange.get(), true);
   }
-  const double dt = settings.timestep_s;
+  if (!resuming && !compaction) sim.walls()[box.frame.platen].active = false;  // pouring: no lid
+  const double dt = sim.settings().timestep_s;
+  result.timestep_s = dt;
   const double ke_threshold = config.pack.kinetic_energy_per_pebble_J * static_cast<double>(n);
   const auto compaction_steps = static_cast<std::uint64_t>(std::ceil(config.pack.compaction_time_s / dt));
   const auto max_relax_steps = static_cast<std::uint64_t>(std::ceil(config.pack.max_relaxation_time_s / dt));
-  const double y_start = sim.domain().length(1), y_end = 2.0 * bed.half_width_y_m;
+  const double y_start = state.y_start_m, y_end = 2.0 * bed.half_width_y_m;
   const std::uint64_t total_budget = (compaction ? compaction_steps : 0) + max_relax_steps;
   const auto report = [&](const std::string& phase, double fraction) {
-    ProgressState state;
-    state.fraction = fraction;
-    state.simulated_time_s = sim.time();
-    state.particle_steps = static_cast<double>(sim.step_count()) * static_cast<double>(n);
-    state.phase = phase;
-    progress.update(state);
+    ProgressState p;
+    p.fraction = fraction;
+    p.simulated_time_s = sim.time();
+    p.particle_steps = static_cast<double>(sim.step_count()) * static_cast<double>(n);
+    p.phase = phase;
+    progress.update(p);
+  };
+  // After each step: the caller may checkpoint, and may stop the packing there.
+  const auto stop_here = [&]() {
+    if (!control || !control->after_step) return false;
+    state.wall_time_s_before = control->resume.wall_time_s_before + (omp_get_wtime() - start_wall);
+    return control->after_step(sim, state);
+  };
+  const auto stopped = [&]() {
+    result.stopped = true;
+    result.steps = sim.step_count();
+    return std::move(result);
   };
 
-  if (compaction) {
-    // The lid is a pressure-limited piston: it stays at the target height unless the bed jams
-    // first (its stress above jamming_stress), then it backs off, so that the compaction never
-    // stores more elastic energy than that stress allows; the bed then reaches the densest
-    // frictionless packing it can, reported as the packing fraction.
-    dem::PlaneWall& lid_wall = sim.walls()[box.frame.platen];
-    const double lid_speed = config.pack.lid_speed_m_s;  // well below the pebbles' elastic wave speeds
-    const double jamming_stress = config.pack.jamming_stress_Pa;
-    const auto control_lid = [&]() {
-      const double stress = sim.wall_loads()[box.frame.platen].normal / box.frame.area_m2;
-      if (stress > jamming_stress) lid_wall.velocity = -lid_speed * std::min(1.0, stress / jamming_stress - 1.0);
-      else if (platen_z(lid_wall) > lid + 1e-12) lid_wall.velocity = lid_speed * std::min(1.0, 1.0 - stress / jamming_stress);
-      else lid_wall.velocity = 0.0;
-    };
-    for (std::uint64_t k = 1; k <= compaction_steps; ++k) {
+  // The lid is a pressure-limited piston: it stays at the target height unless the bed jams
+  // first (its stress above jamming_stress), then it backs off, so that the compaction never
+  // stores more elastic energy than that stress allows; the bed then reaches the densest
+  // frictionless packing it can, reported as the packing fraction.
+  dem::PlaneWall& lid_wall = sim.walls()[box.frame.platen];
+  const double lid_speed = config.pack.lid_speed_m_s;  // well below the pebbles' elastic wave speeds
+  const double jamming_stress = config.pack.jamming_stress_Pa;
+  const auto control_lid = [&]() {
+    const double stress = sim.wall_loads()[box.frame.platen].normal / box.frame.area_m2;
+    if (stress > jamming_stress) lid_wall.velocity = -lid_speed * std::min(1.0, stress / jamming_stress - 1.0);
+    else if (platen_z(lid_wall) > lid + 1e-12) lid_wall.velocity = lid_speed * std::min(1.0, 1.0 - stress / jamming_stress);
+    else lid_wall.velocity = 0.0;
+  };
+
+  if (state.phase == PackingProgress::compaction) {
+    // Frictionless, no gravity, lid on: y shrinks to its final extent.
+    while (state.k < compaction_steps) {
+      const std::uint64_t k = ++state.k;
       const double t = static_cast<double>(k) / static_cast<double>(compaction_steps);
       sim.rescale_periodic_axis(1, y_start + (y_end - y_start) * t);
       control_lid();
       sim.step();
       if (k % 200 == 0) report("compacting", 0.6 * static_cast<double>(k) / static_cast<double>(total_budget));
+      if (state.k < compaction_steps && stop_here()) return stopped();
     }
-    result.compaction_steps = sim.step_count();
+    state.compaction_steps = sim.step_count();
+    state.phase = PackingProgress::relaxation_under_lid, state.k = 0;
+  }
+  if (state.phase == PackingProgress::relaxation_under_lid) {
     // Let the frictionless bed come to rest under the lid before releasing it.
-    for (std::uint64_t k = 0; k < max_relax_steps; ++k) {
+    while (state.k < max_relax_steps) {
       control_lid();
       sim.step();
+      const std::uint64_t k = state.k++;
       if (k % 100 == 0 && analysis::kinetic_energy(sim) < ke_threshold) break;
+      if (state.k < max_relax_steps && stop_here()) return stopped();
     }
     lid_wall.velocity = 0.0;
-    result.lid_relaxation_steps = sim.step_count() - result.compaction_steps;
-    result.lid_height_m = platen_z(lid_wall);
+    state.lid_relaxation_steps = sim.step_count() - state.compaction_steps;
+    state.lid_height_m = platen_z(lid_wall);
     // Release the lid; friction and gravity on.
     sim.walls()[box.frame.platen].active = false;
     for (auto& w : sim.walls()) w.friction = config.contact.wall_friction;
     sim.settings().forces.friction = config.contact.friction;
     sim.settings().forces.gravity_z = -config.time.gravity_m_s2;
     sim.invalidate_neighbors();
-  } else {
-    sim.walls()[box.frame.platen].active = false;
+    state.phase = PackingProgress::settling, state.k = 0;
   }
+  result.compaction_steps = state.compaction_steps;
+  result.lid_relaxation_steps = state.lid_relaxation_steps;
+  if (compaction) result.lid_height_m = state.lid_height_m;
 
   // Relax until the kinetic energy has died away (checked every 100 steps, after a minimum time
   // for the bed to feel gravity).
   const std::uint64_t min_steps = static_cast<std::uint64_t>(std::ceil(2e-4 / dt));
-  std::uint64_t k = 0;
-  double ke = 0;
-  for (; k < max_relax_steps; ++k) {
+  while (state.k < max_relax_steps) {
     sim.step();
+    const std::uint64_t k = state.k++;
     if (k % 100 == 0) {
-      ke = analysis::kinetic_energy(sim);
+      const double ke = analysis::kinetic_energy(sim);
       if (k >= min_steps && ke < ke_threshold) {
         result.settled = true;
         break;
       }
       if (k % 1000 == 0) {
         const double done = static_cast<double>((compaction ? compaction_steps : 0) + k) / static_cast<double>(total_budget);
-        ProgressState state;
-        state.fraction = std::min(0.99, done);
-        state.simulated_time_s = sim.time();
-        state.particle_steps = static_cast<double>(sim.step_count()) * static_cast<double>(n);
-        state.phase = fmt::format("settling KE={:.2e} J", ke);
-        progress.update(state);
+        ProgressState p;
+        p.fraction = std::min(0.99, done);
+        p.simulated_time_s = sim.time();
+        p.particle_steps = static_cast<double>(sim.step_count()) * static_cast<double>(n);
+        p.phase = fmt::format("settling KE={:.2e} J", ke);
+        progress.update(p);
       }
     }
+    if (state.k < max_relax_steps && stop_here()) return stopped();
   }
   result.final_kinetic_energy_J = analysis::kinetic_energy(sim);
   result.steps = sim.step_count();
@@ -262,7 +310,7 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
   final_particles.permute(order);
   result.particles = std::move(final_particles);
   measure_packing(result.particles, area, result.bed_height_m, result.packing_fraction_total, result.packing_fraction_bulk);
-  result.wall_time_s = omp_get_wtime() - start_wall;
+  result.wall_time_s = (control ? control->resume.wall_time_s_before : 0.0) + (omp_get_wtime() - start_wall);
   return result;
 }
 

@@ -9,10 +9,12 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "dem/particles.h"
 #include "dem/simulation.h"
+#include "dem/simulation_state.h"
 #include "scenario/config.h"
 #include "scenario/pebble_properties.h"
 #include "scenario/progress.h"
@@ -38,6 +40,31 @@ struct PackResult {
   std::uint64_t rebuilds = 0;
   dem::PhaseTimes phase_times;
   ModulusAssignment moduli;
+  bool stopped = false;               // stopped by PackControl::after_step (no particles then)
+};
+
+// Where a packing stands between two steps: with the Simulation's state, all a checkpoint needs
+// to continue it bit for bit (io/checkpoint.h).
+struct PackingProgress {
+  enum Phase : std::uint32_t { compaction = 0, relaxation_under_lid = 1, settling = 2 };
+  std::uint32_t phase = compaction;
+  std::uint64_t k = 0;                 // steps done in the phase
+  std::uint64_t compaction_steps = 0;  // the step counts of the phases behind it
+  std::uint64_t lid_relaxation_steps = 0;
+  double lid_height_m = 0;             // where the lid stood when it was released
+  double y_start_m = 0;                // the periodic y extent the compaction shrinks from
+  double wall_time_s_before = 0;       // wall time of the sessions before this one
+  std::string timestep_description;
+};
+
+// Checkpoints and resumption of a packing (`pebbledem pack`, cli/pack.cpp).
+struct PackControl {
+  // To resume: the whole bed's state (every rank's, in a split packing) and where it stood.
+  std::optional<dem::SimulationState> resume_state;
+  PackingProgress resume;
+  // Called after every step but a phase's last, on every rank; returning true stops the packing
+  // there (PackResult::stopped).
+  std::function<bool(const dem::Simulation&, const PackingProgress&)> after_step;
 };
 
 // A packing split between MPI ranks (the CLI's `mpirun -np N pebbledem pack`; scenario stays free of
@@ -53,8 +80,10 @@ struct PackSplit {
 };
 
 // Creates the pebbles (radii, moduli, W from the config's distributions and seed) and packs them;
-// split between ranks when `split` is given (the result's particles then on rank 0 only).
-PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const PackSplit* split = nullptr);
+// split between ranks when `split` is given (the result's particles then on rank 0 only); resumed
+// from, and checkpointed through, `control` when given.
+PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const PackSplit* split = nullptr,
+                    PackControl* control = nullptr);
 
 // Random sequential insertion without overlap into [lo, hi] (periodic along y when periodic_y),
 // each pebble's centre at least its radius inside non-periodic bounds. Throws SimulationError when

@@ -109,14 +109,17 @@ class MpiCli : public ::testing::Test {
   static bool interrupt_after_checkpoint(int ranks, const std::string& out) {
     auto a = args(out);
     a.insert(a.end(), {"--checkpoint-every-steps", "1000"});
+    return interrupt_after_checkpoint(ranks, out, a) && !fs::exists(scratch_ / out / "stress_strain.csv");
+  }
+  static bool interrupt_after_checkpoint(int ranks, const std::string& out, const std::vector<std::string>& a) {
     const fs::path log = scratch_ / (out + ".log");
     const pid_t pid = ranks == 1 ? spawn(PEBBLEDEM_BINARY, a, log) : spawn(PEBBLEDEM_MPIEXEC, mpirun_args(ranks, a), log);
     for (int i = 0; i < 6000 && !fs::exists(scratch_ / out / "checkpoint.bin"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     std::vector<pid_t> targets = ranks == 1 ? std::vector<pid_t>{pid} : children(pid);
     for (pid_t t : targets) ::kill(t, SIGTERM);
     const int status = wait_for(pid);
-    std::printf("[ measured ] %d-rank run stopped by SIGTERM with status %d after its first checkpoint\n", ranks, status);
-    return fs::exists(scratch_ / out / "checkpoint.bin") && !fs::exists(scratch_ / out / "stress_strain.csv");
+    std::printf("[ measured ] %d-rank %s stopped by SIGTERM with status %d after its first checkpoint\n", ranks, a[0].c_str(), status);
+    return fs::exists(scratch_ / out / "checkpoint.bin") && status == 128 + SIGTERM;
   }
   static fs::path scratch_;
 };
@@ -209,6 +212,29 @@ TEST_F(MpiCli, PackingOnTwoRanksWritesTheSerialPackingAndRun) {
   std::ofstream(scratch_ / "pack_y.toml") << slurp(scratch_ / "pack.toml") << "[parallel]\ngrid_y = 2\n";
   EXPECT_EQ(run(2, command("pack", "pack_y", "pack_y.toml"), scratch_ / "pack_y.log"), 2);
   EXPECT_NE(slurp(scratch_ / "pack_y.log").find("[parallel] grid_x/grid_y/grid_z = 0/2/0"), std::string::npos) << slurp(scratch_ / "pack_y.log");
+}
+
+// A packing interrupted on two ranks (SIGTERM after its first checkpoint, gathered on rank 0)
+// resumes on one rank and on two, and either way writes the serial packing's bytes.
+TEST_F(MpiCli, PackingCheckpointOnTwoRanksResumesOnOneAndOnTwo) {
+  std::ofstream(scratch_ / "pack_ck.toml") << "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.25\nhalf_width_y_mm = 1.0\n"
+                                           << "[pack]\ncompaction_time_ms = 0.5\nmax_relaxation_time_ms = 5\n";
+  const auto pack = [&](const std::string& out) {
+    return std::vector<std::string>{"pack", (scratch_ / "pack_ck.toml").string(), "--out", (scratch_ / out).string(), "--quiet",
+                                    "--checkpoint-every-steps", "20000"};
+  };
+  ASSERT_EQ(run(1, pack("pack_ck1"), scratch_ / "pack_ck1.log"), 0) << slurp(scratch_ / "pack_ck1.log");
+  const std::string serial = slurp(scratch_ / "pack_ck1" / "packing.csv");
+  ASSERT_GT(serial.size(), 10000u);
+  for (int resume_ranks : {1, 2}) {
+    const std::string out = "pack_ck2_" + std::to_string(resume_ranks);
+    ASSERT_TRUE(interrupt_after_checkpoint(2, out, pack(out))) << slurp(scratch_ / (out + ".log"));
+    ASSERT_FALSE(fs::exists(scratch_ / out / "packing.csv"));
+    const fs::path log = scratch_ / (out + "_resume.log");
+    ASSERT_EQ(run(resume_ranks, {"pack", "--resume", (scratch_ / out).string(), "--quiet"}, log), 0) << slurp(log);
+    EXPECT_TRUE(slurp(scratch_ / out / "packing.csv") == serial) << "resumed on " << resume_ranks << " ranks: differs from the serial packing";
+    EXPECT_FALSE(fs::exists(scratch_ / out / "checkpoint.bin"));
+  }
 }
 
 TEST_F(MpiCli, CheckpointOnTwoRanksResumesOnOne) {
