@@ -51,9 +51,10 @@ bool Simulation::needs_rebuild() const {
   for (int a = 0; a < 3; ++a)
     if (domain_.periodic[a]) box_changed += std::fabs(domain_.length(a) - length0_[a]);
   const double moved = std::sqrt(max_displacement2_);
-  // A pair closes by at most twice the largest displacement plus any box change; a pebble and a
-  // wall by the displacement plus the wall's travel.
-  return 2.0 * moved + box_changed >= skin || moved + wall_moved >= skin;
+  // A pair closes by at most twice the largest displacement plus any box change (the affine part
+  // of a rescale with a remapped reference as the strain of the pair reach); a pebble and a wall
+  // by the displacement plus the wall's travel.
+  return 2.0 * moved + box_changed + affine_closing_m_ >= skin || moved + wall_moved >= skin;
 }
 
 void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
@@ -117,6 +118,7 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   for (std::size_t w = 0; w < walls_.size(); ++w) wall_offset0_[w] = walls_[w].offset;
   for (int a = 0; a < 3; ++a) length0_[a] = domain_.length(a);
   max_displacement2_ = 0;
+  affine_closing_m_ = 0, list_reach_m_ = cutoff + skin;
   force_rebuild_ = false;
   pair_constants_valid_ = false;
   ++rebuilds_;
@@ -208,7 +210,7 @@ void Simulation::remove_particles(const std::vector<bool>& remove) {
   force_rebuild_ = true;  // the next step rebuilds; survivors keep their forces for its first half kick
 }
 
-void Simulation::rescale_periodic_axis(int axis, double new_length) {
+void Simulation::rescale_periodic_axis(int axis, double new_length, bool affine_reference) {
   // The sub-domain boundaries of a split run are fixed in the box's frame (and a split periodic
   // axis ends its sub-domains at the faces): an axis the ranks divide keeps its length. Along an
   // undivided one the rescale is local to each rank (the packing's compaction on several ranks).
@@ -218,13 +220,31 @@ void Simulation::rescale_periodic_axis(int axis, double new_length) {
   const double factor = new_length / domain_.length(axis);
   std::vector<double>& c = axis == 0 ? particles_.x : axis == 1 ? particles_.y : particles_.z;
   std::vector<double>& c0 = axis == 0 ? x0_ : axis == 1 ? y0_ : z0_;
-  double max_d2 = max_displacement2_;
-  for (std::size_t i = 0; i < particles_.size(); ++i) {
-    c[i] = centre + (c[i] - centre) * factor;
-    const double d = c[i] - c0[i];
-    max_d2 = std::max(max_d2, d * d);
+  if (affine_reference && !force_rebuild_ && c0.size() == particles_.size()) {
+    // The pebbles' distances to a wall along the axis would change too: not covered here.
+    for (const auto& w : walls_) {
+      const double along = axis == 0 ? w.normal.x : axis == 1 ? w.normal.y : w.normal.z;
+      if (w.active && along != 0.0) throw SimulationError("an affine rescale with a remapped reference along an axis a wall faces");
+    }
+    // A separation d becomes factor x d: within the reach of the list it changes by at most
+    // |1 - factor| x reach (and the reach itself by the same). The reference follows the pebbles,
+    // and so does the period the box-change term compares with.
+    for (std::size_t i = 0; i < particles_.size(); ++i) {
+      c[i] = centre + (c[i] - centre) * factor;
+      c0[i] = centre + (c0[i] - centre) * factor;
+    }
+    affine_closing_m_ += std::fabs(1.0 - factor) * list_reach_m_;
+    length0_[axis] *= factor;
+    if (factor > 1.0) max_displacement2_ *= factor * factor;  // the displacements so far grow with the remap
+  } else {
+    double max_d2 = max_displacement2_;
+    for (std::size_t i = 0; i < particles_.size(); ++i) {
+      c[i] = centre + (c[i] - centre) * factor;
+      const double d = c[i] - c0[i];
+      max_d2 = std::max(max_d2, d * d);
+    }
+    max_displacement2_ = max_d2;
   }
-  max_displacement2_ = max_d2;
   domain_.lo[axis] = centre - 0.5 * new_length;
   domain_.hi[axis] = centre + 0.5 * new_length;
 }

@@ -49,7 +49,12 @@ class Simulation {
 
   // Affine rescale of a periodic axis to `new_length` about its centre: positions move with the
   // box (as LAMMPS fix deform remap x). Used by the compaction of the packing.
-  void rescale_periodic_axis(int axis, double new_length);
+  // With `affine_reference`, the rebuild reference is remapped with the pebbles, so that the
+  // affine motion counts as the strain it is (a listed pair's separation changes by at most
+  // |1 - factor| x the list's reach) rather than as displacement plus the whole change of the
+  // period; far fewer rebuilds for a long axis, the same physics (not the same bits: list
+  // rebuilds wrap pebbles into the box). Refused for an axis a wall's normal has a part along.
+  void rescale_periodic_axis(int axis, double new_length, bool affine_reference = false);
 
   ParticleStore& particles() { return particles_; }
   const ParticleStore& particles() const { return particles_; }
@@ -131,6 +136,9 @@ class Simulation {
   std::vector<double> wall_offset0_;
   std::array<double, 3> length0_{};
   double max_displacement2_ = 0;
+  // Affine rescales with a remapped reference since the last rebuild: the most a listed pair's
+  // separation has closed through them, and the pair reach (cutoff + skin) of the last build.
+  double affine_closing_m_ = 0, list_reach_m_ = 0;
   bool force_rebuild_ = true;
   double time_ = 0;
   std::uint64_t steps_ = 0, rebuilds_ = 0;

@@ -23,6 +23,8 @@ Simulation::Simulation(SimulationState s)
       wall_offset0_(std::move(s.wall_offset0)),
       length0_(s.length0),
       max_displacement2_(s.max_displacement2),
+      affine_closing_m_(s.affine_closing_m),
+      list_reach_m_(s.list_reach_m),
       force_rebuild_(s.force_rebuild),
       time_(s.time),
       steps_(s.steps),
@@ -75,6 +77,7 @@ void Simulation::save_state(SimulationState& s) const {
   s.wall_offset0 = wall_offset0_;
   s.length0 = length0_;
   s.max_displacement2 = max_displacement2_;
+  s.affine_closing_m = affine_closing_m_, s.list_reach_m = list_reach_m_;
   s.force_rebuild = force_rebuild_;
   s.time = time_;
   s.steps = steps_;
@@ -179,6 +182,8 @@ std::string validate_state(const SimulationState& s, std::size_t id_limit) {
       !(st.forces.local_damping >= 0.0 && st.forces.local_damping < 1.0))
     return "settings hold a non-positive or non-finite time step, skin or force parameter";
   if (!std::isfinite(s.time) || !std::isfinite(s.max_displacement2)) return "clock or displacement is not finite";
+  if (!(s.affine_closing_m >= 0) || !std::isfinite(s.affine_closing_m) || !(s.list_reach_m >= 0) || !std::isfinite(s.list_reach_m))
+    return "the affine rescale's bounds are negative or not finite";
 
   const std::size_t n_pairs = s.pairs.size();
   if (s.pairs.second.size() != n_pairs) return "pair lists disagree in size";

@@ -29,6 +29,7 @@ struct SimulationState {
   std::vector<double> wall_offset0;
   std::array<double, 3> length0{};
   double max_displacement2 = 0;
+  double affine_closing_m = 0, list_reach_m = 0;  // Simulation::rescale_periodic_axis
   bool force_rebuild = true;
   double time = 0;
   std::uint64_t steps = 0, rebuilds = 0;

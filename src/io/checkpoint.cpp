@@ -89,6 +89,7 @@ void serialize(A& a, dem::SimulationState& s) {
   serialize(a, s.pairs), serialize(a, s.wall_contacts), serialize(a, s.ghost_offsets), serialize(a, s.wall_loads);
   serialize(a, s.pending_history);
   serialize(a, s.x0), serialize(a, s.y0), serialize(a, s.z0), serialize(a, s.wall_offset0), serialize(a, s.length0);
+  serialize(a, s.affine_closing_m), serialize(a, s.list_reach_m);
   serialize(a, s.max_displacement2), serialize(a, s.force_rebuild), serialize(a, s.time), serialize(a, s.steps);
   serialize(a, s.rebuilds);
   serialize(a, s.times.neighbor_s), serialize(a, s.times.forces_s), serialize(a, s.times.integration_s);

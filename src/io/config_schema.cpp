@@ -170,6 +170,7 @@ std::vector<SectionSpec> build_schema() {
                    real("kinetic_energy_per_pebble", D::energy, positive(), PEBBLEDEM_FIELD(pack.kinetic_energy_per_pebble_J)),
                    real("max_relaxation_time", D::time, positive(), PEBBLEDEM_FIELD(pack.max_relaxation_time_s)),
                    real("local_damping", D::none, right_open(0.0, 1.0), PEBBLEDEM_FIELD(pack.local_damping)),
+                   boolean("affine_neighbor_reference", PEBBLEDEM_FIELD(pack.affine_neighbor_reference)),
                    integer("seed", K::seed, non_negative(), PEBBLEDEM_FIELD(pack.seed)),
                }});
   s.push_back({"load",

@@ -138,6 +138,7 @@ dem::SimulationState gather_state(const dem::SimulationState& local) {
   out.wall_offset0 = local.wall_offset0;
   out.length0 = local.length0;
   out.max_displacement2 = local.max_displacement2;  // the maximum over ranks already
+  out.affine_closing_m = local.affine_closing_m, out.list_reach_m = local.list_reach_m;  // the same on every rank
   out.force_rebuild = true;
   out.time = local.time;
   out.steps = local.steps;

@@ -86,6 +86,10 @@ struct PackConfig {
   // the paper beds' packings; about 0.3-0.7 (PFC's default 0.7, Yade's scripts 0.2-0.4) brings a
   // large bed to rest in far fewer steps (docs/performance.md).
   double local_damping = 0.0;
+  // The compaction's affine shrink of y as strain, not displacement, in the Verlet criterion
+  // (dem::Simulation::rescale_periodic_axis): a list rebuild every few hundred steps instead of
+  // every 12 (bed A.1) or every step (a 750 R period); false keeps the paper beds' packings' bits.
+  bool affine_neighbor_reference = false;
   std::uint64_t seed = 1;
 };
 

@@ -236,7 +236,7 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
     while (state.k < compaction_steps) {
       const std::uint64_t k = ++state.k;
       const double t = static_cast<double>(k) / static_cast<double>(compaction_steps);
-      sim.rescale_periodic_axis(1, y_start + (y_end - y_start) * t);
+      sim.rescale_periodic_axis(1, y_start + (y_end - y_start) * t, config.pack.affine_neighbor_reference);
       control_lid();
       sim.step();
       if (k % 200 == 0) report("compacting", 0.6 * static_cast<double>(k) / static_cast<double>(total_budget));
@@ -251,7 +251,14 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
       control_lid();
       sim.step();
       const std::uint64_t k = state.k++;
-      if (k % 100 == 0 && analysis::kinetic_energy(sim) < ke_threshold) break;
+      if (k % 100 == 0) {
+        const double ke = analysis::kinetic_energy(sim);
+        if (ke < ke_threshold) break;
+        if (k % 1000 == 0) {
+          const double done = static_cast<double>(compaction_steps + k) / static_cast<double>(total_budget);
+          report(fmt::format("relaxing under the lid KE={:.2e} J", ke), std::min(0.99, done));
+        }
+      }
       if (state.k < max_relax_steps && stop_here()) return stopped();
     }
     lid_wall.velocity = 0.0;

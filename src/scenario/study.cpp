@@ -41,11 +41,11 @@ namespace {
 // radius distribution do (E and friction act only after the frictionless compaction).
 std::string packing_key(const RunConfig& c) {
   const PackConfig& p = c.pack;
-  return fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", c.bed.n_pebbles, c.bed.radius_m,
+  return fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", c.bed.n_pebbles, c.bed.radius_m,
                      static_cast<int>(c.bed.radius_distribution), c.bed.radius_sigma_m, c.bed.half_width_x_m,
                      c.bed.half_width_y_m, c.bed.periodic_x, p.seed, static_cast<int>(p.method), p.target_packing_fraction,
                      p.insertion_expansion, p.compaction_time_s, p.jamming_stress_Pa, p.lid_speed_m_s, p.kinetic_energy_per_pebble_J,
-                     p.max_relaxation_time_s, p.local_damping);
+                     p.max_relaxation_time_s, p.local_damping, p.affine_neighbor_reference);
 }
 
 std::string describe_parameters(const RunConfig& c) {

@@ -215,10 +215,13 @@ TEST_F(MpiCli, PackingOnTwoRanksWritesTheSerialPackingAndRun) {
 }
 
 // A packing interrupted on two ranks (SIGTERM after its first checkpoint, gathered on rank 0)
-// resumes on one rank and on two, and either way writes the serial packing's bytes.
+// resumes on one rank and on two, and either way writes the serial packing's bytes; with the
+// large-bed settings (local damping, the affine reference of the compaction), which so run split
+// with the serial bits too.
 TEST_F(MpiCli, PackingCheckpointOnTwoRanksResumesOnOneAndOnTwo) {
   std::ofstream(scratch_ / "pack_ck.toml") << "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.25\nhalf_width_y_mm = 1.0\n"
-                                           << "[pack]\ncompaction_time_ms = 0.5\nmax_relaxation_time_ms = 5\n";
+                                           << "[pack]\ncompaction_time_ms = 0.5\nmax_relaxation_time_ms = 5\n"
+                                           << "local_damping = 0.7\naffine_neighbor_reference = true\n";
   const auto pack = [&](const std::string& out) {
     return std::vector<std::string>{"pack", (scratch_ / "pack_ck.toml").string(), "--out", (scratch_ / out).string(), "--quiet",
                                     "--checkpoint-every-steps", "20000"};
