@@ -27,7 +27,7 @@ io::Checkpoint make_checkpoint(const CheckpointedRunInputs& in, const dem::Simul
   io::Checkpoint c;
   c.config_hash = io::config_hash(*in.config);
   c.packing_hash = in.packing_hash;
-  c.config_text = io::hashed_config_text(*in.config);
+  c.config_text = io::describe_config(*in.config);
   c.summary_json = in.summary.dump();
   if (sim) c.simulation = *sim;
   else in.setup->simulation.save_state(c.simulation);

@@ -99,7 +99,7 @@ struct PackCheckpoints {
     if (!root()) return;
     io::Checkpoint c;
     c.config_hash = io::config_hash(*config);
-    c.config_text = io::hashed_config_text(*config);
+    c.config_text = io::describe_config(*config);
     c.summary_json = summary.dump();
     c.simulation = std::move(whole);
     c.is_packing = true;

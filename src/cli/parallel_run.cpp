@@ -69,7 +69,7 @@ io::Checkpoint make_checkpoint(const ParallelRun& r, dem::SimulationState whole,
   io::Checkpoint c;
   c.config_hash = io::config_hash(*r.config);
   c.packing_hash = r.packing_hash;
-  c.config_text = io::hashed_config_text(*r.config);
+  c.config_text = io::describe_config(*r.config);
   c.summary_json = r.summary.dump();
   c.simulation = std::move(whole);
   c.frame = r.setup->frame;

@@ -31,7 +31,9 @@ struct Checkpoint {
   std::string pebbledem_version = PEBBLEDEM_VERSION;
   std::uint64_t config_hash = 0;
   std::uint64_t packing_hash = 0;
-  std::string config_text;    // the effective config it ran with (TOML, SI)
+  // The effective config it ran with (TOML, SI), with what the hash leaves out (the checkpoint
+  // interval, [parallel]), so that a resume without CONFIG keeps writing checkpoints as before.
+  std::string config_text;
   std::string summary_json;   // provenance gathered before the compression began
   dem::SimulationState simulation;
   analysis::OedometerFrame frame;

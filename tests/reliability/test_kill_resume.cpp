@@ -122,6 +122,33 @@ TEST_F(KillResume, SigtermWritesCheckpointAndExitsWithResumeCommand) {
   EXPECT_TRUE(differ.empty()) << "differ: " << ::testing::PrintToString(differ);
 }
 
+// A resumed session (without CONFIG, without --checkpoint-every-steps) keeps checkpointing by the
+// clock: the interval travels in the checkpoint's config (it used to be left out with the hash's
+// other exclusions, so that a resumed run wrote no checkpoint until it ended).
+TEST_F(KillResume, AResumedRunKeepsCheckpointingByTheClock) {
+  std::ofstream(scratch_ / "clock.toml") << small_bed_config() << "checkpoint_interval_s = 0.01\n";
+  const fs::path out = scratch_ / "clock";
+  Child first = spawn({"run", (scratch_ / "clock.toml").string(), "--packing", small_bed_packing().string(), "--out", out.string(),
+                       "--quiet"},
+                      scratch_ / "clock.log");
+  int status = 0;
+  bool ended = false;
+  ASSERT_TRUE(wait_for_checkpoint(first, out, status, ended));
+  ASSERT_FALSE(ended) << "finished before the signal";
+  ::kill(first.pid, SIGTERM);
+  ASSERT_EQ(wait_for(first), 128 + SIGTERM) << slurp(scratch_ / "clock.log");
+  const std::string saved = slurp(out / "checkpoint.bin");
+  Child second = spawn({"run", "--resume", out.string(), "--quiet"}, scratch_ / "clock_resume.log");
+  bool rewritten = false;
+  for (int i = 0; i < 4000 && !rewritten; ++i) {
+    if (exited(second, status)) break;
+    rewritten = fs::exists(out / "checkpoint.bin") && slurp(out / "checkpoint.bin") != saved;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_TRUE(rewritten) << "the resumed run wrote no checkpoint by the clock";
+  if (!exited(second, status)) ::kill(second.pid, SIGTERM), wait_for(second);
+}
+
 TEST_F(KillResume, ForeignOrDamagedCheckpointIsRefused) {
   const fs::path out = scratch_ / "foreign";
   Child child = spawn(run_args(out), scratch_ / "foreign.log");
