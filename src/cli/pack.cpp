@@ -71,13 +71,6 @@ CommonRunOptions options;
 std::string resume_dir;
 std::uint64_t checkpoint_every_steps = 0;
 
-volatile std::sig_atomic_t stop_signal = 0;
-extern "C" void on_pack_stop_signal(int sig) { stop_signal = sig; }
-
-// Signals and the wall clock are looked at every so many steps and, split, agreed by all ranks
-// (a signal reaches them at different steps; rank 0's clock decides).
-constexpr std::uint64_t kAgreeEvery = 64;
-
 bool root() { return parallel::world_rank() == 0; }
 
 // Checkpoints of a packing: every [output] checkpoint_interval_s of wall time (and every
@@ -88,6 +81,7 @@ struct PackCheckpoints {
   const scenario::RunConfig* config = nullptr;
   nlohmann::json summary;
   bool split = false;
+  const StopSignalScope* signals = nullptr;
   double next_by_clock = 0;
   std::uint64_t steps_since_save = 0;
   int interrupted_by = 0;
@@ -113,7 +107,7 @@ struct PackCheckpoints {
     bool by_clock = false;
     if (step % kAgreeEvery == 0) {
       const double interval = config->output.checkpoint_interval_s;
-      int sig = static_cast<int>(stop_signal);
+      int sig = signals->received();
       if (split) sig = static_cast<int>(parallel::all_max(sig));
       if (sig) {
         save(sim, progress);
@@ -184,12 +178,11 @@ int pack_command() {
 
   scenario::ProgressReporter progress("pack", options.quiet || !root());
   const scenario::PackSplit split_packing = split ? pack_split(config) : scenario::PackSplit{};
-  stop_signal = 0;
-  std::signal(SIGINT, on_pack_stop_signal);
-  std::signal(SIGTERM, on_pack_stop_signal);
-  const auto packed = scenario::pack_bed(config, progress, split ? &split_packing : nullptr, &control);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  const auto packed = [&] {
+    const StopSignalScope signals;
+    checkpoints.signals = &signals;
+    return scenario::pack_bed(config, progress, split ? &split_packing : nullptr, &control);
+  }();
   if (packed.stopped) {
     const int sig = checkpoints.interrupted_by;
     if (root())

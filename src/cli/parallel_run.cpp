@@ -5,6 +5,7 @@
 #include <csignal>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -27,13 +28,6 @@ std::string describe_packing(const scenario::PackResult& p);
 void write_packing_outputs(const std::filesystem::path& dir, const scenario::PackResult& p, nlohmann::json summary);
 
 namespace {
-
-volatile std::sig_atomic_t stop_signal = 0;
-extern "C" void on_parallel_stop_signal(int sig) { stop_signal = sig; }
-
-// Stop signals and the wall clock are looked at every so many steps, and agreed on by all ranks
-// (a signal reaches the ranks at different steps; rank 0's clock decides).
-constexpr std::uint64_t kAgreeEvery = 64;
 
 bool root() { return parallel::world_rank() == 0; }
 
@@ -101,9 +95,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
                              good.steps, path.string());
   };
 
-  stop_signal = 0;
-  std::signal(SIGINT, on_parallel_stop_signal);
-  std::signal(SIGTERM, on_parallel_stop_signal);
+  std::optional<StopSignalScope> signals(std::in_place);
   const double interval = r.config->output.checkpoint_interval_s;
   double next_checkpoint = omp_get_wtime() + interval;
   while (!run.finished()) {
@@ -111,7 +103,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
     const std::uint64_t k = run.state().iteration;
     bool by_clock = false;
     if (k % kAgreeEvery == 0) {
-      const int sig = static_cast<int>(r.exchange->max(static_cast<double>(stop_signal)));
+      const int sig = static_cast<int>(r.exchange->max(static_cast<double>(signals->received())));
       if (sig) {
         save(nullptr, run.state());
         if (root())
@@ -128,8 +120,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
       next_checkpoint = omp_get_wtime() + interval;
     }
   }
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  signals.reset();
 
   const auto result = run.finish();
   const auto& stats = r.exchange->statistics();

@@ -5,6 +5,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <csignal>
 #include <chrono>
 #include <ctime>
 
@@ -85,6 +86,22 @@ scenario::RunConfig resumed_config(const io::Checkpoint& checkpoint, const std::
   if (io::config_hash(config) != checkpoint.config_hash) throw InputError(path + ": its config does not match its hash");
   return config;
 }
+
+namespace {
+volatile std::sig_atomic_t caught_stop_signal = 0;
+extern "C" void on_stop_signal_caught(int sig) { caught_stop_signal = sig; }
+}  // namespace
+
+StopSignalScope::StopSignalScope() {
+  caught_stop_signal = 0;
+  std::signal(SIGINT, on_stop_signal_caught);
+  std::signal(SIGTERM, on_stop_signal_caught);
+}
+StopSignalScope::~StopSignalScope() {
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
+int StopSignalScope::received() const { return static_cast<int>(caught_stop_signal); }
 
 double process_cpu_s() {
   timespec t{};

@@ -38,6 +38,20 @@ dem::ParticleStore tile_packing(const dem::ParticleStore& s, int nx, int ny, dou
 // in errors. A checkpoint of the other command (`pack` for `run`, or the reverse) is refused.
 scenario::RunConfig resumed_config(const io::Checkpoint& checkpoint, const std::string& config_path, const std::string& path,
                                    bool packing = false);
+// SIGINT and SIGTERM set a flag while a scope of this lives (a checkpoint, then a clean exit);
+// the default handlers come back with its end.
+class StopSignalScope {
+ public:
+  StopSignalScope();
+  ~StopSignalScope();
+  StopSignalScope(const StopSignalScope&) = delete;
+  StopSignalScope& operator=(const StopSignalScope&) = delete;
+  int received() const;  // the signal caught, 0 if none
+};
+// A split run looks at stop signals and the wall clock every so many steps, agreed by all ranks
+// (a signal reaches them at different steps; rank 0's clock decides).
+inline constexpr std::uint64_t kAgreeEvery = 64;
+
 // CPU time of the whole process [s] and its peak resident memory so far [bytes].
 double process_cpu_s();
 double peak_rss_bytes();
