@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A/B timing of two builds on a shared, noisy machine: runs `pebbledem bench` from build A and
-# build B alternately (A B A B ...), one repeat each, and prints the median throughput of each
+# build B alternately (A B, then B A, ...), one repeat each, and prints the median throughput of each
 # (wall clock and per CPU-second) and the ratio B/A. Changes of machine load hit both alike.
 #
 #   bench/compare_builds.sh BUILD_A BUILD_B [ROUNDS] [-- extra pebbledem bench options]
@@ -14,8 +14,13 @@ extra=("$@")
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 echo "A = $a, B = $b, $rounds rounds; load at start: $(uptime | sed 's/.*load average: //')"
+# The order alternates by round (A B, B A, ...), so that whatever favours one place in a pair (a
+# drift of the machine's speed within a round) counts for neither build. The same build on both
+# sides gave B/A 1.195 over 5 rounds in fixed order, 0.994 over 7 and 0.961 over 6 alternating
+# rounds (2026-12-14): single runs here spread by +-20 %, so a ratio within 5 % of 1 is noise.
 for r in $(seq 1 "$rounds"); do
-  for side in a b; do
+  order="a b"; (( r % 2 == 0 )) && order="b a"
+  for side in $order; do
     dir=$a; [[ $side == b ]] && dir=$b
     (cd "$here" && "$dir/pebbledem" bench --repeats 1 --warmup 0 -q --json "$tmp/$side.$r.json" "${extra[@]}" > "$tmp/$side.$r.txt")
   done
