@@ -11,3 +11,8 @@ add_executable(bench_engine bench_engine.cpp)
 target_compile_options(bench_engine PRIVATE ${PEBBLEDEM_WARNINGS})
 target_link_libraries(bench_engine PRIVATE pebbledem_lib benchmark::benchmark)
 target_compile_definitions(bench_engine PRIVATE PEBBLEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The machine's divider throughput and multiply latency (the clock the cores run at), for the floor.
+add_executable(bench_machine bench_machine.cpp)
+target_compile_options(bench_machine PRIVATE ${PEBBLEDEM_WARNINGS})
+target_link_libraries(bench_machine PRIVATE benchmark::benchmark)
