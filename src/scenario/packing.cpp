@@ -196,10 +196,13 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
   const auto compaction_steps = static_cast<std::uint64_t>(std::ceil(config.pack.compaction_time_s / dt));
   const auto max_relax_steps = static_cast<std::uint64_t>(std::ceil(config.pack.max_relaxation_time_s / dt));
   const double y_start = state.y_start_m, y_end = 2.0 * bed.half_width_y_m;
-  const std::uint64_t total_budget = (compaction ? compaction_steps : 0) + max_relax_steps;
-  const auto report = [&](const std::string& phase, double fraction) {
+  // The compaction's length is known, the relaxations' are not (they end when the bed is at rest):
+  // the compaction reports its own fraction and ETA, the relaxations an open end and the kinetic
+  // energy they wait to fall below.
+  const auto report = [&](const std::string& phase, double fraction, bool end_known) {
     ProgressState p;
     p.fraction = fraction;
+    p.end_known = end_known;
     p.simulated_time_s = sim.time();
     p.particle_steps = static_cast<double>(sim.step_count()) * static_cast<double>(n);
     p.phase = phase;
@@ -239,7 +242,7 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
       sim.rescale_periodic_axis(1, y_start + (y_end - y_start) * t, config.pack.affine_neighbor_reference);
       control_lid();
       sim.step();
-      if (k % 200 == 0) report("compacting", 0.6 * static_cast<double>(k) / static_cast<double>(total_budget));
+      if (k % 200 == 0) report("compacting", static_cast<double>(k) / static_cast<double>(compaction_steps), true);
       if (state.k < compaction_steps && stop_here()) return stopped();
     }
     state.compaction_steps = sim.step_count();
@@ -254,10 +257,7 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
       if (k % 100 == 0) {
         const double ke = analysis::kinetic_energy(sim);
         if (ke < ke_threshold) break;
-        if (k % 1000 == 0) {
-          const double done = static_cast<double>(compaction_steps + k) / static_cast<double>(total_budget);
-          report(fmt::format("relaxing under the lid KE={:.2e} J", ke), std::min(0.99, done));
-        }
+        if (k % 1000 == 0) report(fmt::format("relaxing under the lid KE={:.2e} J (at rest below {:.2e} J)", ke, ke_threshold), 0, false);
       }
       if (state.k < max_relax_steps && stop_here()) return stopped();
     }
@@ -288,15 +288,7 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
         result.settled = true;
         break;
       }
-      if (k % 1000 == 0) {
-        const double done = static_cast<double>((compaction ? compaction_steps : 0) + k) / static_cast<double>(total_budget);
-        ProgressState p;
-        p.fraction = std::min(0.99, done);
-        p.simulated_time_s = sim.time();
-        p.particle_steps = static_cast<double>(sim.step_count()) * static_cast<double>(n);
-        p.phase = fmt::format("settling KE={:.2e} J", ke);
-        progress.update(p);
-      }
+      if (k % 1000 == 0) report(fmt::format("settling KE={:.2e} J (at rest below {:.2e} J)", ke, ke_threshold), 0, false);
     }
     if (state.k < max_relax_steps && stop_here()) return stopped();
   }

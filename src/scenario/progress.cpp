@@ -17,11 +17,13 @@ void ProgressReporter::update(const ProgressState& s, bool force) {
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double rate = elapsed > 0 ? s.particle_steps / elapsed : 0.0;
   const double eta = s.fraction > 1e-6 ? elapsed * (1.0 - s.fraction) / s.fraction : 0.0;
+  const std::string done = s.end_known ? fmt::format("{:5.1f}%", 100.0 * s.fraction) : std::string("    ?");
+  const std::string left = s.end_known ? fmt::format("ETA {:.0f} s", eta) : std::string("ETA open");
   std::fprintf(stderr, "%s\n",
-               fmt::format("[{}] {:5.1f}% {} t={:.4g} s stress={:.4g} MPa strain={:.3f}% {:.3g} particle-steps/s "
-                           "elapsed {:.0f} s ETA {:.0f} s",
-                           label_, 100.0 * s.fraction, s.phase, s.simulated_time_s, s.stress_Pa / 1e6, 100.0 * s.strain,
-                           rate, elapsed, eta)
+               fmt::format("[{}] {} {} t={:.4g} s stress={:.4g} MPa strain={:.3f}% {:.3g} particle-steps/s "
+                           "elapsed {:.0f} s {}",
+                           label_, done, s.phase, s.simulated_time_s, s.stress_Pa / 1e6, 100.0 * s.strain, rate, elapsed,
+                           left)
                    .c_str());
 }
 

@@ -13,6 +13,10 @@ struct ProgressState {
   double strain = 0;
   double particle_steps = 0;    // since start
   std::string phase;
+  // False for a phase that ends on a criterion (a packing's relaxation ends when the bed is at
+  // rest): its end, and so the fraction and the ETA, are not known, and print as "?" and "open"
+  // rather than as the share of a step budget the phase seldom uses.
+  bool end_known = true;
 };
 
 class ProgressReporter {
