@@ -18,7 +18,8 @@ void ProgressReporter::update(const ProgressState& s, bool force) {
   const double rate = elapsed > 0 ? s.particle_steps / elapsed : 0.0;
   const double eta = s.fraction > 1e-6 ? elapsed * (1.0 - s.fraction) / s.fraction : 0.0;
   const std::string done = s.end_known ? fmt::format("{:5.1f}%", 100.0 * s.fraction) : std::string("    ?");
-  const std::string left = s.end_known ? fmt::format("ETA {:.0f} s", eta) : std::string("ETA open");
+  // Nothing done yet (a platen seating before the first contact) says nothing of the rate either.
+  const std::string left = s.end_known && s.fraction > 1e-6 ? fmt::format("ETA {:.0f} s", eta) : std::string("ETA open");
   std::fprintf(stderr, "%s\n",
                fmt::format("[{}] {} {} t={:.4g} s stress={:.4g} MPa strain={:.3f}% {:.3g} particle-steps/s "
                            "elapsed {:.0f} s {}",

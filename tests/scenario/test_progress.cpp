@@ -57,6 +57,15 @@ TEST(Progress, APhaseThatEndsOnACriterionPrintsAnOpenEnd) {
   EXPECT_EQ(line.find("1.3%"), std::string::npos) << "the budget's share was printed: " << line;
 }
 
+TEST(Progress, NothingDoneYetHasAnOpenEnd) {
+  pebbledem::scenario::ProgressReporter progress("run", false, 0.0);
+  pebbledem::scenario::ProgressState s;
+  s.phase = "loading";
+  const std::string line = stderr_of([&] { progress.update(s, true); });
+  EXPECT_NE(line.find("[run]   0.0% loading"), std::string::npos) << line;
+  EXPECT_NE(line.find("ETA open"), std::string::npos) << "printed ETA 0 s before the platen met the bed: " << line;
+}
+
 TEST(Progress, QuietPrintsNothing) {
   pebbledem::scenario::ProgressReporter progress("pack", true, 0.0);
   pebbledem::scenario::ProgressState s;
