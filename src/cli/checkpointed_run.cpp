@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "cli/run_support.h"
 #include "io/checkpoint.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
@@ -14,10 +15,6 @@
 
 namespace pebbledem::cli {
 namespace {
-
-volatile std::sig_atomic_t stop_signal = 0;
-
-extern "C" void on_stop_signal(int sig) { stop_signal = sig; }
 
 // Wall-clock checks cost a clock read; do them every few steps only.
 constexpr std::uint64_t kClockEvery = 64;
@@ -56,31 +53,28 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
                              good.steps, path.string());
   };
 
-  stop_signal = 0;
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
   const double interval = in.config->output.checkpoint_interval_s;
   double next_checkpoint = omp_get_wtime() + interval;
-  while (!run.finished()) {
-    run.step();
-    if (stop_signal) {
-      const int sig = stop_signal;
-      save(nullptr, run.state());
-      std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: pebbledem run --resume {}\n",
-                               sig == SIGINT ? "SIGINT" : "SIGTERM", run.simulation().step_count(), path.string(),
-                               in.dir.string());
-      return 128 + sig;
-    }
-    const std::uint64_t k = run.state().iteration;
-    const bool by_steps = in.checkpoint_every_steps > 0 && k % in.checkpoint_every_steps == 0;
-    const bool by_clock = interval > 0 && k % kClockEvery == 0 && omp_get_wtime() >= next_checkpoint;
-    if ((by_steps || by_clock) && !run.finished()) {
-      save(nullptr, run.state());
-      next_checkpoint = omp_get_wtime() + interval;
+  {  // SIGINT and SIGTERM checkpoint and stop the run while it steps
+    const StopSignalScope signals;
+    while (!run.finished()) {
+      run.step();
+      if (const int sig = signals.received()) {
+        save(nullptr, run.state());
+        std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: pebbledem run --resume {}\n",
+                                 sig == SIGINT ? "SIGINT" : "SIGTERM", run.simulation().step_count(), path.string(),
+                                 in.dir.string());
+        return 128 + sig;
+      }
+      const std::uint64_t k = run.state().iteration;
+      const bool by_steps = in.checkpoint_every_steps > 0 && k % in.checkpoint_every_steps == 0;
+      const bool by_clock = interval > 0 && k % kClockEvery == 0 && omp_get_wtime() >= next_checkpoint;
+      if ((by_steps || by_clock) && !run.finished()) {
+        save(nullptr, run.state());
+        next_checkpoint = omp_get_wtime() + interval;
+      }
     }
   }
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
 
   const auto result = run.finish();
   auto& sim = in.setup->simulation;

@@ -5,7 +5,6 @@
 #include <csignal>
 #include <iostream>
 #include <memory>
-#include <optional>
 
 #include <fmt/format.h>
 
@@ -95,32 +94,33 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
                              good.steps, path.string());
   };
 
-  std::optional<StopSignalScope> signals(std::in_place);
   const double interval = r.config->output.checkpoint_interval_s;
   double next_checkpoint = omp_get_wtime() + interval;
-  while (!run.finished()) {
-    run.step();
-    const std::uint64_t k = run.state().iteration;
-    bool by_clock = false;
-    if (k % kAgreeEvery == 0) {
-      const int sig = static_cast<int>(r.exchange->max(static_cast<double>(signals->received())));
-      if (sig) {
-        save(nullptr, run.state());
-        if (root())
-          std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: mpirun -np N "
-                                   "pebbledem run --resume {}\n",
-                                   sig == SIGINT ? "SIGINT" : "SIGTERM", run.simulation().step_count(), path.string(), r.dir.string());
-        return 128 + sig;
+  {  // SIGINT and SIGTERM checkpoint and stop the run while it steps
+    const StopSignalScope signals;
+    while (!run.finished()) {
+      run.step();
+      const std::uint64_t k = run.state().iteration;
+      bool by_clock = false;
+      if (k % kAgreeEvery == 0) {
+        const int sig = static_cast<int>(r.exchange->max(static_cast<double>(signals.received())));
+        if (sig) {
+          save(nullptr, run.state());
+          if (root())
+            std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: mpirun -np N "
+                                     "pebbledem run --resume {}\n",
+                                     sig == SIGINT ? "SIGINT" : "SIGTERM", run.simulation().step_count(), path.string(), r.dir.string());
+          return 128 + sig;
+        }
+        by_clock = interval > 0 && r.exchange->max(root() && omp_get_wtime() >= next_checkpoint ? 1.0 : 0.0) > 0;
       }
-      by_clock = interval > 0 && r.exchange->max(root() && omp_get_wtime() >= next_checkpoint ? 1.0 : 0.0) > 0;
-    }
-    const bool by_steps = r.checkpoint_every_steps > 0 && k % r.checkpoint_every_steps == 0;
-    if ((by_steps || by_clock) && !run.finished()) {
-      save(nullptr, run.state());
-      next_checkpoint = omp_get_wtime() + interval;
+      const bool by_steps = r.checkpoint_every_steps > 0 && k % r.checkpoint_every_steps == 0;
+      if ((by_steps || by_clock) && !run.finished()) {
+        save(nullptr, run.state());
+        next_checkpoint = omp_get_wtime() + interval;
+      }
     }
   }
-  signals.reset();
 
   const auto result = run.finish();
   const auto& stats = r.exchange->statistics();

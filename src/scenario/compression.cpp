@@ -367,7 +367,7 @@ void CompressionRun::report_progress(double stress) {
   ProgressState state;
   // The share of the platen's travel, which the steps follow at a constant platen speed: a bed's
   // stress grows about as strain^(3/2) (Hertzian contacts), so strain as stress^(2/3).
-  const double frac = load.max_stress_Pa > 0 ? std::cbrt(std::pow(std::clamp(stress / load.max_stress_Pa, 0.0, 1.0), 2.0)) : 0.0;
+  const double frac = load.max_stress_Pa > 0 ? std::pow(std::clamp(stress / load.max_stress_Pa, 0.0, 1.0), 2.0 / 3.0) : 0.0;
   state.fraction = load.mode == LoadMode::none ? static_cast<double>(st.iteration) / static_cast<double>(st.max_steps)
                    : st.phase == "loading"     ? 0.5 * frac
                    : st.phase == "unloading"   ? 0.5 + 0.5 * (1.0 - frac)
