@@ -120,6 +120,7 @@ CompressionRun::CompressionRun(CompressionSetup& setup, const RunConfig& config,
                                ProgressReporter& progress, CompressionState state)
     : sim_(setup.simulation), frame_(setup.frame), config_(config), observer_(observer), progress_(progress), state_(std::move(state)) {
   constants();
+  progress_.resumed();
 }
 
 void CompressionRun::constants() {

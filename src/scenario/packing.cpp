@@ -176,7 +176,7 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
 
   const bool resuming = control && control->resume_state;
   PackingProgress state;
-  if (resuming) state = control->resume;
+  if (resuming) state = control->resume, progress.resumed();
   else state.phase = compaction ? PackingProgress::compaction : PackingProgress::settling;
   dem::Simulation sim = resuming ? dem::Simulation(std::move(*control->resume_state))
                                  : make_inserted_bed(config, radii, result.moduli, box, insert_height, expansion, result);

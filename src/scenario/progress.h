@@ -23,6 +23,10 @@ class ProgressReporter {
  public:
   ProgressReporter(std::string label, bool quiet, double interval_s = 2.0);
   void update(const ProgressState& state, bool force = false);
+  // A resumed task: its counters (particle_steps, fraction) include the sessions before this
+  // process. The rate and the ETA count from the first update after this call, which prints
+  // both as open; without it a resumed 1M-pebble run printed 2.8e8 particle-steps/s and "ETA 150 s".
+  void resumed() { resumed_ = true; }
   void finish(const std::string& message);
   // A warning on stderr, printed even when quiet (it is not progress).
   void warn(const std::string& message) const;
@@ -32,7 +36,10 @@ class ProgressReporter {
   std::string label_;
   bool quiet_;
   double interval_s_;
-  std::chrono::steady_clock::time_point start_, last_;
+  bool resumed_ = false;
+  // What the rate and the ETA count from: the start, or a resumed task's first update.
+  double base_steps_ = 0, base_fraction_ = 0;
+  std::chrono::steady_clock::time_point start_, last_, base_time_;
 };
 
 }  // namespace pebbledem::scenario

@@ -71,3 +71,27 @@ TEST(Progress, QuietPrintsNothing) {
   pebbledem::scenario::ProgressState s;
   EXPECT_EQ(stderr_of([&] { progress.update(s, true); }), "");
 }
+
+// A resumed task's counters include the sessions before it; the rate and the ETA count from its
+// first update in this process (a resumed 1M-pebble run printed 2.8e8 particle-steps/s, ETA 150 s).
+TEST(Progress, AResumedTaskCountsFromItsFirstUpdate) {
+  pebbledem::scenario::ProgressReporter progress("run", false, 0.0);
+  progress.resumed();
+  pebbledem::scenario::ProgressState s;
+  s.fraction = 0.3, s.phase = "loading", s.particle_steps = 4e10;
+  const std::string first = stderr_of([&] { progress.update(s, true); });
+  EXPECT_NE(first.find(" ? particle-steps/s"), std::string::npos) << first;
+  EXPECT_NE(first.find("ETA open"), std::string::npos) << first;
+  usleep(20000);
+  s.fraction = 0.4, s.particle_steps = 4e10 + 1e3;  // 1,000 particle-steps in about 20 ms
+  const std::string next = stderr_of([&] { progress.update(s, true); });
+  const auto at = next.find(" particle-steps/s");
+  ASSERT_NE(at, std::string::npos) << next;
+  const double rate = std::stod(next.substr(next.rfind(' ', at - 1) + 1));
+  EXPECT_GT(rate, 1e3) << next;   // 1,000 in at most 1 s
+  EXPECT_LT(rate, 1e5) << next;   // 1,000 in at least 10 ms; counting from 0 gives 2e12
+  const auto eta_at = next.find("ETA ");
+  ASSERT_NE(eta_at, std::string::npos) << next;
+  const double eta = std::stod(next.substr(eta_at + 4));
+  EXPECT_LT(eta, 1.0) << "0.1 of the task in about 20 ms leaves 0.6 for about 0.12 s: " << next;
+}
