@@ -3,7 +3,13 @@
 // sqrt and 3 div a pair?) and the latency of a dependent multiply (3 cycles on Zen 4 and 5), from
 // which the clock the cores actually run at follows. Each benchmark reports ns per instruction
 // ("ns_per_op"); `chains` independent dependency chains hide the latency when there are enough.
+// And the bandwidth from memory when a loop reads many arrays at once, as the engine's per-pebble
+// sums do (about 35 arrays): the hardware prefetchers follow a limited number of streams.
 #include <benchmark/benchmark.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
 
 #if defined(__GNUC__) && defined(__x86_64__)
 #include <immintrin.h>
@@ -56,5 +62,35 @@ BENCHMARK(BM_Zmm<Op::div, 1>)->Name("BM_VdivpdZmmLatency");
 BENCHMARK(BM_Zmm<Op::div, 16>)->Name("BM_VdivpdZmmThroughput");
 BENCHMARK(BM_Zmm<Op::mul, 1>)->Name("BM_VmulpdZmmLatency");
 #endif
+
+namespace {
+
+// Reads a 512 MB buffer (far beyond any cache) as `streams` arrays side by side, a cache line of
+// each in turn, the way a structure-of-arrays loop reads its fields. Reports GB/s. The arrays'
+// starts are staggered by a page and a line each, so that they do not alias in the caches' sets
+// (which would measure conflicts, not streams).
+void BM_DramReadStreams(benchmark::State& state) {
+  const auto streams = static_cast<std::size_t>(state.range(0));
+  constexpr std::size_t kDoubles = std::size_t{64} << 20;
+  static std::vector<double> buffer(kDoubles, 1.0);
+  constexpr std::size_t kStagger = (4096 + 64) / sizeof(double);
+  const std::size_t length = (kDoubles - streams * kStagger) / streams / 8 * 8;
+  std::vector<const double*> arrays(streams);
+  for (std::size_t k = 0; k < streams; ++k) arrays[k] = buffer.data() + k * (length + kStagger);
+  for (auto _ : state) {
+    double sum = 0;
+    for (std::size_t i = 0; i < length; i += 8)
+      for (std::size_t k = 0; k < streams; ++k) {
+        const double* line = arrays[k] + i;
+        sum += ((line[0] + line[1]) + (line[2] + line[3])) + ((line[4] + line[5]) + (line[6] + line[7]));
+      }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * length * streams * sizeof(double)));
+}
+
+}  // namespace
+
+BENCHMARK(BM_DramReadStreams)->Arg(1)->Arg(4)->Arg(8)->Arg(16)->Arg(24)->Arg(32)->Arg(48)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -377,6 +377,25 @@ void rolling_torques(std::size_t begin, std::size_t end, const ParticleStore& s,
 
 namespace {
 
+// The sums' slowest loads are those of the pairs a pebble is second of (through its gather list):
+// they sit in their firsts' runs, spread over the list. Once the results outgrow the caches these
+// loads wait on memory, and a prefetch a few pebbles ahead hides that: bed A.1 tiled 2 x 4 (64,000
+// pebbles, 12.6 MB of these results) ran 1.10x faster, 8 x 8 (512,000) 1.13-1.38x. Inside the
+// caches the prefetches only cost instructions (8,000 pebbles, 1.6 MB: 0.78x), hence the
+// threshold between the two (docs/performance.md, "Levers measured in session 8").
+constexpr std::size_t kGatheredBytesPerPair = 7 * sizeof(double);  // force, overlap, arm: what gather_one reads
+constexpr std::size_t kPrefetchAboveBytes = std::size_t{8} << 20;
+constexpr std::size_t kPrefetchAhead = 6;  // pebbles
+
+PEBBLEDEM_ALWAYS_INLINE void prefetch_gathered(const PairContacts& pairs, std::size_t p) {
+  for (std::uint32_t e = pairs.gather_start[p]; e < pairs.gather_start[p + 1]; ++e) {
+    const std::size_t k = pairs.gather_index[e];
+    __builtin_prefetch(&pairs.force_x[k]), __builtin_prefetch(&pairs.force_y[k]), __builtin_prefetch(&pairs.force_z[k]);
+    __builtin_prefetch(&pairs.overlap[k]);
+    __builtin_prefetch(&pairs.arm_x[k]), __builtin_prefetch(&pairs.arm_y[k]), __builtin_prefetch(&pairs.arm_z[k]);
+  }
+}
+
 // Pebble p's force and torque: gravity, its pair terms in increasing partner id (first the pairs
 // whose second it owns, through its gather list: their firsts have lower ids; then its own run as
 // first; dem/gather_table.h), its wall contacts; then, when half > 0, the second half kick of
@@ -510,7 +529,9 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
     t2 = omp_get_wtime();
     // Each pebble's sum in its fixed gather order, and the second half kick with it.
     double local_check = 0;
+    const std::size_t ahead = count * kGatheredBytesPerPair > kPrefetchAboveBytes ? kPrefetchAhead : 0;
     for (std::size_t p = p0; p < p1; ++p) {
+      if (ahead && p + ahead < p1) prefetch_gathered(c, p + ahead);
       gather_one(p, s, c, first_start, wc, settings, pair_rolling, gather_wall_rolling, 0.5 * kick_dt);
       local_check += (s.fx[p] + s.fy[p] + s.fz[p]) + (s.vx[p] + s.vy[p] + s.vz[p]);
     }
