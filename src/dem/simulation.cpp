@@ -71,8 +71,12 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
     const bool reference_matches = x0_.size() == particles_.size();
     exchange_->migrate(particles_, history, keep_reference && reference_matches ? &reference : nullptr, replicated);
   }
-  if (!keep_reference && particles_.size() > 1 && settings_.sort_every_rebuilds > 0 &&
-      rebuilds_ % settings_.sort_every_rebuilds == 0) {
+  // A rebuild that keeps the reference (a restored state, a split) sorts too: a gathered
+  // checkpoint comes back in id order, which for a packing's insertion ids is no spatial order,
+  // and the next periodic sort may be thousands of steps away (a resumed 1,000,000-pebble run ran
+  // at about half its speed).
+  if ((keep_reference || rebuilds_ % settings_.sort_every_rebuilds == 0) && particles_.size() > 1 &&
+      settings_.sort_every_rebuilds > 0) {
     // Spatial sort: pebbles close in space close in memory, so the force loops hit the cache.
     // Cells in Morton (Z-curve) order: a pebble's neighbours in all three directions stay within
     // a few hundred places of it, where row-major cells put its neighbours above and below a whole
@@ -91,6 +95,13 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
     std::iota(order.begin(), order.end(), 0u);
     std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
     particles_.permute(order);
+    if (keep_reference && x0_.size() == n) {  // the reference follows its pebbles
+      for (std::vector<double>* ref : {&x0_, &y0_, &z0_}) {
+        std::vector<double> moved(n);
+        for (std::size_t i = 0; i < n; ++i) moved[i] = (*ref)[order[i]];
+        ref->swap(moved);
+      }
+    }
   }
   double cutoff = 0;
   for (std::size_t i = 0; i < particles_.size(); ++i) cutoff = std::max(cutoff, 2.0 * particles_.radius[i]);

@@ -5,7 +5,9 @@
 // and the save lands between rebuilds. A single wrong bit would grow, the dynamics being chaotic.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <numeric>
 
 #include "../validation/dem_test_scenes.h"
 #include "dem/simulation_state.h"
@@ -130,4 +132,58 @@ TEST(StateRestore, ValidationRejectsInconsistentStates) {
   bad.x0.pop_back();
   EXPECT_FALSE(dem::validate_state(bad, 1000).empty());
   EXPECT_FALSE(dem::validate_state(good, 10).empty());  // ids above the limit
+}
+
+namespace {
+
+// Mean distance between pebbles next to each other in memory: small in a spatial order.
+double mean_memory_neighbour_distance(const dem::ParticleStore& s) {
+  double sum = 0;
+  for (std::size_t i = 1; i < s.size(); ++i)
+    sum += std::hypot(s.x[i] - s.x[i - 1], s.y[i] - s.y[i - 1], s.z[i] - s.z[i - 1]);
+  return sum / static_cast<double>(s.size() - 1);
+}
+
+// Every pebble's position and velocity by id.
+std::vector<double> by_id(const dem::ParticleStore& s) {
+  std::vector<double> out(6 * s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    double* o = &out[6 * s.id[i]];
+    o[0] = s.x[i], o[1] = s.y[i], o[2] = s.z[i], o[3] = s.vx[i], o[4] = s.vy[i], o[5] = s.vz[i];
+  }
+  return out;
+}
+
+}  // namespace
+
+// A gathered checkpoint comes back in id order, which for a packing's insertion ids is no spatial
+// order: the restore sorts the pebbles in space at once (a resumed 1,000,000-pebble run ran at about
+// half its speed until its next periodic sort), and the run goes on with the same bits by id.
+TEST(StateRestore, ARestoreInNoSpatialOrderSortsAndKeepsTheBits) {
+  const ScopedThreads one(1);
+  auto original = lattice_scene();
+  for (int k = 0; k < 700; ++k) original.step();
+  auto saved = dem::save_state(original);
+  ASSERT_TRUE(dem::make_list_free(saved));
+  const std::size_t n = saved.particles.size();
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  stats::RandomStream rng(11);
+  for (std::size_t i = n - 1; i > 0; --i) std::swap(order[i], order[static_cast<std::size_t>(rng.uniform(0.0, 1.0) * static_cast<double>(i + 1)) % (i + 1)]);
+  saved.particles.permute(order);
+  for (std::vector<double>* ref : {&saved.x0, &saved.y0, &saved.z0}) {
+    std::vector<double> moved(n);
+    for (std::size_t i = 0; i < n; ++i) moved[i] = (*ref)[order[i]];
+    ref->swap(moved);
+  }
+  const double shuffled = mean_memory_neighbour_distance(saved.particles);
+  dem::Simulation restored(std::move(saved));
+  const double sorted = mean_memory_neighbour_distance(restored.particles());
+  std::printf("[ measured ] mean distance of memory neighbours: %.3g m shuffled, %.3g m after the restore\n", shuffled, sorted);
+  EXPECT_LT(sorted, 0.5 * shuffled);
+  for (int k = 0; k < 900; ++k) original.step(), restored.step();
+  const auto a = by_id(original.particles()), b = by_id(restored.particles());
+  std::size_t differing = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) differing += std::memcmp(&a[k], &b[k], sizeof(double)) != 0;
+  EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ after the restart";
 }
