@@ -96,6 +96,11 @@ void apply_order(std::vector<T>& v, const std::vector<std::uint32_t>& order, std
 }
 }  // namespace
 
+void permute_values(std::vector<double>& values, const std::vector<std::uint32_t>& order) {
+  std::vector<double> scratch;
+  apply_order(values, order, scratch);
+}
+
 void ParticleStore::permute(const std::vector<std::uint32_t>& order) {
   assert(extended_size() == size());
   std::vector<double> scratch;

@@ -73,4 +73,8 @@ struct ParticleStore {
   void reserve(std::size_t n);
 };
 
+// Reorders one per-pebble array as ParticleStore::permute does the store's (new position k holds
+// old order[k]), for arrays kept beside the store (a rebuild's reference positions).
+void permute_values(std::vector<double>& values, const std::vector<std::uint32_t>& order);
+
 }  // namespace pebbledem::dem

@@ -95,13 +95,8 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
     std::iota(order.begin(), order.end(), 0u);
     std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
     particles_.permute(order);
-    if (keep_reference && x0_.size() == n) {  // the reference follows its pebbles
-      for (std::vector<double>* ref : {&x0_, &y0_, &z0_}) {
-        std::vector<double> moved(n);
-        for (std::size_t i = 0; i < n; ++i) moved[i] = (*ref)[order[i]];
-        ref->swap(moved);
-      }
-    }
+    if (keep_reference && x0_.size() == n)  // the reference follows its pebbles
+      for (std::vector<double>* ref : {&x0_, &y0_, &z0_}) permute_values(*ref, order);
   }
   double cutoff = 0;
   for (std::size_t i = 0; i < particles_.size(); ++i) cutoff = std::max(cutoff, 2.0 * particles_.radius[i]);

@@ -64,6 +64,13 @@ std::vector<double> fingerprint(const dem::Simulation& sim, bool lists = true) {
   return out;
 }
 
+// How many values differ in their bits (the fingerprints have the same length).
+std::size_t differing_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  std::size_t differing = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) differing += std::memcmp(&a[k], &b[k], sizeof(double)) != 0;
+  return differing;
+}
+
 }  // namespace
 
 TEST(StateRestore, RestoredSimulationContinuesBitForBit) {
@@ -79,8 +86,7 @@ TEST(StateRestore, RestoredSimulationContinuesBitForBit) {
   for (int k = 0; k < 900; ++k) restored.step();
   const auto a = fingerprint(original), b = fingerprint(restored);
   ASSERT_EQ(a.size(), b.size());
-  std::size_t differing = 0;
-  for (std::size_t k = 0; k < a.size(); ++k) differing += std::memcmp(&a[k], &b[k], sizeof(double)) != 0;
+  const std::size_t differing = differing_bits(a, b);
   std::printf("[ measured ] %llu rebuilds before the save, %llu after; %zu values compared\n",
               static_cast<unsigned long long>(rebuilds_at_save),
               static_cast<unsigned long long>(original.rebuild_count() - rebuilds_at_save), a.size());
@@ -106,8 +112,7 @@ TEST(StateRestore, AStateMadeListFreeContinuesBitForBit) {
   for (int k = 0; k < 900; ++k) restored.step();
   const auto a = fingerprint(original, false), b = fingerprint(restored, false);
   ASSERT_EQ(a.size(), b.size());
-  std::size_t differing = 0;
-  for (std::size_t k = 0; k < a.size(); ++k) differing += std::memcmp(&a[k], &b[k], sizeof(double)) != 0;
+  const std::size_t differing = differing_bits(a, b);
   EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ after the restart";
 }
 
@@ -171,11 +176,7 @@ TEST(StateRestore, ARestoreInNoSpatialOrderSortsAndKeepsTheBits) {
   stats::RandomStream rng(11);
   for (std::size_t i = n - 1; i > 0; --i) std::swap(order[i], order[static_cast<std::size_t>(rng.uniform(0.0, 1.0) * static_cast<double>(i + 1)) % (i + 1)]);
   saved.particles.permute(order);
-  for (std::vector<double>* ref : {&saved.x0, &saved.y0, &saved.z0}) {
-    std::vector<double> moved(n);
-    for (std::size_t i = 0; i < n; ++i) moved[i] = (*ref)[order[i]];
-    ref->swap(moved);
-  }
+  for (std::vector<double>* ref : {&saved.x0, &saved.y0, &saved.z0}) dem::permute_values(*ref, order);
   const double shuffled = mean_memory_neighbour_distance(saved.particles);
   dem::Simulation restored(std::move(saved));
   const double sorted = mean_memory_neighbour_distance(restored.particles());
@@ -183,7 +184,6 @@ TEST(StateRestore, ARestoreInNoSpatialOrderSortsAndKeepsTheBits) {
   EXPECT_LT(sorted, 0.5 * shuffled);
   for (int k = 0; k < 900; ++k) original.step(), restored.step();
   const auto a = by_id(original.particles()), b = by_id(restored.particles());
-  std::size_t differing = 0;
-  for (std::size_t k = 0; k < a.size(); ++k) differing += std::memcmp(&a[k], &b[k], sizeof(double)) != 0;
+  const std::size_t differing = differing_bits(a, b);
   EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ after the restart";
 }
