@@ -361,7 +361,9 @@ void CompressionRun::check_network_stability() {
   r.max_timestep_s = std::max(r.max_timestep_s, dt);
 }
 
-void CompressionRun::report_progress(double stress) {
+void CompressionRun::report_progress(double stress) { progress_.update(progress_state(stress)); }
+
+ProgressState CompressionRun::progress_state(double stress) const {
   const CompressionState& st = state_;
   const LoadConfig& load = config_.load;
   const dem::PlaneWall* platen = frame_.platen >= 0 ? &sim_.walls()[frame_.platen] : nullptr;
@@ -380,9 +382,10 @@ void CompressionRun::report_progress(double stress) {
   state.strain = st.height_at_seating_m > 0 && platen
                      ? (st.height_at_seating_m - (platen_z(*platen) - st.bottom_m)) / st.height_at_seating_m
                      : 0.0;
-  state.particle_steps = static_cast<double>(sim_.step_count() - st.start_steps) * static_cast<double>(sim_.particles().size());
+  // The whole bed's pebbles (no pebble leaves it), not this rank's part of a split run.
+  state.particle_steps = static_cast<double>(sim_.step_count() - st.start_steps) * static_cast<double>(st.initial_pebbles);
   state.phase = st.phase;
-  progress_.update(state);
+  return state;
 }
 
 CompressionResult CompressionRun::finish() {

@@ -133,6 +133,9 @@ class CompressionRun {
   CompressionResult finish();
 
   const CompressionState& state() const { return state_; }
+  // What the progress line shows at platen stress `stress` [Pa]: the whole bed's particle-steps
+  // in a split run too (every rank's), so that its rate is the run's, not rank 0's part.
+  ProgressState progress_state(double stress) const;
   dem::Simulation& simulation() { return sim_; }
   const analysis::OedometerFrame& frame() const { return frame_; }
 
