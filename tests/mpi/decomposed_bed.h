@@ -4,12 +4,15 @@
 // on, stirred with random velocities of a few m/s so that in 1,000 steps pebbles cross the
 // sub-domain boundary (migration with contact history), cross the periodic faces (wrapping), and
 // rebuild the lists every few dozen steps; the platen moves down into the bed (wall loads).
+#include <algorithm>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "dem/simulation.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
+#include "parallel/halo_exchange.h"
 #include "scenario/compression.h"
 #include "stats/random_stream.h"
 
@@ -44,6 +47,17 @@ inline scenario::CompressionSetup stirred_bed(double speed, double platen_speed 
   // A thin skin (a twentieth of a radius): rebuilds, wraps and migrations every few dozen steps.
   setup.simulation.settings().skin_m = 0.05 * 0.25e-3;
   return setup;
+}
+
+// Splits `sim` between the ranks (a halo of 2 R_max + skin), pebbles sent to their sub-domains.
+inline std::unique_ptr<parallel::HaloExchange> split(dem::Simulation& sim, double max_imbalance,
+                                                     const parallel::GridRequest& request = {}) {
+  double max_radius = 0;
+  for (double r : sim.particles().radius) max_radius = std::max(max_radius, r);
+  auto exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2 * max_radius + sim.settings().skin_m,
+                                                           max_imbalance, request);
+  sim.redistribute(exchange.get(), true);
+  return exchange;
 }
 
 }  // namespace pebbledem::mpitest

@@ -40,14 +40,7 @@ int ranks() {
   return n;
 }
 
-std::unique_ptr<parallel::HaloExchange> split(dem::Simulation& sim, double max_imbalance, const parallel::GridRequest& request = {}) {
-  double max_radius = 0;
-  for (double r : sim.particles().radius) max_radius = std::max(max_radius, r);
-  auto exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2 * max_radius + sim.settings().skin_m,
-                                                           max_imbalance, request);
-  sim.redistribute(exchange.get(), true);
-  return exchange;
-}
+using mpitest::split;
 
 // Pebbles of `whole` (a gathered state, on rank 0) against `serial`, by id: how many differ in any bit.
 std::size_t differing_pebbles(const dem::ParticleStore& whole, const dem::ParticleStore& serial) {

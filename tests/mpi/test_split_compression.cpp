@@ -5,19 +5,14 @@
 #include <mpi.h>
 
 #include "decomposed_bed.h"
-#include "parallel/halo_exchange.h"
 
 using namespace pebbledem;
 
 TEST(SplitCompression, ProgressCountsEveryRanksPebbles) {
   const auto config = mpitest::bed_config();
   auto setup = mpitest::stirred_bed(0.0);
-  double max_radius = 0;
-  for (double r : setup.simulation.particles().radius) max_radius = std::max(max_radius, r);
   const std::size_t whole_bed = setup.simulation.particles().size();
-  parallel::HaloExchange exchange(setup.simulation.particles(), setup.simulation.domain(),
-                                  2 * max_radius + setup.simulation.settings().skin_m, 1.1, {});
-  setup.simulation.redistribute(&exchange, true);
+  const auto exchange = mpitest::split(setup.simulation, 1.1);
   const std::size_t own = setup.simulation.particles().size();
   ASSERT_LT(own, whole_bed) << "the bed is not split: the test would not tell the counts apart";
 
