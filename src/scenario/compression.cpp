@@ -245,6 +245,10 @@ void CompressionRun::step() {
   const LoadConfig& load = config_.load;
   const std::uint64_t k = ++st.iteration;
   sim_.step();
+  // The whole bed's pebbles this step, not this rank's part of a split run: those at the start
+  // (summed over the ranks) less the crushed ones removed (every rank knows their count).
+  const bool removing = config_.strength.during_loading == CrushResponse::remove;
+  particle_steps_ += static_cast<double>(st.initial_pebbles - (removing ? st.crushed_count : 0));
   for (std::size_t w = 0; w < sim_.walls().size() && w < sim_.wall_loads().size(); ++w)
     st.wall_work_J += std::fabs(sim_.wall_loads()[w].normal * sim_.walls()[w].velocity) * sim_.settings().timestep_s;
   if (config_.strength.during_loading != CrushResponse::none && st.phase == "loading" && k % kCrushCheckEvery == 0)
@@ -382,8 +386,7 @@ ProgressState CompressionRun::progress_state(double stress) const {
   state.strain = st.height_at_seating_m > 0 && platen
                      ? (st.height_at_seating_m - (platen_z(*platen) - st.bottom_m)) / st.height_at_seating_m
                      : 0.0;
-  // The whole bed's pebbles (no pebble leaves it), not this rank's part of a split run.
-  state.particle_steps = static_cast<double>(sim_.step_count() - st.start_steps) * static_cast<double>(st.initial_pebbles);
+  state.particle_steps = particle_steps_;
   state.phase = st.phase;
   return state;
 }

@@ -134,7 +134,8 @@ class CompressionRun {
 
   const CompressionState& state() const { return state_; }
   // What the progress line shows at platen stress `stress` [Pa]: the whole bed's particle-steps
-  // in a split run too (every rank's), so that its rate is the run's, not rank 0's part.
+  // in a split run too (every rank's), so that its rate is the run's, not rank 0's part; less the
+  // pebbles crushing removed.
   ProgressState progress_state(double stress) const;
   dem::Simulation& simulation() { return sim_; }
   const analysis::OedometerFrame& frame() const { return frame_; }
@@ -162,6 +163,9 @@ class CompressionRun {
   ProgressReporter& progress_;
   CompressionState state_;
   double start_wall_ = 0;
+  // Particle-steps of the whole bed since this process took the run up (a resumed run's progress
+  // counts its rate from the resume: ProgressReporter::resumed).
+  double particle_steps_ = 0;
   // Derived from the config and the state's constants (not saved).
   double servo_gain_ = 0, max_travel_ = 0, stress_quantum_ = 0, travel_quantum_ = 0;
   GuardLimits limits_;
