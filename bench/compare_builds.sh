@@ -5,6 +5,7 @@
 #
 #   bench/compare_builds.sh BUILD_A BUILD_B [ROUNDS] [-- extra pebbledem bench options]
 #   e.g. bench/compare_builds.sh /tmp/base/build build-perf 5 -- --steps 2000 --threads 1
+# WARMUP=N runs N untimed steps before each timed run (default 0).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 a=$1 b=$2 rounds=${3:-5}
@@ -22,7 +23,7 @@ for r in $(seq 1 "$rounds"); do
   order="a b"; (( r % 2 == 0 )) && order="b a"
   for side in $order; do
     dir=$a; [[ $side == b ]] && dir=$b
-    (cd "$here" && "$dir/pebbledem" bench --repeats 1 --warmup 0 -q --json "$tmp/$side.$r.json" "${extra[@]}" > "$tmp/$side.$r.txt")
+    (cd "$here" && "$dir/pebbledem" bench --repeats 1 --warmup "${WARMUP:-0}" -q --json "$tmp/$side.$r.json" "${extra[@]}" > "$tmp/$side.$r.txt")
   done
 done
 echo "load at end: $(uptime | sed 's/.*load average: //')"
@@ -44,4 +45,5 @@ for t in A:
           f"B {statistics.median(wb)/1e6:.3f} M pst/s ({statistics.median(cb)/1e6:.3f} per CPU-s); "
           f"B/A wall {statistics.median(wb)/statistics.median(wa):.3f}, CPU {statistics.median(cb)/statistics.median(ca):.3f}; "
           f"checksums {'equal' if set(ka) == set(kb) and len(set(ka)) == 1 else 'DIFFER: ' + ' '.join(sorted(set(ka + kb)))}")
+    print(f"threads {t}: B/A by round (wall): " + " ".join(f"{b / a:.3f}" for a, b in zip(wa, wb)))
 PY

@@ -1,7 +1,17 @@
 #include "parallel/halo_exchange.h"
 
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
 #include "common/error.h"
+#include "dem/neighbor_search.h"
+#include "parallel/communicator.h"
 #include "parallel/mpi_session.h"
+#include "parallel/pebble_records.h"
 
 namespace pebbledem::parallel {
 
@@ -12,28 +22,15 @@ double halo_width(const dem::Simulation& sim, bool over_all_ranks) {
   return 2.0 * max_radius + sim.settings().skin_m;
 }
 
-}  // namespace pebbledem::parallel
-
-#ifdef PEBBLEDEM_HAVE_MPI
-
-#include <mpi.h>
-#include <time.h>
-
-#include <algorithm>
-#include <cmath>
-#include <limits>
-
-#include "dem/neighbor_search.h"
-#include "parallel/pebble_records.h"
-
-namespace pebbledem::parallel {
 namespace {
+
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 constexpr std::size_t kHaloRecord = 14;     // id, x y z, v, w, radius, two compliances, mass
 constexpr std::size_t kRefreshRecord = 9;   // x y z, v, w
 constexpr std::size_t kHistogramBins = 4096;
 
-// CPU time of the calling thread spent in a scope (the time an MPI call burns while it waits for
+// CPU time of the calling thread spent in a scope (the time a collective call burns while it waits for
 // another rank: on a shared machine, what the split costs besides the wall time).
 double thread_cpu_s() {
   timespec t{};
@@ -52,7 +49,7 @@ const std::vector<double>& coordinate(const dem::ParticleStore& s, int axis) { r
 // The bed's extent per axis as {-min, max} pairs (-inf for a rank without pebbles), over all ranks
 // unless every rank holds the whole bed (`replicated`): the box of a compression reaches far
 // above the bed along z, so the grid and the cuts go by the pebbles.
-std::array<double, 6> bed_extent(const dem::ParticleStore& s, bool replicated, MPI_Comm comm) {
+std::array<double, 6> bed_extent(const dem::ParticleStore& s, bool replicated, Communicator& comm) {
   std::array<double, 6> extent;
   extent.fill(-std::numeric_limits<double>::infinity());
   for (int a = 0; a < 3; ++a) {
@@ -60,44 +57,14 @@ std::array<double, 6> bed_extent(const dem::ParticleStore& s, bool replicated, M
     for (std::size_t i = 0; i < s.size(); ++i)
       extent[2 * a] = std::max(extent[2 * a], -c[i]), extent[2 * a + 1] = std::max(extent[2 * a + 1], c[i]);
   }
-  if (!replicated) MPI_Allreduce(MPI_IN_PLACE, extent.data(), 6, MPI_DOUBLE, MPI_MAX, comm);
+  if (!replicated) comm.all_reduce(std::span<double>(extent), Communicator::Op::max);
   return extent;
-}
-
-// Sends `out[d]` to neighbour[d] and receives `in[d]` from it, for d = 0 (low) and 1 (high); a
-// missing neighbour (-1) sends and receives nothing. Sizes travel first unless `known_in` gives
-// them (a refresh: the same pebbles as at the halo build, one message each way).
-void swap_with_neighbours(MPI_Comm comm, const int neighbour[2], const std::vector<double> out[2], std::vector<double> in[2],
-                          const std::size_t* known_in = nullptr) {
-  long long out_size[2] = {static_cast<long long>(out[0].size()), static_cast<long long>(out[1].size())};
-  long long in_size[2] = {0, 0};
-  MPI_Request request[4];
-  int n = 0;
-  // Tag = direction of travel: 0 towards the low neighbour, 1 towards the high one.
-  if (known_in) {
-    in_size[0] = static_cast<long long>(known_in[0]), in_size[1] = static_cast<long long>(known_in[1]);
-  } else {
-    for (int d = 0; d < 2; ++d) {
-      if (neighbour[d] < 0) continue;
-      MPI_Irecv(&in_size[d], 1, MPI_LONG_LONG, neighbour[d], 1 - d, comm, &request[n++]);
-      MPI_Isend(&out_size[d], 1, MPI_LONG_LONG, neighbour[d], d, comm, &request[n++]);
-    }
-    MPI_Waitall(n, request, MPI_STATUSES_IGNORE);
-  }
-  n = 0;
-  for (int d = 0; d < 2; ++d) {
-    in[d].resize(static_cast<std::size_t>(in_size[d]));
-    if (neighbour[d] < 0) continue;
-    MPI_Irecv(in[d].data(), static_cast<int>(in_size[d]), MPI_DOUBLE, neighbour[d], 3 - d, comm, &request[n++]);
-    MPI_Isend(out[d].data(), static_cast<int>(out_size[d]), MPI_DOUBLE, neighbour[d], 2 + d, comm, &request[n++]);
-  }
-  MPI_Waitall(n, request, MPI_STATUSES_IGNORE);
 }
 
 }  // namespace
 
 struct HaloExchange::Impl {
-  MPI_Comm comm = MPI_COMM_NULL;
+  std::unique_ptr<Communicator> comm;  // a duplicate of the calling thread's world()
   int rank = 0, size = 1;
   Decomposition d;
   double halo_width = 0, max_imbalance = 1.1;
@@ -113,9 +80,7 @@ struct HaloExchange::Impl {
   std::vector<Link> links;
   std::vector<double> out[2], in[2];   // message buffers, reused
   std::vector<int> destination_of_id;  // migration scratch, by id
-  double pending_max = 0;               // begin_max .. end_max
   bool cuts_just_placed = false;        // by the constructor: the first migrate does not rebalance
-  MPI_Request pending = MPI_REQUEST_NULL;
   ExchangeStatistics stats;
 
   void place_cuts(const dem::ParticleStore& s, bool replicated);
@@ -126,15 +91,14 @@ HaloExchange::HaloExchange(const dem::ParticleStore& particles, const dem::Domai
                            const GridRequest& request, bool replicated)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  MPI_Comm_dup(MPI_COMM_WORLD, &m.comm);
-  MPI_Comm_rank(m.comm, &m.rank);
-  MPI_Comm_size(m.comm, &m.size);
+  m.comm = world().duplicate();
+  m.rank = m.comm->rank(), m.size = m.comm->size();
   m.halo_width = halo_width;
   m.max_imbalance = max_imbalance;
-  const auto extent = bed_extent(particles, replicated, m.comm);
+  const auto extent = bed_extent(particles, replicated, *m.comm);
   double ids = 0;
   for (auto id : particles.id) ids = std::max(ids, static_cast<double>(id) + 1.0);
-  if (!replicated) MPI_Allreduce(MPI_IN_PLACE, &ids, 1, MPI_DOUBLE, MPI_MAX, m.comm);
+  if (!replicated) m.comm->all_reduce(std::span<double>(&ids, 1), Communicator::Op::max);
   m.id_bound = static_cast<std::size_t>(ids);
   std::array<double, 3> lo{}, hi{};
   for (int a = 0; a < 3; ++a) {
@@ -148,9 +112,7 @@ HaloExchange::HaloExchange(const dem::ParticleStore& particles, const dem::Domai
   m.cuts_just_placed = true;
 }
 
-HaloExchange::~HaloExchange() {
-  if (impl_ && impl_->comm != MPI_COMM_NULL) MPI_Comm_free(&impl_->comm);
-}
+HaloExchange::~HaloExchange() = default;
 
 int HaloExchange::rank() const { return impl_->rank; }
 int HaloExchange::ranks() const { return impl_->size; }
@@ -161,7 +123,7 @@ const ExchangeStatistics& HaloExchange::statistics() const { return impl_->stats
 // Boundaries at pebble-count quantiles of each split axis: from this rank's pebbles when every rank
 // holds the whole bed, else from the histograms summed over ranks.
 void HaloExchange::Impl::place_cuts(const dem::ParticleStore& s, bool replicated) {
-  const auto extent = bed_extent(s, replicated, comm);
+  const auto extent = bed_extent(s, replicated, *comm);
   for (int a = 0; a < 3; ++a) {
     const auto ua = static_cast<std::size_t>(a);
     if (d.grid[ua] < 2) continue;
@@ -175,16 +137,16 @@ void HaloExchange::Impl::place_cuts(const dem::ParticleStore& s, bool replicated
     }
     h.counts.assign(kHistogramBins, 0.0);
     for (std::size_t i = 0; i < s.size(); ++i) h.add(c[i]);
-    if (!replicated) MPI_Allreduce(MPI_IN_PLACE, h.counts.data(), static_cast<int>(h.counts.size()), MPI_DOUBLE, MPI_SUM, comm);
+    if (!replicated) comm->all_reduce(std::span<double>(h.counts), Communicator::Op::sum);
     d.cuts[ua] = quantile_cuts(h, d.grid[ua], halo_width, d.periodic[ua]);
   }
 }
 
 void HaloExchange::Impl::maybe_rebalance(const dem::ParticleStore& s) {
-  long long count[2] = {static_cast<long long>(s.size()), -static_cast<long long>(s.size())};
-  long long total = count[0];
-  MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_LONG_LONG, MPI_SUM, comm);
-  MPI_Allreduce(MPI_IN_PLACE, count, 1, MPI_LONG_LONG, MPI_MAX, comm);
+  std::int64_t count[1] = {static_cast<std::int64_t>(s.size())};
+  std::int64_t total = count[0];
+  comm->all_reduce(std::span<std::int64_t>(&total, 1), Communicator::Op::sum);
+  comm->all_reduce(std::span<std::int64_t>(count, 1), Communicator::Op::max);
   if (total == 0 || static_cast<double>(count[0]) * size <= max_imbalance * static_cast<double>(total)) return;
   place_cuts(s, false);
   ++stats.rebalances;
@@ -194,7 +156,7 @@ void HaloExchange::migrate(dem::ParticleStore& s, dem::HistorySnapshot& history,
                            bool replicated) {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   Impl& m = *impl_;
-  const double start = MPI_Wtime();
+  const double start = now_s();
   std::vector<double>* x0 = reference ? reference->x0 : nullptr;
   std::vector<double>* y0 = reference ? reference->y0 : nullptr;
   std::vector<double>* z0 = reference ? reference->z0 : nullptr;
@@ -216,7 +178,7 @@ void HaloExchange::migrate(dem::ParticleStore& s, dem::HistorySnapshot& history,
   if (replicated) {  // every rank holds the whole bed: keep this rank's part, send nothing
     s.permute(keep);
     apply(x0), apply(y0), apply(z0);
-    m.stats.halo_seconds += MPI_Wtime() - start;
+    m.stats.halo_seconds += now_s() - start;
     return;
   }
 
@@ -249,56 +211,44 @@ void HaloExchange::migrate(dem::ParticleStore& s, dem::HistorySnapshot& history,
       if (a >= 0) walls[static_cast<std::size_t>(a)].insert(walls[static_cast<std::size_t>(a)].end(), r, r + kHistoryRecord);
     }
   }
-  std::vector<int> send_count(static_cast<std::size_t>(m.size)), send_offset(static_cast<std::size_t>(m.size));
-  std::vector<double> send;
-  for (int r = 0; r < m.size; ++r) {
-    const auto ur = static_cast<std::size_t>(r);
-    send_offset[ur] = static_cast<int>(send.size());
-    if (!peb[ur].empty() || !pairs[ur].empty() || !walls[ur].empty()) {
-      send.push_back(static_cast<double>(peb[ur].size() / kPebbleRecord));
-      send.push_back(static_cast<double>(pairs[ur].size() / kHistoryRecord));
-      send.push_back(static_cast<double>(walls[ur].size() / kHistoryRecord));
-      send.insert(send.end(), peb[ur].begin(), peb[ur].end());
-      send.insert(send.end(), pairs[ur].begin(), pairs[ur].end());
-      send.insert(send.end(), walls[ur].begin(), walls[ur].end());
-    }
-    send_count[ur] = static_cast<int>(send.size()) - send_offset[ur];
+  std::vector<std::vector<double>> send(static_cast<std::size_t>(m.size)), recv;
+  for (std::size_t r = 0; r < send.size(); ++r) {
+    if (peb[r].empty() && pairs[r].empty() && walls[r].empty()) continue;
+    send[r] = {static_cast<double>(peb[r].size() / kPebbleRecord), static_cast<double>(pairs[r].size() / kHistoryRecord),
+               static_cast<double>(walls[r].size() / kHistoryRecord)};
+    send[r].insert(send[r].end(), peb[r].begin(), peb[r].end());
+    send[r].insert(send[r].end(), pairs[r].begin(), pairs[r].end());
+    send[r].insert(send[r].end(), walls[r].begin(), walls[r].end());
   }
-  std::vector<int> recv_count(static_cast<std::size_t>(m.size)), recv_offset(static_cast<std::size_t>(m.size));
-  MPI_Alltoall(send_count.data(), 1, MPI_INT, recv_count.data(), 1, MPI_INT, m.comm);
-  int total = 0;
-  for (int r = 0; r < m.size; ++r) recv_offset[static_cast<std::size_t>(r)] = total, total += recv_count[static_cast<std::size_t>(r)];
-  std::vector<double> recv(static_cast<std::size_t>(total));
-  MPI_Alltoallv(send.data(), send_count.data(), send_offset.data(), MPI_DOUBLE, recv.data(), recv_count.data(),
-                recv_offset.data(), MPI_DOUBLE, m.comm);
+  m.comm->all_to_all(send, recv);
 
   s.permute(keep);
   apply(x0), apply(y0), apply(z0);
   m.stats.migrated_pebbles += leaving;
   HistoryEntries merged;
   bool any_history = false;
-  for (int r = 0; r < m.size; ++r) {
-    std::size_t at = static_cast<std::size_t>(recv_offset[static_cast<std::size_t>(r)]);
-    if (recv_count[static_cast<std::size_t>(r)] == 0) continue;
-    const auto n_peb = static_cast<std::size_t>(recv[at]), n_pair = static_cast<std::size_t>(recv[at + 1]),
-               n_wall = static_cast<std::size_t>(recv[at + 2]);
+  for (const auto& from : recv) {
+    if (from.empty()) continue;
+    std::size_t at = 0;
+    const auto n_peb = static_cast<std::size_t>(from[at]), n_pair = static_cast<std::size_t>(from[at + 1]),
+               n_wall = static_cast<std::size_t>(from[at + 2]);
     at += 3;
-    for (std::size_t k = 0; k < n_peb; ++k, at += kPebbleRecord) unpack_pebble(&recv[at], s, x0, y0, z0);
+    for (std::size_t k = 0; k < n_peb; ++k, at += kPebbleRecord) unpack_pebble(&from[at], s, x0, y0, z0);
     if (n_pair + n_wall && !any_history) append_entries(history, merged), any_history = true;
-    merged.pairs.insert(merged.pairs.end(), recv.begin() + static_cast<std::ptrdiff_t>(at),
-                        recv.begin() + static_cast<std::ptrdiff_t>(at + n_pair * kHistoryRecord));
+    merged.pairs.insert(merged.pairs.end(), from.begin() + static_cast<std::ptrdiff_t>(at),
+                        from.begin() + static_cast<std::ptrdiff_t>(at + n_pair * kHistoryRecord));
     at += n_pair * kHistoryRecord;
-    merged.walls.insert(merged.walls.end(), recv.begin() + static_cast<std::ptrdiff_t>(at),
-                        recv.begin() + static_cast<std::ptrdiff_t>(at + n_wall * kHistoryRecord));
+    merged.walls.insert(merged.walls.end(), from.begin() + static_cast<std::ptrdiff_t>(at),
+                        from.begin() + static_cast<std::ptrdiff_t>(at + n_wall * kHistoryRecord));
   }
   if (any_history) history = snapshot_from_entries(merged, m.id_bound);
-  m.stats.halo_seconds += MPI_Wtime() - start;
+  m.stats.halo_seconds += now_s() - start;
 }
 
 void HaloExchange::build_halo(dem::ParticleStore& s, double cutoff, std::vector<dem::ImageOffset>& offsets) {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   Impl& m = *impl_;
-  const double start = MPI_Wtime();
+  const double start = now_s();
   m.links.clear();
   m.stats.halo_copies = 0;
   m.stats.refresh_bytes = 0;
@@ -328,7 +278,7 @@ void HaloExchange::build_halo(dem::ParticleStore& s, double cutoff, std::vector<
                                s.wy[e], s.wz[e], s.radius[e], s.elastic_compliance[e], s.shear_compliance[e], s.mass[e]});
       m.stats.refresh_bytes += static_cast<double>(link.send[d].size() * kRefreshRecord * sizeof(double));
     }
-    swap_with_neighbours(m.comm, link.neighbour, m.out, m.in);
+    m.comm->swap_with_neighbours(link.neighbour, m.out, m.in);
     for (int d = 0; d < 2; ++d) {
       link.recv_begin[d] = s.extended_size();
       link.recv_count[d] = m.in[d].size() / kHaloRecord;
@@ -341,13 +291,13 @@ void HaloExchange::build_halo(dem::ParticleStore& s, double cutoff, std::vector<
     }
     m.links.push_back(std::move(link));
   }
-  m.stats.halo_seconds += MPI_Wtime() - start;
+  m.stats.halo_seconds += now_s() - start;
 }
 
 void HaloExchange::refresh_halo(dem::ParticleStore& s) {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   Impl& m = *impl_;
-  const double start = MPI_Wtime();
+  const double start = now_s();
   for (const auto& link : m.links) {
     for (int d = 0; d < 2; ++d) {
       auto& out = m.out[d];
@@ -360,7 +310,7 @@ void HaloExchange::refresh_halo(dem::ParticleStore& s) {
       }
     }
     const std::size_t expected[2] = {link.recv_count[0] * kRefreshRecord, link.recv_count[1] * kRefreshRecord};
-    swap_with_neighbours(m.comm, link.neighbour, m.out, m.in, expected);
+    m.comm->swap_with_neighbours(link.neighbour, m.out, m.in, expected);
     for (int d = 0; d < 2; ++d) {
       if (m.in[d].size() != link.recv_count[d] * kRefreshRecord)
         throw SimulationError("halo refresh: a neighbour sent a different number of pebbles than at the last rebuild");
@@ -372,7 +322,7 @@ void HaloExchange::refresh_halo(dem::ParticleStore& s) {
     }
   }
   ++m.stats.refreshes;
-  const double took = MPI_Wtime() - start;
+  const double took = now_s() - start;
   m.stats.halo_seconds += took;
   m.stats.fastest_refresh_seconds = std::min(m.stats.fastest_refresh_seconds, took);
 }
@@ -389,7 +339,7 @@ void HaloExchange::exchange_field(std::vector<double>& values, int components) {
                                                       values.begin() + static_cast<std::ptrdiff_t>((e + 1) * c));
     }
     const std::size_t expected[2] = {link.recv_count[0] * c, link.recv_count[1] * c};
-    swap_with_neighbours(m.comm, link.neighbour, m.out, m.in, expected);
+    m.comm->swap_with_neighbours(link.neighbour, m.out, m.in, expected);
     for (int d = 0; d < 2; ++d) {
       if (m.in[d].size() != link.recv_count[d] * c) throw SimulationError("halo field exchange: unexpected size from a neighbour");
       std::copy(m.in[d].begin(), m.in[d].end(), values.begin() + static_cast<std::ptrdiff_t>(link.recv_begin[d] * c));
@@ -399,45 +349,44 @@ void HaloExchange::exchange_field(std::vector<double>& values, int components) {
 
 double HaloExchange::max(double value) {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
-  const double start = MPI_Wtime();
-  MPI_Allreduce(MPI_IN_PLACE, &value, 1, MPI_DOUBLE, MPI_MAX, impl_->comm);
-  impl_->stats.reduction_seconds += MPI_Wtime() - start;
+  const double start = now_s();
+  impl_->comm->all_reduce(std::span<double>(&value, 1), Communicator::Op::max);
+  impl_->stats.reduction_seconds += now_s() - start;
   return value;
 }
 
 void HaloExchange::begin_max(double value) {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
-  impl_->pending_max = value;
-  MPI_Iallreduce(MPI_IN_PLACE, &impl_->pending_max, 1, MPI_DOUBLE, MPI_MAX, impl_->comm, &impl_->pending);
+  impl_->comm->begin_max(value);
 }
 
 double HaloExchange::end_max() {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
-  const double start = MPI_Wtime();
-  MPI_Wait(&impl_->pending, MPI_STATUS_IGNORE);
-  impl_->stats.reduction_seconds += MPI_Wtime() - start;
-  return impl_->pending_max;
+  const double start = now_s();
+  const double value = impl_->comm->end_max();
+  impl_->stats.reduction_seconds += now_s() - start;
+  return value;
 }
 
 bool HaloExchange::any(bool value) {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
-  int v = value ? 1 : 0;
-  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_LOR, impl_->comm);
+  std::int64_t v = value ? 1 : 0;
+  impl_->comm->all_reduce(std::span<std::int64_t>(&v, 1), Communicator::Op::max);
   return v != 0;
 }
 
 std::uint64_t HaloExchange::sum(std::uint64_t value) {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
-  unsigned long long v = value;
-  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, impl_->comm);
-  return v;
+  auto v = static_cast<std::int64_t>(value);
+  impl_->comm->all_reduce(std::span<std::int64_t>(&v, 1), Communicator::Op::sum);
+  return static_cast<std::uint64_t>(v);
 }
 
 void HaloExchange::sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
-  const double start = MPI_Wtime();
+  const double start = now_s();
   all_sum(sums, counts);  // parallel/mpi_session: the words of each accumulator added as integers
-  const double took = MPI_Wtime() - start;
+  const double took = now_s() - start;
   impl_->stats.reduction_seconds += took;
   impl_->stats.fastest_sum_seconds = std::min(impl_->stats.fastest_sum_seconds, took);
 }
@@ -445,49 +394,13 @@ void HaloExchange::sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts
 std::string HaloExchange::first_message(const std::string& local) {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   Impl& m = *impl_;
-  int mine = local.empty() ? m.size : m.rank, winner = m.size;
-  MPI_Allreduce(&mine, &winner, 1, MPI_INT, MPI_MIN, m.comm);
+  std::int64_t winner = local.empty() ? m.size : m.rank;
+  m.comm->all_reduce(std::span<std::int64_t>(&winner, 1), Communicator::Op::min);
   if (winner == m.size) return {};
-  int length = m.rank == winner ? static_cast<int>(local.size()) : 0;
-  MPI_Bcast(&length, 1, MPI_INT, winner, m.comm);
-  std::string message = m.rank == winner ? local : std::string(static_cast<std::size_t>(length), ' ');
-  MPI_Bcast(message.data(), length, MPI_CHAR, winner, m.comm);
-  return message;
+  std::vector<char> message;
+  if (m.rank == winner) message.assign(local.begin(), local.end());
+  m.comm->broadcast(message, static_cast<int>(winner));
+  return {message.begin(), message.end()};
 }
 
 }  // namespace pebbledem::parallel
-
-#else  // built without MPI: a serial run never makes an exchange
-
-namespace pebbledem::parallel {
-
-struct HaloExchange::Impl {
-  Decomposition d;
-  ExchangeStatistics stats;
-  double pending_max = 0;
-};
-
-HaloExchange::HaloExchange(const dem::ParticleStore&, const dem::Domain&, double, double, const GridRequest&, bool) {
-  throw InputError("this pebbledem was built without MPI (cmake -DPEBBLEDEM_MPI=ON): it cannot split a bed between ranks");
-}
-HaloExchange::~HaloExchange() = default;
-int HaloExchange::rank() const { return 0; }
-int HaloExchange::ranks() const { return 1; }
-bool HaloExchange::splits_axis(int) const { return false; }
-void HaloExchange::migrate(dem::ParticleStore&, dem::HistorySnapshot&, const dem::RebuildReference*, bool) {}
-void HaloExchange::build_halo(dem::ParticleStore&, double, std::vector<dem::ImageOffset>&) {}
-void HaloExchange::refresh_halo(dem::ParticleStore&) {}
-void HaloExchange::exchange_field(std::vector<double>&, int) {}
-double HaloExchange::max(double value) { return value; }
-void HaloExchange::begin_max(double value) { impl_->pending_max = value; }
-double HaloExchange::end_max() { return impl_->pending_max; }
-bool HaloExchange::any(bool value) { return value; }
-std::uint64_t HaloExchange::sum(std::uint64_t value) { return value; }
-void HaloExchange::sum(std::span<ExactSum>, std::span<std::uint64_t>) {}
-std::string HaloExchange::first_message(const std::string& local) { return local; }
-const Decomposition& HaloExchange::decomposition() const { return impl_->d; }
-const ExchangeStatistics& HaloExchange::statistics() const { return impl_->stats; }
-
-}  // namespace pebbledem::parallel
-
-#endif

@@ -1,6 +1,7 @@
 #pragma once
-// The MPI side of a decomposed run (dem/subdomain_exchange.h): one sub-domain per rank of
-// MPI_COMM_WORLD on the grid of parallel/decomposition.h; halo copies of pebbles within the halo
+// The exchange of a decomposed run (dem/subdomain_exchange.h): one sub-domain per rank of the
+// calling thread's world() (parallel/communicator.h: MPI ranks or thread ranks) on the grid of
+// parallel/decomposition.h; halo copies of pebbles within the halo
 // width of a sub-domain's faces, gathered axis by axis from the face neighbours (copies received
 // along one axis are passed on along the next, which covers edges and corners); migration of
 // pebbles that left their sub-domain, with their contact history; load balance by moving the
@@ -8,7 +9,7 @@
 // reductions. Along a split periodic axis the end sub-domains are neighbours across the wrap, and
 // the copies cross it raw (unshifted): the receiving rank's periodic images (dem/periodic_images)
 // then put every pair across the face in the frame of its lower-id pebble, as in a serial run.
-// Built without MPI, the constructor throws (a serial run never makes one).
+// A serial run never makes one; thread ranks need no MPI build.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -41,7 +42,7 @@ double halo_width(const dem::Simulation& sim, bool over_all_ranks);
 
 class HaloExchange final : public dem::SubdomainExchange {
  public:
-  // Collective over MPI_COMM_WORLD. With `replicated`, every rank holds the whole bed in
+  // Collective over world(). With `replicated`, every rank holds the whole bed in
   // `particles` (a gathered checkpoint); without, each holds some part of it (a distributed start:
   // a block of the packing's rows, or all of it on rank 0 and none elsewhere), and the first
   // migrate() sends every pebble to its rank. The grid (decomposition.h: choose_grid, within

@@ -6,61 +6,25 @@
 #include <stdexcept>
 
 #include "dem/neighbor_search.h"
+#include "parallel/communicator.h"
 #include "parallel/pebble_records.h"
-
-#ifdef PEBBLEDEM_HAVE_MPI
-#include <mpi.h>
-#endif
 
 namespace pebbledem::parallel {
 namespace {
 
-#ifdef PEBBLEDEM_HAVE_MPI
-bool mpi_running() {
-  int initialised = 0, finalised = 0;
-  MPI_Initialized(&initialised);
-  MPI_Finalized(&finalised);
-  return initialised && !finalised;
-}
-#endif
-
 // Concatenates every rank's `local` on rank 0 (rank order); other ranks get an empty vector.
 template <class T>
 std::vector<T> gather_on_root(const std::vector<T>& local) {
-#ifdef PEBBLEDEM_HAVE_MPI
-  if (mpi_running()) {
-    int rank = 0, size = 1;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
-    long long bytes = static_cast<long long>(local.size() * sizeof(T));
-    std::vector<long long> all(static_cast<std::size_t>(size));
-    MPI_Gather(&bytes, 1, MPI_LONG_LONG, all.data(), 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
-    std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size));
-    long long total = 0;
-    for (int r = 0; r < size; ++r) {
-      offsets[static_cast<std::size_t>(r)] = static_cast<int>(total);
-      counts[static_cast<std::size_t>(r)] = static_cast<int>(all[static_cast<std::size_t>(r)]);
-      total += all[static_cast<std::size_t>(r)];
-    }
-    std::vector<T> out(rank == 0 ? static_cast<std::size_t>(total) / sizeof(T) : 0);
-    MPI_Gatherv(local.data(), static_cast<int>(bytes), MPI_BYTE, out.data(), counts.data(), offsets.data(), MPI_BYTE, 0,
-                MPI_COMM_WORLD);
-    return out;
-  }
-#endif
-  return local;
+  Communicator& comm = world();
+  if (comm.size() < 2) return local;
+  const std::vector<char> bytes =
+      comm.gather(std::span<const char>(reinterpret_cast<const char*>(local.data()), local.size() * sizeof(T)), 0);
+  std::vector<T> out(bytes.size() / sizeof(T));
+  if (!bytes.empty()) std::memcpy(static_cast<void*>(out.data()), bytes.data(), bytes.size());
+  return out;
 }
 
-int my_rank() {
-#ifdef PEBBLEDEM_HAVE_MPI
-  if (mpi_running()) {
-    int rank = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    return rank;
-  }
-#endif
-  return 0;
-}
+int my_rank() { return world().rank(); }
 
 }  // namespace
 

@@ -1,0 +1,224 @@
+// The one-rank communicator and the thread ranks' (parallel/communicator.h); MPI's is in
+// communicator_mpi.cpp.
+#include "parallel/communicator.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <string>
+#include <thread>
+
+namespace pebbledem::parallel {
+
+// MPI_COMM_WORLD's communicator while MPI runs, else null (communicator_mpi.cpp).
+Communicator* mpi_world();
+
+namespace {
+
+template <class T>
+T combine(T a, T b, Communicator::Op op) {
+  switch (op) {
+    case Communicator::Op::sum: return a + b;
+    case Communicator::Op::max: return std::max(a, b);
+    case Communicator::Op::min: return std::min(a, b);
+  }
+  return a;
+}
+
+class SerialCommunicator final : public Communicator {
+ public:
+  int rank() const override { return 0; }
+  int size() const override { return 1; }
+  std::unique_ptr<Communicator> duplicate() const override { return std::make_unique<SerialCommunicator>(); }
+  void barrier() override {}
+  void all_reduce(std::span<double>, Op) override {}
+  void all_reduce(std::span<std::int64_t>, Op) override {}
+  void begin_max(double value) override { pending_ = value; }
+  double end_max() override { return pending_; }
+  std::vector<double> all_gather(double value) override { return {value}; }
+  void broadcast(std::vector<char>&, int) override {}
+  std::vector<char> gather(std::span<const char> local, int) override { return {local.begin(), local.end()}; }
+  void all_to_all(const std::vector<std::vector<double>>& send, std::vector<std::vector<double>>& recv) override { recv = send; }
+  void swap_with_neighbours(const int neighbour[2], const std::vector<double> out[2], std::vector<double> in[2],
+                            const std::size_t*) override {
+    // A one-rank grid has no neighbours; a neighbour that is this rank gets its own message back.
+    for (int d = 0; d < 2; ++d) in[d] = neighbour[d] == 0 ? out[1 - d] : std::vector<double>{};
+  }
+
+ private:
+  double pending_ = 0;
+};
+
+// What the thread ranks of one run share: a barrier, one posted pointer per rank (each collective
+// posts, meets at the barrier, reads what the others posted, and meets again before anyone may
+// post the next), the split maximum's values, and the abort flag.
+class ThreadTeam {
+ public:
+  explicit ThreadTeam(int ranks) : ranks_(ranks), posted_(static_cast<std::size_t>(ranks)), pending_(static_cast<std::size_t>(ranks)) {}
+  int size() const { return ranks_; }
+
+  // Spins briefly (a step's ranks usually meet within microseconds), then yields the core, so
+  // that more ranks than cores still progress.
+  void barrier() {
+    const std::uint64_t generation = generation_.load(std::memory_order_acquire);
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == ranks_) {
+      arrived_.store(0, std::memory_order_relaxed);
+      generation_.fetch_add(1, std::memory_order_acq_rel);
+      return;
+    }
+    for (std::uint64_t spin = 0; generation_.load(std::memory_order_acquire) == generation; ++spin) {
+      if (aborted_.load(std::memory_order_relaxed)) throw TeamAborted();
+      if (spin < 4096) {
+#if defined(__x86_64__)
+        __builtin_ia32_pause();
+#endif
+      } else {
+        std::this_thread::yield();
+      }
+    }
+  }
+  void abort() { aborted_.store(true, std::memory_order_relaxed); }
+  const void*& posted(int rank) { return posted_[static_cast<std::size_t>(rank)]; }
+  double& pending(int rank) { return pending_[static_cast<std::size_t>(rank)]; }
+
+ private:
+  const int ranks_;
+  alignas(64) std::atomic<int> arrived_{0};
+  alignas(64) std::atomic<std::uint64_t> generation_{0};
+  alignas(64) std::atomic<bool> aborted_{false};
+  std::vector<const void*> posted_;
+  std::vector<double> pending_;
+};
+
+class ThreadCommunicator final : public Communicator {
+ public:
+  ThreadCommunicator(ThreadTeam& team, int rank) : team_(team), rank_(rank) {}
+  int rank() const override { return rank_; }
+  int size() const override { return team_.size(); }
+  // Every call is collective and comes in the same order on every rank, so a duplicate can share
+  // the team: its messages cannot overtake another communicator's.
+  std::unique_ptr<Communicator> duplicate() const override { return std::make_unique<ThreadCommunicator>(team_, rank_); }
+  void barrier() override { team_.barrier(); }
+  void all_reduce(std::span<double> values, Op op) override { reduce(values, op); }
+  void all_reduce(std::span<std::int64_t> values, Op op) override { reduce(values, op); }
+  void begin_max(double value) override { team_.pending(rank_) = value; }
+  double end_max() override {
+    team_.barrier();
+    double m = team_.pending(0);
+    for (int r = 1; r < size(); ++r) m = std::max(m, team_.pending(r));
+    team_.barrier();
+    return m;
+  }
+  std::vector<double> all_gather(double value) override {
+    team_.posted(rank_) = &value;
+    team_.barrier();
+    std::vector<double> all(static_cast<std::size_t>(size()));
+    for (int r = 0; r < size(); ++r) all[static_cast<std::size_t>(r)] = *static_cast<const double*>(team_.posted(r));
+    team_.barrier();
+    return all;
+  }
+  void broadcast(std::vector<char>& bytes, int root) override {
+    team_.posted(rank_) = &bytes;
+    team_.barrier();
+    std::vector<char> copy;
+    if (rank_ != root) copy = *static_cast<const std::vector<char>*>(team_.posted(root));
+    team_.barrier();
+    if (rank_ != root) bytes = std::move(copy);
+  }
+  std::vector<char> gather(std::span<const char> local, int root) override {
+    team_.posted(rank_) = &local;
+    team_.barrier();
+    std::vector<char> all;
+    if (rank_ == root)
+      for (int r = 0; r < size(); ++r) {
+        const auto* part = static_cast<const std::span<const char>*>(team_.posted(r));
+        all.insert(all.end(), part->begin(), part->end());
+      }
+    team_.barrier();
+    return all;
+  }
+  void all_to_all(const std::vector<std::vector<double>>& send, std::vector<std::vector<double>>& recv) override {
+    team_.posted(rank_) = &send;
+    team_.barrier();
+    recv.resize(static_cast<std::size_t>(size()));
+    for (int r = 0; r < size(); ++r)
+      recv[static_cast<std::size_t>(r)] = (*static_cast<const std::vector<std::vector<double>>*>(team_.posted(r)))[static_cast<std::size_t>(rank_)];
+    team_.barrier();
+  }
+  void swap_with_neighbours(const int neighbour[2], const std::vector<double> out[2], std::vector<double> in[2],
+                            const std::size_t*) override {
+    team_.posted(rank_) = out;
+    team_.barrier();
+    // What arrives from the low neighbour is what it sent towards its high side, and the reverse.
+    for (int d = 0; d < 2; ++d) {
+      if (neighbour[d] < 0) {
+        in[d].clear();
+        continue;
+      }
+      const auto* theirs = static_cast<const std::vector<double>*>(team_.posted(neighbour[d]));
+      in[d].assign(theirs[1 - d].begin(), theirs[1 - d].end());
+    }
+    team_.barrier();
+  }
+
+ private:
+  template <class T>
+  void reduce(std::span<T> values, Op op) {
+    team_.posted(rank_) = values.data();
+    team_.barrier();
+    std::vector<T> result(static_cast<const T*>(team_.posted(0)), static_cast<const T*>(team_.posted(0)) + values.size());
+    for (int r = 1; r < size(); ++r) {
+      const T* theirs = static_cast<const T*>(team_.posted(r));
+      for (std::size_t i = 0; i < values.size(); ++i) result[i] = combine(result[i], theirs[i], op);
+    }
+    team_.barrier();
+    std::copy(result.begin(), result.end(), values.begin());
+  }
+
+  ThreadTeam& team_;
+  const int rank_;
+};
+
+thread_local Communicator* thread_rank_communicator = nullptr;
+
+}  // namespace
+
+Communicator& world() {
+  if (thread_rank_communicator) return *thread_rank_communicator;
+  if (Communicator* mpi = mpi_world()) return *mpi;
+  static SerialCommunicator serial;
+  return serial;
+}
+
+bool in_thread_ranks() { return thread_rank_communicator != nullptr; }
+
+int run_as_thread_ranks(int ranks, const std::function<int()>& body) {
+  if (ranks < 1) throw std::invalid_argument("run_as_thread_ranks: at least one rank");
+  if (in_thread_ranks() || mpi_world()) throw std::logic_error("run_as_thread_ranks: already a rank of a decomposed run");
+  ThreadTeam team(ranks);
+  std::vector<int> status(static_cast<std::size_t>(ranks), 0);
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(ranks));
+  const auto work = [&](int rank) {
+    ThreadCommunicator communicator(team, rank);
+    thread_rank_communicator = &communicator;
+    try {
+      status[static_cast<std::size_t>(rank)] = body();
+    } catch (const TeamAborted&) {
+      // Another rank failed first; its error is the one to report.
+    } catch (...) {
+      errors[static_cast<std::size_t>(rank)] = std::current_exception();
+      team.abort();
+    }
+    thread_rank_communicator = nullptr;
+  };
+  std::vector<std::thread> threads;
+  for (int r = 1; r < ranks; ++r) threads.emplace_back(work, r);
+  work(0);  // rank 0 on the calling thread
+  for (auto& t : threads) t.join();
+  for (const auto& error : errors)
+    if (error) std::rethrow_exception(error);
+  return status[0];
+}
+
+}  // namespace pebbledem::parallel
