@@ -29,8 +29,35 @@ endforeach()
 # MPI correctness tests (docs/validation.md): one executable with its own main (MPI_Init, output
 # from rank 0, a failure on any rank fails all), run by CTest under `mpirun -np 2`. Each test is
 # its own CTest entry "mpi.<Suite>.<Name>" through --gtest_filter.
+# The same tests on thread ranks (parallel::run_as_thread_ranks): one process, any build, MPI or
+# not; entries "ranks.<Suite>.<Name>", and the periodic split on 3 and 4 ranks.
+file(GLOB split_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_*.cpp)
+add_executable(test_thread_ranks ${split_test_sources} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/thread_ranks_main.cpp)
+target_compile_options(test_thread_ranks PRIVATE ${PEBBLEDEM_WARNINGS})
+target_link_libraries(test_thread_ranks PRIVATE pebbledem_lib GTest::gtest)
+target_compile_definitions(test_thread_ranks PRIVATE PEBBLEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+set(split_tests)
+foreach(source ${split_test_sources})
+  file(STRINGS ${source} lines REGEX "^RANKS_TEST\\(")
+  foreach(line ${lines})
+    string(REGEX REPLACE "^RANKS_TEST\\(([A-Za-z0-9_]+), *([A-Za-z0-9_]+)\\).*" "\\1.\\2" name "${line}")
+    list(APPEND split_tests ${name})
+  endforeach()
+endforeach()
+foreach(t ${split_tests})
+  add_test(NAME ranks.${t} COMMAND test_thread_ranks --gtest_filter=${t})
+  set_tests_properties(ranks.${t} PROPERTIES LABELS ranks PROCESSORS 2 ENVIRONMENT "OMP_NUM_THREADS=1;PEBBLEDEM_TEST_RANKS=2")
+endforeach()
+foreach(np 3 4)
+  add_test(NAME ranks${np}.DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits
+           COMMAND test_thread_ranks --gtest_filter=DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits)
+  set_tests_properties(ranks${np}.DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits PROPERTIES LABELS ranks PROCESSORS 2
+    ENVIRONMENT "OMP_NUM_THREADS=1;PEBBLEDEM_TEST_RANKS=${np}")
+endforeach()
+
 if(PEBBLEDEM_MPI)
-  file(GLOB mpi_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
+  file(GLOB mpi_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_*.cpp)
+  list(APPEND mpi_sources ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_main.cpp)
   add_executable(test_mpi ${mpi_sources})
   target_compile_options(test_mpi PRIVATE ${PEBBLEDEM_WARNINGS})
   target_link_libraries(test_mpi PRIVATE pebbledem_lib GTest::gtest)
@@ -45,9 +72,9 @@ if(PEBBLEDEM_MPI)
   # The tests' names from their TEST(Suite, Name) lines.
   set(mpi_tests)
   foreach(source ${mpi_sources})
-    file(STRINGS ${source} lines REGEX "^TEST(_F)?\\(")
+    file(STRINGS ${source} lines REGEX "^(RANKS_)?TEST(_F)?\\(")
     foreach(line ${lines})
-      string(REGEX REPLACE "^TEST(_F)?\\(([A-Za-z0-9_]+), *([A-Za-z0-9_]+)\\).*" "\\2.\\3" name "${line}")
+      string(REGEX REPLACE "^(RANKS_)?TEST(_F)?\\(([A-Za-z0-9_]+), *([A-Za-z0-9_]+)\\).*" "\\3.\\4" name "${line}")
       list(APPEND mpi_tests ${name})
     endforeach()
   endforeach()
@@ -68,14 +95,26 @@ if(PEBBLEDEM_MPI)
   endforeach()
 endif()
 
-# The command line under mpirun (tests/mpi_cli/): an ordinary test executable that starts
-# `mpirun -np 2 pebbledem ...` itself.
+# The command line split (tests/mpi_cli/): ordinary test executables that start
+# `mpirun -np 2 pebbledem ...` (test_mpi_cli, MPI builds) or `pebbledem ... --ranks 2`
+# (test_ranks_cli, every build) themselves.
+file(GLOB mpi_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi_cli/*.cpp)
+add_executable(test_ranks_cli ${mpi_cli_sources})
+target_compile_options(test_ranks_cli PRIVATE ${PEBBLEDEM_WARNINGS})
+target_link_libraries(test_ranks_cli PRIVATE GTest::gtest_main)
+target_compile_definitions(test_ranks_cli PRIVATE
+  PEBBLEDEM_SPLIT_BY_THREADS=1
+  PEBBLEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  PEBBLEDEM_BINARY="$<TARGET_FILE:pebbledem>")
+add_dependencies(test_ranks_cli pebbledem)
+gtest_discover_tests(test_ranks_cli TEST_PREFIX "ranks." DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS ranks PROCESSORS 2 ENVIRONMENT "OMP_NUM_THREADS=1")
 if(PEBBLEDEM_MPI)
-  file(GLOB mpi_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi_cli/*.cpp)
   add_executable(test_mpi_cli ${mpi_cli_sources})
   target_compile_options(test_mpi_cli PRIVATE ${PEBBLEDEM_WARNINGS})
   target_link_libraries(test_mpi_cli PRIVATE GTest::gtest_main)
   target_compile_definitions(test_mpi_cli PRIVATE
+    PEBBLEDEM_SPLIT_BY_THREADS=0
     PEBBLEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     PEBBLEDEM_BINARY="$<TARGET_FILE:pebbledem>"
     PEBBLEDEM_MPIEXEC="${MPIEXEC_EXECUTABLE}")

@@ -16,6 +16,7 @@
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
 #include "io/vtu_writer.h"
+#include "parallel/communicator.h"
 #include "parallel/mpi_session.h"
 #include "parallel/state_transfer.h"
 #include "scenario/packing.h"
@@ -128,6 +129,8 @@ struct PackCheckpoints {
 };
 
 int pack_command() {
+  // Split between thread ranks (--ranks N): every rank packs its sub-domain, as under mpirun.
+  if (options.ranks > 1 && !parallel::in_thread_ranks()) return run_on_ranks(options.ranks, pack_command);
   const bool resuming = !resume_dir.empty();
   if (!resuming && (options.config_path.empty() || options.out_dir.empty()))
     throw InputError("pack: give a CONFIG and --out DIR (or --resume DIR to continue a packing)");
@@ -191,7 +194,7 @@ int pack_command() {
     return 128 + sig;
   }
   if (!root()) return packed.settled ? 0 : 4;
-  if (split) summary["mpi_ranks"] = parallel::world_size(), summary["decomposition"] = *split_packing.description;
+  if (split) summary[parallel::in_thread_ranks() ? "thread_ranks" : "mpi_ranks"] = parallel::world_size(), summary["decomposition"] = *split_packing.description;
   write_packing_outputs(dir, packed, summary);
   std::error_code ec;
   std::filesystem::remove(path, ec);  // the packing is complete: nothing left to resume

@@ -14,6 +14,7 @@
 #include "io/compression_outputs.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
+#include "parallel/communicator.h"
 #include "parallel/halo_exchange.h"
 #include "parallel/mpi_session.h"
 #include "parallel/parallel_outputs.h"
@@ -29,6 +30,7 @@ void write_packing_outputs(const std::filesystem::path& dir, const scenario::Pac
 namespace {
 
 bool root() { return parallel::world_rank() == 0; }
+const char* rank_kind() { return parallel::in_thread_ranks() ? "thread ranks" : "MPI ranks"; }
 
 // Everything a decomposed run needs besides the programme, on every rank; `files` on rank 0 only.
 struct ParallelRun {
@@ -53,9 +55,9 @@ void split(ParallelRun& r, bool replicated) {
                                                         r.config->parallel.max_imbalance, grid_request(r.config->parallel),
                                                         replicated);
   sim.redistribute(r.exchange.get(), replicated);
-  r.summary["mpi_ranks"] = parallel::world_size();
+  r.summary[parallel::in_thread_ranks() ? "thread_ranks" : "mpi_ranks"] = parallel::world_size();
   r.summary["decomposition"] = r.exchange->decomposition().describe();
-  if (root()) std::cout << fmt::format("split between {} MPI ranks: {}\n", parallel::world_size(), r.exchange->decomposition().describe());
+  if (root()) std::cout << fmt::format("split between {} {}: {}\n", parallel::world_size(), rank_kind(), r.exchange->decomposition().describe());
 }
 
 io::Checkpoint make_checkpoint(const ParallelRun& r, dem::SimulationState whole, const scenario::CompressionState& programme) {
@@ -107,9 +109,11 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
         if (sig) {
           save(nullptr, run.state());
           if (root())
-            std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: mpirun -np N "
-                                     "pebbledem run --resume {}\n",
-                                     sig == SIGINT ? "SIGINT" : "SIGTERM", run.simulation().step_count(), path.string(), r.dir.string());
+            std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: {}pebbledem run "
+                                     "--resume {}{}\n",
+                                     sig == SIGINT ? "SIGINT" : "SIGTERM", run.simulation().step_count(), path.string(),
+                                     parallel::in_thread_ranks() ? "" : "mpirun -np N ", r.dir.string(),
+                                     parallel::in_thread_ranks() ? " --ranks N" : "");
           return 128 + sig;
         }
         by_clock = interval > 0 && r.exchange->max(root() && omp_get_wtime() >= next_checkpoint ? 1.0 : 0.0) > 0;
@@ -156,9 +160,9 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
   }
   std::cout << fmt::format("inertial number (max on loading above seating) {:.2e}: {}\n", result.max_inertial_number,
                            result.max_inertial_number < 1e-3 ? "quasi-static" : "NOT quasi-static (I >= 1e-3): lower the platen speed");
-  std::cout << fmt::format("{} steps in {:.1f} s: {:.3g} particle-steps/s on {} MPI ranks x {} threads ({} rebalances, {} "
+  std::cout << fmt::format("{} steps in {:.1f} s: {:.3g} particle-steps/s on {} {} x {} threads ({} rebalances, {} "
                            "pebbles migrated)\n",
-                           result.steps, result.wall_time_s, result.particle_steps_per_s, parallel::world_size(), r.threads,
+                           result.steps, result.wall_time_s, result.particle_steps_per_s, parallel::world_size(), rank_kind(), r.threads,
                            stats.rebalances, migrated);
   std::cout << "wrote " << r.dir.string() << "/{stress_strain.csv,contacts_at_peak.csv,summary.json,particles.csv,...}\n";
   return config.load.mode == scenario::LoadMode::cycle && !(result.reached_peak && result.unloaded) ? 4 : 0;
@@ -258,9 +262,9 @@ int parallel_resumed_run(const CommonRunOptions& options, const std::string& pac
 
   const auto& programme = checkpoint.compression;
   if (root())
-    std::cout << fmt::format("resuming {} at step {} (simulated time {:.6g} s, {}, {} rows written) on {} MPI ranks\n", dir.string(),
+    std::cout << fmt::format("resuming {} at step {} (simulated time {:.6g} s, {}, {} rows written) on {} {}\n", dir.string(),
                              checkpoint.simulation.steps, checkpoint.simulation.time, programme.phase, programme.result.samples,
-                             parallel::world_size());
+                             parallel::world_size(), rank_kind());
   // Every rank read the whole saved bed (a serial run's state, or one gathered from any number of
   // ranks) and makes a Simulation of a block of it, without lists; the split sends every pebble to
   // its rank. A state saved right after pebbles were removed (its rebuild reference still the old

@@ -14,6 +14,7 @@
 #include "io/checkpoint.h"
 #include "io/compression_outputs.h"
 #include "io/config_reader.h"
+#include "parallel/communicator.h"
 #include "parallel/mpi_session.h"
 #include "scenario/compression.h"
 #include "scenario/packing.h"
@@ -96,7 +97,9 @@ int resumed_run() {
 }
 
 int run_command() {
-  // Started by mpirun on several ranks: the decomposed run (cli/parallel_run.h).
+  // Started by mpirun on several ranks, or split between thread ranks (--ranks N): the decomposed
+  // run (cli/parallel_run.h).
+  if (options.ranks > 1 && !parallel::in_thread_ranks()) return run_on_ranks(options.ranks, run_command);
   if (parallel::world_size() > 1)
     return resume_dir.empty() ? parallel_fresh_run(options, packing_path, checkpoint_every_steps)
                               : parallel_resumed_run(options, packing_path, resume_dir, checkpoint_every_steps);

@@ -14,6 +14,8 @@
 #include "common/error.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
+#include "parallel/communicator.h"
+#include "parallel/mpi_session.h"
 
 namespace pebbledem::cli {
 
@@ -24,11 +26,31 @@ void add_common_run_options(CLI::App& command, CommonRunOptions& o) {
   command.add_flag("--quiet,-q", o.quiet, "No progress on stderr");
   command.add_option("--threads", o.threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores); results do not depend on it")
       ->check(CLI::Range(1, 1024));
+  command.add_option("--ranks", o.ranks,
+                     "Split the bed between N sub-domains, each run by a thread of this process (the decomposition of an MPI "
+                     "run, without mpirun; one OpenMP thread each unless --threads); results do not depend on it")
+      ->check(CLI::Range(1, 1024));
 }
 
 int apply_threads(const CommonRunOptions& o) {
   if (o.threads > 0) omp_set_num_threads(o.threads);
+  else if (parallel::in_thread_ranks()) omp_set_num_threads(1);  // the ranks already take the cores
   return omp_get_max_threads();
+}
+
+int run_on_ranks(int ranks, const std::function<int()>& body) {
+  if (ranks <= 1 || parallel::in_thread_ranks()) return body();
+  if (parallel::world_size() > 1)
+    throw InputError(fmt::format("--ranks {}: this process is already one of {} MPI ranks; give either mpirun -np N or --ranks N",
+                                 ranks, parallel::world_size()));
+  return parallel::run_as_thread_ranks(ranks, body);
+}
+
+double rank_cpu_s() {
+  if (!parallel::in_thread_ranks()) return process_cpu_s();
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 nlohmann::json provenance(const scenario::RunConfig& config, int threads) {

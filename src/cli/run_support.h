@@ -3,6 +3,7 @@
 // provenance for summary.json, loading a packing file into the engine's store, tiling it, the
 // config of a resumed run, and the process's CPU time and peak memory.
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -19,12 +20,19 @@ struct CommonRunOptions {
   std::string out_dir;
   bool force = false;
   bool quiet = false;
-  int threads = 0;  // 0: OpenMP's default (OMP_NUM_THREADS or all cores)
+  int threads = 0;  // 0: OpenMP's default (OMP_NUM_THREADS or all cores); 1 a rank with --ranks
+  int ranks = 0;    // > 1: the bed split between this many thread ranks (parallel/communicator.h)
 };
 
 void add_common_run_options(CLI::App& command, CommonRunOptions& options);
-// Applies --threads and returns the thread count in use.
+// Applies --threads and returns the thread count in use (of this rank: a thread rank runs one
+// OpenMP thread unless --threads says otherwise).
 int apply_threads(const CommonRunOptions& options);
+// `body` on `ranks` thread ranks of this process when ranks > 1 (the split run without mpirun),
+// else `body` as it is. Refused under mpirun: one kind of rank at a time.
+int run_on_ranks(int ranks, const std::function<int()>& body);
+// This rank's CPU time [s]: the process's, or the calling thread's for a thread rank.
+double rank_cpu_s();
 // version, command line, config (effective, SI), seed, threads, date.
 nlohmann::json provenance(const scenario::RunConfig& config, int threads);
 // Reads a packing CSV with the config's material as defaults for missing columns.

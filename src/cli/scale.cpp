@@ -21,6 +21,7 @@
 #include "io/atomic_file.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
+#include "parallel/communicator.h"
 #include "parallel/halo_exchange.h"
 #include "parallel/mpi_session.h"
 #include "parallel/state_transfer.h"
@@ -42,6 +43,7 @@ struct ScaleOptions {
   std::uint64_t warmup = 50;
   int repeats = 3;
   int threads = 0;
+  int ranks = 0;  // > 1: thread ranks (parallel/communicator.h) instead of mpirun's
 };
 ScaleOptions options;
 
@@ -51,6 +53,7 @@ double median(std::vector<double> v) {
 }
 
 int scale_command() {
+  if (options.ranks > 1 && !parallel::in_thread_ranks()) return run_on_ranks(options.ranks, scale_command);
   if (options.packing_path.empty()) throw InputError("scale: give --packing FILE (a packed bed, e.g. pebbledem bench's cache)");
   auto config = options.config_path.empty() ? io::parse_config("", "defaults") : io::read_config(options.config_path);
   CommonRunOptions run_options;
@@ -105,10 +108,10 @@ int scale_command() {
     const auto& t = sim.phase_times();
     const double phases0 = t.forces_s + t.integration_s;
     const double reduce0 = exchange ? exchange->statistics().reduction_seconds : 0.0;
-    const double start = omp_get_wtime(), cpu_start = process_cpu_s();
+    const double start = omp_get_wtime(), cpu_start = rank_cpu_s();
     for (std::uint64_t k = 0; k < options.steps; ++k) sim.step();
     const double mine = omp_get_wtime() - start;
-    cpu.push_back(process_cpu_s() - cpu_start);
+    cpu.push_back(rank_cpu_s() - cpu_start);
     mpi_cpu.push_back(exchange ? exchange->statistics().mpi_cpu_seconds - mpi_cpu0 : 0.0);
     parallel::barrier();
     const double slowest = exchange ? exchange->max(mine) : mine;
@@ -140,14 +143,17 @@ int scale_command() {
   const auto work_step = per_rank((median(cpu) - median(mpi_cpu)) / static_cast<double>(options.steps));
   double work_total = 0;
   for (double v : work_step) work_total += v;
+  // Thread ranks share one process: its peak once, not once a rank.
   double rss_total = 0;
   for (double v : rss) rss_total += v;
+  if (parallel::in_thread_ranks()) rss_total = rss[0];
   if (!root) return 0;
 
   nlohmann::json j;
   j["pebbles"] = pebbles;
   j["tile"] = {nx, ny};
   j["ranks"] = ranks;
+  j["ranks_are"] = parallel::in_thread_ranks() ? "threads" : "MPI processes";
   j["threads_per_rank"] = threads;
   j["decomposition"] = exchange ? exchange->decomposition().describe() : "serial";
   j["steps"] = options.steps;
@@ -204,13 +210,16 @@ const CommandRegistration registration{
        command.add_option("--steps", options.steps, "Timed steps per repeat")->capture_default_str();
        command.add_option("--warmup", options.warmup, "Steps before timing")->capture_default_str();
        command.add_option("--repeats", options.repeats, "Timed repeats (the median is reported)")->capture_default_str()->check(CLI::Range(1, 100));
-       command.add_option("--threads", options.threads, "OpenMP threads per rank (default: OMP_NUM_THREADS)")->check(CLI::Range(1, 1024));
+       command.add_option("--threads", options.threads, "OpenMP threads per rank (default: OMP_NUM_THREADS; 1 with --ranks)")
+           ->check(CLI::Range(1, 1024));
+       command.add_option("--ranks", options.ranks, "Split the bed between N thread ranks of this process instead of mpirun's ranks")
+           ->check(CLI::Range(1, 1024));
        command.add_option("--json", options.json_path, "Also write the figures as JSON");
        command.add_option("--write-packing", options.write_packing,
                           "Write the (tiled) bed as a packing CSV and stop (a bed for `run --packing`)");
        return scale_command;
      },
-     "MPI scale-out benchmark: a packed (optionally tiled) bed compressed for N steps on the ranks mpirun started"}};
+     "Scale-out benchmark: a packed (optionally tiled) bed compressed for N steps on the ranks mpirun started (or --ranks N threads)"}};
 
 }  // namespace
 }  // namespace pebbledem::cli

@@ -5,18 +5,33 @@
 // sub-domain boundary (migration with contact history), cross the periodic faces (wrapping), and
 // rebuild the lists every few dozen steps; the platen moves down into the bed (wall loads).
 #include <algorithm>
+#include <cstdint>
 #include <filesystem>
+#include <span>
 #include <memory>
 #include <string>
 
 #include "dem/simulation.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
+#include "parallel/communicator.h"
 #include "parallel/halo_exchange.h"
 #include "scenario/compression.h"
 #include "stats/random_stream.h"
 
 namespace pebbledem::mpitest {
+
+// A test's body on every rank of a split run: test_mpi (mpi_main.cpp, under mpirun) runs it as it
+// is on each process; test_thread_ranks (thread_ranks_main.cpp) on PEBBLEDEM_TEST_RANKS thread
+// ranks (2 unless set) of one process. Each main defines this.
+void on_ranks(void (*body)());
+
+// The value summed over the ranks, on every rank.
+inline std::uint64_t sum_over_ranks(std::uint64_t value) {
+  auto v = static_cast<std::int64_t>(value);
+  parallel::world().all_reduce(std::span<std::int64_t>(&v, 1), parallel::Communicator::Op::sum);
+  return static_cast<std::uint64_t>(v);
+}
 
 inline scenario::RunConfig bed_config() {
   return io::parse_config(
@@ -61,3 +76,9 @@ inline std::unique_ptr<parallel::HaloExchange> split(dem::Simulation& sim, doubl
 }
 
 }  // namespace pebbledem::mpitest
+
+// TEST(suite, name) whose body runs on every rank (mpitest::on_ranks).
+#define RANKS_TEST(suite, name)                                                  \
+  static void suite##_##name##_on_a_rank();                                      \
+  TEST(suite, name) { ::pebbledem::mpitest::on_ranks(&suite##_##name##_on_a_rank); } \
+  static void suite##_##name##_on_a_rank()

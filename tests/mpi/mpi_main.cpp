@@ -6,6 +6,8 @@
 
 #include <cstdio>
 
+#include "decomposed_bed.h"
+
 namespace {
 
 class FailuresOnly : public ::testing::EmptyTestEventListener {
@@ -20,6 +22,11 @@ class FailuresOnly : public ::testing::EmptyTestEventListener {
 };
 
 }  // namespace
+
+namespace pebbledem::mpitest {
+// Every MPI process is a rank: the body runs as it is.
+void on_ranks(void (*body)()) { body(); }
+}  // namespace pebbledem::mpitest
 
 int main(int argc, char** argv) {
   int provided = 0;

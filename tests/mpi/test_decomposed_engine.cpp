@@ -1,4 +1,5 @@
-// The decomposed engine against the serial one, under mpirun -np 2 (docs/validation.md, case M1-M3):
+// The decomposed engine against the serial one, under mpirun -np 2 and on 2 thread ranks
+// (docs/validation.md, cases M1-M3 and M10):
 // the same stirred bed stepped serially (every rank holds a full serial copy) and split between the
 // ranks, side by side. Tolerance: none. Every pebble's position, velocity, spin, force and torque,
 // every wall load at every step, every bed measurement and every touching contact must have the
@@ -7,7 +8,6 @@
 // when a pebble migrated, or reduced a sum in another order, would differ in the last bits at once
 // (and, the bed being chaotic, by orders of magnitude within the 1,000 steps).
 #include <gtest/gtest.h>
-#include <mpi.h>
 
 #include <bit>
 #include <cmath>
@@ -26,19 +26,11 @@ using namespace pebbledem;
 
 namespace {
 
-int rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
+int rank() { return parallel::world().rank(); }
 
 bool same(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 
-int ranks() {
-  int n = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &n);
-  return n;
-}
+int ranks() { return parallel::world().size(); }
 
 using mpitest::split;
 
@@ -99,8 +91,7 @@ long long halo_first_pairs(const dem::Simulation& sim) {
   const auto& pairs = sim.pair_contacts();
   for (std::size_t k = 0; k < pairs.size(); ++k)
     count += pairs.first[k] >= s.size() && pairs.second[k] >= s.size() && s.owner[pairs.second[k]] != pairs.second[k];
-  MPI_Allreduce(MPI_IN_PLACE, &count, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
-  return count;
+  return static_cast<long long>(mpitest::sum_over_ranks(static_cast<std::uint64_t>(count)));
 }
 
 struct Comparison {
@@ -146,7 +137,7 @@ void expect_same_bed(const dem::Simulation& serial, const dem::Simulation& split
 
 }  // namespace
 
-TEST(DecomposedRun, TwoRanksGiveTheSerialBitsOver1000Steps) {
+RANKS_TEST(DecomposedRun, TwoRanksGiveTheSerialBitsOver1000Steps) {
   auto serial = mpitest::stirred_bed(4.0);
   auto decomposed = mpitest::stirred_bed(4.0);
   const auto exchange = split(decomposed.simulation, 1.1);
@@ -168,7 +159,7 @@ TEST(DecomposedRun, TwoRanksGiveTheSerialBitsOver1000Steps) {
   // The scene exercises what it claims to: migrations, halo copies, rebuilds, periodic wraps,
   // and periodic pairs across the sub-domain face.
   unsigned long long migrated = exchange->statistics().migrated_pebbles;
-  MPI_Allreduce(MPI_IN_PLACE, &migrated, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+  migrated = mpitest::sum_over_ranks(migrated);
   const auto& s = serial.simulation.particles();
   std::map<std::uint32_t, double> y0;
   for (std::size_t i = 0; i < start.size(); ++i) y0[start.id[i]] = start.y[i];
@@ -190,7 +181,7 @@ TEST(DecomposedRun, TwoRanksGiveTheSerialBitsOver1000Steps) {
 // contact of every pebble it owns, with the serial run's bits, those with another rank's pebble
 // included (touching_contacts counts such a pair on one rank only, so a check fed by it would miss
 // the contact on the other).
-TEST(DecomposedRun, EveryRankSeesEveryContactOfItsOwnPebbles) {
+RANKS_TEST(DecomposedRun, EveryRankSeesEveryContactOfItsOwnPebbles) {
   auto serial = mpitest::stirred_bed(4.0);
   auto decomposed = mpitest::stirred_bed(4.0);
   const auto exchange = split(decomposed.simulation, 1.1);
@@ -221,7 +212,7 @@ TEST(DecomposedRun, EveryRankSeesEveryContactOfItsOwnPebbles) {
   // Contacts this rank sees but does not count: those with a pebble of the other rank.
   const std::size_t counted_here = analysis::touching_contacts(decomposed.simulation).size();
   unsigned long long across = mine.size() - counted_here;
-  MPI_Allreduce(MPI_IN_PLACE, &across, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+  across = mpitest::sum_over_ranks(across);
   std::printf("[ measured ] rank %d: %zu contacts of its pebbles, %zu of them counted on the other rank; missing %zu, "
               "differing %zu\n", rank(), mine.size(), mine.size() - counted_here, missing, differ);
   EXPECT_EQ(missing, 0u);
@@ -231,7 +222,7 @@ TEST(DecomposedRun, EveryRankSeesEveryContactOfItsOwnPebbles) {
   EXPECT_GT(across, 0u) << "the scene has no contact across the sub-domain face";
 }
 
-TEST(DecomposedRun, RebalancingAtEveryRebuildKeepsTheSerialBits) {
+RANKS_TEST(DecomposedRun, RebalancingAtEveryRebuildKeepsTheSerialBits) {
   // max_imbalance 1: the boundary moves to the median at every rebuild where the counts differ, so
   // pebbles migrate by the dozen, with their springs, far more often than in a real run.
   auto serial = mpitest::stirred_bed(3.0);
@@ -241,14 +232,14 @@ TEST(DecomposedRun, RebalancingAtEveryRebuildKeepsTheSerialBits) {
   EXPECT_EQ(c.steps_with_other_loads, 0u);
   expect_same_bed(serial.simulation, decomposed.simulation, serial.frame);
   unsigned long long migrated = exchange->statistics().migrated_pebbles;
-  MPI_Allreduce(MPI_IN_PLACE, &migrated, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+  migrated = mpitest::sum_over_ranks(migrated);
   if (rank() == 0)
     std::printf("[ measured ] %llu rebalances, %llu pebbles migrated in 600 steps: all bits equal\n",
                 static_cast<unsigned long long>(exchange->statistics().rebalances), migrated);
   EXPECT_GT(exchange->statistics().rebalances, 2u);
 }
 
-TEST(DecomposedRun, GatheredStateResumesSeriallyBitForBit) {
+RANKS_TEST(DecomposedRun, GatheredStateResumesSeriallyBitForBit) {
   // Checkpoint and restart on another rank count: 400 steps on 2 ranks, the state gathered on
   // rank 0 (no lists: the restore rebuilds them without moving anything), 400 more serially there.
   auto serial = mpitest::stirred_bed(4.0);
@@ -280,7 +271,7 @@ TEST(DecomposedRun, GatheredStateResumesSeriallyBitForBit) {
 // sent twice to the same neighbour (caught: this fails when the de-duplication is removed) or an
 // image not made would change bits at once. The halves are too narrow to leave an empty gap, so
 // the cell grid's fold does not happen here: tests/dem/test_neighbor_search.cpp checks it.
-TEST(DecomposedRun, SplittingThePeriodicAxisGivesTheSerialBits) {
+RANKS_TEST(DecomposedRun, SplittingThePeriodicAxisGivesTheSerialBits) {
   auto serial = mpitest::stirred_bed(4.0);
   auto decomposed = mpitest::stirred_bed(4.0);
   parallel::GridRequest request;
@@ -291,7 +282,7 @@ TEST(DecomposedRun, SplittingThePeriodicAxisGivesTheSerialBits) {
   EXPECT_EQ(c.steps_with_other_loads, 0u) << "wall loads differ from the serial run";
   expect_same_bed(serial.simulation, decomposed.simulation, serial.frame);
   unsigned long long migrated = exchange->statistics().migrated_pebbles;
-  MPI_Allreduce(MPI_IN_PLACE, &migrated, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+  migrated = mpitest::sum_over_ranks(migrated);
   if (rank() == 0)
     std::printf("[ measured ] %d ranks, %s: 1000 steps, %llu rebuilds, %llu pebbles migrated, %llu halo copies on rank 0, up "
                 "to %lld pairs of a halo copy with an image of an owned pebble: all bits equal\n",

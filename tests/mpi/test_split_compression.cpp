@@ -1,14 +1,13 @@
-// A compression programme on a split bed, under mpirun -np 2: what it reports counts the whole bed.
+// A compression programme on a split bed, under mpirun -np 2 and on 2 thread ranks: what it reports counts the whole bed.
 // Tolerance: none (counts). A progress line that counted only the rank's own pebbles printed the
 // 1,000,000-pebble run's rate as 4.98 M particle-steps/s where its step times gave 11.9 M.
 #include <gtest/gtest.h>
-#include <mpi.h>
 
 #include "decomposed_bed.h"
 
 using namespace pebbledem;
 
-TEST(SplitCompression, ProgressCountsEveryRanksPebbles) {
+RANKS_TEST(SplitCompression, ProgressCountsEveryRanksPebbles) {
   const auto config = mpitest::bed_config();
   auto setup = mpitest::stirred_bed(0.0);
   const std::size_t whole_bed = setup.simulation.particles().size();

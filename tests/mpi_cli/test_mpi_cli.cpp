@@ -1,4 +1,6 @@
-// `mpirun -np 2 pebbledem run` end to end (docs/validation.md, cases M4-M8): the shipped 300-pebble
+// `mpirun -np 2 pebbledem run` end to end (docs/validation.md, cases M4-M8), and the same on thread
+// ranks, `pebbledem run --ranks 2` (case M10: the executable test_ranks_cli, built from this file
+// with PEBBLEDEM_SPLIT_BY_THREADS): the shipped 300-pebble
 // bed loaded to 1 MPa and back. A fresh run starts distributed: each rank makes a store of its
 // block of the packing's rows only, and the split sends every pebble to its rank. Tolerance: none. stress_strain.csv (the whole stress-strain
 // curve), contacts_at_peak.csv and particles.csv of the 2-rank run must be the serial run's bytes,
@@ -59,16 +61,27 @@ int wait_for(pid_t pid) {
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : WIFSIGNALED(raw) ? 128 + WTERMSIG(raw) : -1;
 }
 
-std::vector<std::string> mpirun_args(int ranks, const std::vector<std::string>& args) {
-  std::vector<std::string> out{"-np", std::to_string(ranks), "--oversubscribe", "--allow-run-as-root", PEBBLEDEM_BINARY};
-  out.insert(out.end(), args.begin(), args.end());
-  return out;
+#if PEBBLEDEM_SPLIT_BY_THREADS
+// Thread ranks: one process, `--ranks N`.
+constexpr const char* kRanksKey = "\"thread_ranks\": ";
+pid_t spawn_ranks(int ranks, const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> a = args;
+  if (ranks > 1) a.insert(a.end(), {"--ranks", std::to_string(ranks)});
+  return spawn(PEBBLEDEM_BINARY, a, log);
 }
-
-int run(int ranks, const std::vector<std::string>& args, const fs::path& log) {
-  return ranks == 1 ? wait_for(spawn(PEBBLEDEM_BINARY, args, log)) : wait_for(spawn(PEBBLEDEM_MPIEXEC, mpirun_args(ranks, args), log));
+#else
+constexpr const char* kRanksKey = "\"mpi_ranks\": ";
+pid_t spawn_ranks(int ranks, const std::vector<std::string>& args, const fs::path& log) {
+  if (ranks == 1) return spawn(PEBBLEDEM_BINARY, args, log);
+  std::vector<std::string> a{"-np", std::to_string(ranks), "--oversubscribe", "--allow-run-as-root", PEBBLEDEM_BINARY};
+  a.insert(a.end(), args.begin(), args.end());
+  return spawn(PEBBLEDEM_MPIEXEC, a, log);
 }
+#endif
 
+int run(int ranks, const std::vector<std::string>& args, const fs::path& log) { return wait_for(spawn_ranks(ranks, args, log)); }
+
+#if !PEBBLEDEM_SPLIT_BY_THREADS
 // The pids of a process's children (the ranks under mpirun).
 std::vector<pid_t> children(pid_t pid) {
   std::vector<pid_t> out;
@@ -76,6 +89,7 @@ std::vector<pid_t> children(pid_t pid) {
   for (pid_t c; in >> c;) out.push_back(c);
   return out;
 }
+#endif
 
 std::string config(double platen_velocity) {
   return "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.25\nhalf_width_y_mm = 1.0\n[load]\nmax_stress_MPa = 1\n"
@@ -113,9 +127,13 @@ class MpiCli : public ::testing::Test {
   }
   static bool interrupt_after_checkpoint(int ranks, const std::string& out, const std::vector<std::string>& a) {
     const fs::path log = scratch_ / (out + ".log");
-    const pid_t pid = ranks == 1 ? spawn(PEBBLEDEM_BINARY, a, log) : spawn(PEBBLEDEM_MPIEXEC, mpirun_args(ranks, a), log);
+    const pid_t pid = spawn_ranks(ranks, a, log);
     for (int i = 0; i < 6000 && !fs::exists(scratch_ / out / "checkpoint.bin"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    std::vector<pid_t> targets = ranks == 1 ? std::vector<pid_t>{pid} : children(pid);
+#if PEBBLEDEM_SPLIT_BY_THREADS
+    const std::vector<pid_t> targets{pid};  // thread ranks are one process
+#else
+    const std::vector<pid_t> targets = ranks == 1 ? std::vector<pid_t>{pid} : children(pid);  // mpirun's ranks are its children
+#endif
     for (pid_t t : targets) ::kill(t, SIGTERM);
     const int status = wait_for(pid);
     std::printf("[ measured ] %d-rank %s stopped by SIGTERM with status %d after its first checkpoint\n", ranks, a[0].c_str(), status);
@@ -131,7 +149,7 @@ TEST_F(MpiCli, TwoRanksWriteTheSerialRunsOutputs) {
   ASSERT_EQ(run(2, args("two"), scratch_ / "two.log"), 0) << slurp(scratch_ / "two.log");
   expect_serial_outputs(scratch_ / "two");
   const std::string summary = slurp(scratch_ / "two" / "summary.json");
-  EXPECT_NE(summary.find("\"mpi_ranks\": 2"), std::string::npos);
+  EXPECT_NE(summary.find(std::string(kRanksKey) + "2"), std::string::npos) << summary;
   // Snapshots: a .pvtu per snapshot over one piece per rank, the pieces holding the 300 pebbles.
   const std::string pvd = slurp(scratch_ / "two" / "particles.pvd");
   EXPECT_NE(pvd.find("particles_0001.pvtu"), std::string::npos) << pvd;
@@ -207,7 +225,7 @@ TEST_F(MpiCli, PackingOnTwoRanksWritesTheSerialPackingAndRun) {
   for (const char* name : {"stress_strain.csv", "contacts_at_peak.csv", "particles.csv"})
     EXPECT_TRUE(slurp(scratch_ / "packrun2" / name) == slurp(scratch_ / "packrun1" / name)) << name << " differs from the serial run's";
   const std::string summary = slurp(scratch_ / "pack2" / "packing_summary.json");
-  EXPECT_NE(summary.find("\"mpi_ranks\": 2"), std::string::npos);
+  EXPECT_NE(summary.find(std::string(kRanksKey) + "2"), std::string::npos) << summary;
   EXPECT_NE(summary.find("sub-domains, "), std::string::npos) << "no split recorded: " << summary;
   std::ofstream(scratch_ / "pack_y.toml") << slurp(scratch_ / "pack.toml") << "[parallel]\ngrid_y = 2\n";
   EXPECT_EQ(run(2, command("pack", "pack_y", "pack_y.toml"), scratch_ / "pack_y.log"), 2);
