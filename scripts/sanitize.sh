@@ -6,7 +6,10 @@
 # the end-to-end bed runs of tests/cli (pack, run and a reduced study: 100-170 s each under ASan)
 # and the three 600-pebble loading cycles of tests/scenario (140-460 s each under ASan: 70 % of the
 # sanitized suite's time), whose code paths (packing, compression, crushing during loading, the
-# network time-step check) the reliability and validation tests cover under ASan on smaller beds.
+# network time-step check) the reliability and validation tests cover under ASan on smaller beds;
+# and the thread-rank command line's packings and its 4-rank run (ranks.MpiCli.Packing*, 80-95 s
+# each, and ...SplittingBothPeriodicAxes*, 38 s), whose thread ranks the other ranks.* tests keep
+# under ASan.
 # Usage: scripts/sanitize.sh [ctest options]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,5 +20,5 @@ cmake -S . -B build-asan-rel -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_
 cmake --build build-asan-rel -j "$jobs"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-slow_under_asan='^cli\.BedCli\.|^scenario\.(LoadedNetworkStability|CrushingDuringLoading|SmallBed)\.'
+slow_under_asan='^cli\.BedCli\.|^scenario\.(LoadedNetworkStability|CrushingDuringLoading|SmallBed)\.|^ranks\.MpiCli\.(Packing|SplittingBothPeriodicAxes)'
 ctest --test-dir build-asan-rel --output-on-failure -j "$(nproc)" -E "$slow_under_asan" --timeout 600 "$@"

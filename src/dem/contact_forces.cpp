@@ -481,7 +481,7 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
   const std::size_t m = s.extended_size();
   double* kin = KinematicsCopy::aligned(constants.kinematics, m);
   fill_wall_terms(walls, constants.wall_terms);
-  double t0 = omp_get_wtime(), t1 = t0, t2 = t0;
+  double t0 = omp_get_wtime(), t_copy = t0, t2 = t0;
   double check = 0;  // inf or NaN in any force or velocity makes it non-finite, in any order
   const std::uint32_t* first_start = constants.first_start.data();
 #pragma omp parallel
@@ -499,13 +499,13 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
     const std::size_t p0 = n * t / nt, p1 = n * (t + 1) / nt, ghosts = m - n;
     const std::size_t g0 = ghosts * t / nt, g1 = ghosts * (t + 1) / nt;
     if (refresh_offsets) refresh_ghost_range(s, domain, *refresh_offsets, g0, g1);
+#pragma omp master
+    t_copy = omp_get_wtime();
     // The interleaved copy of the kinematics for the kernel, refreshed at every evaluation (so
     // that nothing that moves pebbles between steps can leave it stale).
     fill_kinematics(s, p0, p1, kin);
     fill_kinematics(s, n + g0, n + g1, kin);
 #pragma omp barrier
-#pragma omp master
-    t1 = omp_get_wtime();
     {
       const std::size_t pairs_end = t + 1 == nt ? count : first_start[p1];
       for (std::size_t begin = first_start[p0]; begin < pairs_end; begin += kBlock) {
@@ -539,7 +539,8 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
     check += local_check;
   }
   const double t3 = omp_get_wtime();
-  times.ghosts_s += t1 - t0, times.contacts_s += t2 - t1, times.sums_s += t3 - t2;
+  // The periodic images' refresh is neighbour work; the kinematics copy is the kernel's input.
+  times.ghosts_s += t_copy - t0, times.contacts_s += t2 - t_copy, times.sums_s += t3 - t2;
   return std::isfinite(check);
 }
 

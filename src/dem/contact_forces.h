@@ -74,6 +74,9 @@ void gather_forces(ParticleStore& store, const PairContacts& pairs, const WallCo
 // other, for any number of threads. No wall loads: the caller sums them exactly
 // (dem/wall_load_sum.h). Returns whether every owned pebble's force and
 // velocity is finite afterwards (a sum taken in the sums' loop, where the values are in cache).
+// Wall time of its parts [s], as the master thread saw them: the periodic images' refresh
+// (`ghosts_s`: neighbour work), the kinematics copy with the pair and wall kernels
+// (`contacts_s`), the sums with the fused kick (`sums_s`).
 struct ForcePhaseTimes {
   double ghosts_s = 0, contacts_s = 0, sums_s = 0;
 };
