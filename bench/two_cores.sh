@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Two cores on one bed, three ways (docs/performance.md, "Two cores: thread ranks"): bed A.1 under
+# Two cores on one bed, several ways (docs/performance.md, "Two cores: thread ranks"): bed A.1 under
 # load (the 3 MPa state `pebbledem bench` caches), optionally tiled, compressed by the platen with
 #   serial   1 rank, 1 OpenMP thread;
 #   openmp   1 rank, 2 OpenMP threads sharing the bed's arrays;
@@ -7,9 +7,10 @@
 #   mpi      2 MPI ranks of 1 thread (when the build has MPI and mpirun is here);
 #   pair     two independent serial runs at once, their rates added: what this machine gives two
 #            jobs that share nothing, the ceiling for any split of one bed.
-# The four run in turn, the order rotated each round, ROUNDS times; printed: the median
-# particle-steps/s of each and its speed-up over serial (the ratio of medians, and the median of
-# the per-round ratios, since this machine's speed drifts between rounds).
+# Every way must end in the same state, bit for bit (the gathered state's checksum). The ways run
+# in turn, the order rotated each round, ROUNDS times; printed: the median particle-steps/s of
+# each and its speed-up over serial (the ratio of medians, and the median of the per-round
+# ratios, since this machine's speed drifts between rounds).
 #
 #   bench/two_cores.sh [BUILD_DIR] [ROUNDS] [TILE] [STEPS]    (needs the bench cache: pebbledem bench once)
 set -euo pipefail
@@ -56,7 +57,8 @@ import json, statistics, sys
 tmp, rounds, ways = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
 rate = {w: [json.load(open(f"{tmp}/{w}.{r}.json"))["particle_steps_per_s_median"] for r in range(1, rounds + 1)] for w in ways}
 pebbles = json.load(open(f"{tmp}/serial.1.json"))["pebbles"]
-print(f"{pebbles} pebbles")
+sums = {json.load(open(f"{tmp}/{w}.{r}.json")).get("checksum") for w in ways for r in range(1, rounds + 1)}
+print(f"{pebbles} pebbles; final state bitwise identical for every way and round: {'yes' if len(sums) == 1 else 'NO: ' + ' '.join(sorted(map(str, sums)))}")
 print(f"{'way':8} {'M particle-steps/s (median; min-max)':38} {'speed-up (of medians)':22} {'speed-up (median of rounds)':28} rounds")
 for w in ways:
     m = statistics.median(rate[w])

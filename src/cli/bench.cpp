@@ -74,7 +74,7 @@ std::vector<int> parse_int_list(const std::string& text, const char* what) {
   return values;
 }
 
-// FNV-1a, 64 bit: a stable cache key and state checksum (std::hash is not stable across builds).
+// FNV-1a, 64 bit: a stable cache key (std::hash is not stable across builds).
 std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t h = 1469598103934665603ull) {
   const auto* p = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
@@ -188,16 +188,6 @@ struct RunResult {
   std::string timestep_description;
 };
 
-std::uint64_t state_checksum(const dem::ParticleStore& s) {
-  std::vector<std::size_t> by_id(s.size());
-  for (std::size_t i = 0; i < s.size(); ++i) by_id[i] = i;
-  std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i : by_id)
-    for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.fx, &s.fy, &s.fz})
-      h = fnv1a(&(*v)[i], sizeof(double), h);
-  return h;
-}
 
 RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing, double platen_start_z, int threads,
                    std::ofstream* trace) {

@@ -46,6 +46,19 @@ int run_on_ranks(int ranks, const std::function<int()>& body) {
   return parallel::run_as_thread_ranks(ranks, body);
 }
 
+std::uint64_t state_checksum(const dem::ParticleStore& s) {
+  std::vector<std::size_t> by_id(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) by_id[i] = i;
+  std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t i : by_id)
+    for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.fx, &s.fy, &s.fz}) {
+      const auto* p = reinterpret_cast<const unsigned char*>(&(*v)[i]);
+      for (std::size_t b = 0; b < sizeof(double); ++b) h = (h ^ p[b]) * 1099511628211ull;
+    }
+  return h;
+}
+
 double rank_cpu_s() {
   if (!parallel::in_thread_ranks()) return process_cpu_s();
   timespec t{};

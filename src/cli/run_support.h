@@ -31,6 +31,9 @@ int apply_threads(const CommonRunOptions& options);
 // `body` on `ranks` thread ranks of this process when ranks > 1 (the split run without mpirun),
 // else `body` as it is. Refused under mpirun: one kind of rank at a time.
 int run_on_ranks(int ranks, const std::function<int()>& body);
+// A 64-bit hash (FNV-1a) of every pebble's position, velocity, spin and force, in id order: equal
+// for two states with the same bits whatever their memory order (a serial run's and a gathered split one's).
+std::uint64_t state_checksum(const dem::ParticleStore& s);
 // This rank's CPU time [s]: the process's, or the calling thread's for a thread rank.
 double rank_cpu_s();
 // version, command line, config (effective, SI), seed, threads, date.

@@ -143,6 +143,10 @@ int scale_command() {
   const auto work_step = per_rank((median(cpu) - median(mpi_cpu)) / static_cast<double>(options.steps));
   double work_total = 0;
   for (double v : work_step) work_total += v;
+  // The final state, gathered on rank 0 (the same bits as a serial run's: `checksum`).
+  dem::SimulationState local;
+  sim.save_state(local);
+  const dem::SimulationState whole = parallel::gather_state(local);
   // Thread ranks share one process: its peak once, not once a rank.
   double rss_total = 0;
   for (double v : rss) rss_total += v;
@@ -185,14 +189,15 @@ int scale_command() {
   j["rss_at_start_bytes_rank0"] = rss_start;
   j["rebuilds"] = sim.rebuild_count();
   j["timestep_s"] = sim.settings().timestep_s;
+  j["checksum"] = fmt::format("{:016x}", state_checksum(whole.particles));
   j["platen_stress_Pa"] = sim.wall_loads()[static_cast<std::size_t>(setup.frame.platen)].normal / setup.frame.area_m2;
   const std::string text = j.dump(2) + "\n";
   if (!options.json_path.empty()) io::write_file_atomically(options.json_path, text);
   std::cout << fmt::format("{} pebbles on {} ranks x {} threads: {:.3g} particle-steps/s (median of {}; {:.3g} s per step), "
                            "{:.3g} particle-steps per CPU-second; halo {:.3g} s, reductions {:.3g} s per step on rank 0; "
-                           "peak RSS {:.0f} B per pebble\n",
+                           "peak RSS {:.0f} B per pebble; checksum {:016x}\n",
                            pebbles, ranks, threads, median(rates), options.repeats, step_s, static_cast<double>(pebbles) / cpu_total,
-                           halo_step, reduce_step, rss_total / static_cast<double>(pebbles));
+                           halo_step, reduce_step, rss_total / static_cast<double>(pebbles), state_checksum(whole.particles));
   return 0;
 }
 
