@@ -6,8 +6,8 @@ set(PEBBLEDEM_CRUSH_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data/crush-tests" CA
     "Real Zwick crush-test exports; tests that need them skip when the folder is absent")
 file(GLOB PEBBLEDEM_TEST_FOLDERS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(folder ${PEBBLEDEM_TEST_FOLDERS})
-  # tests/mpi/ runs under mpirun with its own main, tests/mpi_cli/ starts mpirun: both below, and
-  # only in an MPI build.
+  # tests/mpi/ and tests/mpi_cli/ are built below: on thread ranks in every build, under mpirun
+  # (their own main; mpirun started by the test) in an MPI build.
   if(IS_DIRECTORY ${folder} AND NOT folder MATCHES "/mpi(_cli)?$")
     get_filename_component(name ${folder} NAME)
     file(GLOB sources CONFIGURE_DEPENDS ${folder}/*.cpp)

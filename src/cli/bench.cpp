@@ -3,7 +3,8 @@
 // platen moving down, for each thread count, several times. Prints particle-steps per second
 // (median of the repeats), the share of time per phase (neighbour search, forces, integration,
 // output), peak memory (getrusage ru_maxrss and the engine's own arrays) per pebble, and a checksum
-// of the final state in id order, which must be the same for every thread count.
+// of the final state in id order, which must be the same for every thread count. `--ranks 2` adds
+// rows for the bed split between 2 thread ranks (`run --ranks`), checked against the same checksum.
 //
 // `--tile NX,NY` repeats the packing NX x NY times in x and y (the x walls moved out, the periodic
 // y extent widened), for the scaling study: the same bed, wider, not taller.
@@ -30,6 +31,11 @@
 #include "io/atomic_file.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
+#include "cli/parallel_run.h"
+#include "parallel/communicator.h"
+#include "parallel/halo_exchange.h"
+#include "parallel/mpi_session.h"
+#include "parallel/state_transfer.h"
 #include "scenario/bed_geometry.h"
 #include "scenario/compression.h"
 #include "scenario/packing.h"
@@ -42,6 +48,7 @@ struct BenchOptions {
   std::string packing_path;
   std::string cache_dir = "results/bench-cache";
   std::string threads = "1,2";
+  std::string ranks;  // thread-rank counts (parallel/communicator.h), one OpenMP thread each; none by default
   std::string tile = "1,1";
   std::string json_path;
   std::string trace_path;
@@ -175,6 +182,7 @@ StartState cached_preload(const scenario::RunConfig& config, const std::filesyst
 
 struct RunResult {
   int threads = 0;
+  int ranks = 1;  // > 1: thread ranks of one OpenMP thread each
   double wall_s = 0;
   double cpu_s = 0;  // CPU time of the process (all threads) over the timed steps
   double neighbor_s = 0, forces_s = 0, integration_s = 0, output_s = 0;
@@ -189,6 +197,9 @@ struct RunResult {
 };
 
 
+// One timed run on this rank: the whole bed serially (OpenMP threads inside), or its sub-domain when
+// called on each of several thread ranks (every rank holds the whole bed at the start and keeps
+// its part, as `pebbledem scale` does); the rates and checksum then are the whole bed's.
 RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing, double platen_start_z, int threads,
                    std::ofstream* trace) {
   omp_set_num_threads(threads);
@@ -196,10 +207,17 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
   dem::Simulation& sim = setup.simulation;
   const auto& frame = setup.frame;
   dem::PlaneWall& platen = sim.walls()[static_cast<std::size_t>(frame.platen)];
+  const std::size_t pebbles = sim.particles().size();
   if (platen_start_z > 0) {
     scenario::set_platen_z(platen, platen_start_z);  // the bed under load: the platen where the preload left it
     sim.invalidate_neighbors();
     sim.recompute_forces();
+  }
+  std::unique_ptr<parallel::HaloExchange> exchange;
+  if (parallel::world_size() > 1) {
+    exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), parallel::halo_width(sim, false),
+                                                        config.parallel.max_imbalance, grid_request(config.parallel));
+    sim.redistribute(exchange.get(), true);
   }
   const double z0 = scenario::platen_z(platen);
   platen.velocity = config.load.platen_velocity_m_s;
@@ -236,9 +254,10 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
   }
   RunResult r;
   r.threads = threads;
+  r.ranks = parallel::world_size();
   r.timestep_s = sim.settings().timestep_s, r.skin_m = sim.settings().skin_m;
   r.timestep_description = setup.timestep_description;
-  r.wall_s = omp_get_wtime() - start;
+  r.wall_s = exchange ? exchange->max(omp_get_wtime() - start) : omp_get_wtime() - start;  // the slowest rank's
   r.cpu_s = process_cpu_s() - cpu_start;
   const dem::PhaseTimes& after = sim.phase_times();
   r.neighbor_s = after.neighbor_s - before.neighbor_s;
@@ -246,15 +265,36 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
   r.integration_s = after.integration_s - before.integration_s;
   r.output_s = output_s;
   r.rebuilds = sim.rebuild_count() - rebuilds_before;
-  r.particle_steps_per_s = static_cast<double>(options.steps) * static_cast<double>(sim.particles().size()) / r.wall_s;
+  r.particle_steps_per_s = static_cast<double>(options.steps) * static_cast<double>(pebbles) / r.wall_s;
   r.pair_candidates = sim.pair_contacts().size();
   for (std::size_t c = 0; c < sim.pair_contacts().size(); ++c) r.touching_pairs += sim.pair_contacts().normal_force[c] != 0.0;
   r.wall_candidates = sim.wall_contacts().size();
   r.platen_stress_Pa = sim.wall_loads()[static_cast<std::size_t>(frame.platen)].normal / frame.area_m2;
-  r.checksum = state_checksum(sim.particles());
   r.engine_bytes = static_cast<double>(sim.memory_bytes());
+  if (!exchange) {
+    r.checksum = state_checksum(sim.particles());
+    return r;
+  }
+  dem::SimulationState local;
+  sim.save_state(local);
+  r.checksum = state_checksum(parallel::gather_state(local).particles);  // on rank 0
   return r;
 }
+
+// run_once on `ranks` thread ranks; rank 0's result.
+RunResult run_on_thread_ranks(const scenario::RunConfig& config, const dem::ParticleStore& packing, double platen_start_z,
+                              int ranks) {
+  RunResult result;
+  parallel::run_as_thread_ranks(ranks, [&] {
+    RunResult r = run_once(config, packing, platen_start_z, 1, nullptr);
+    if (parallel::world_rank() == 0) result = std::move(r);
+    return 0;
+  });
+  return result;
+}
+
+// "2" for 2 OpenMP threads, "2 ranks" for 2 thread ranks of one thread each.
+std::string row_label(const RunResult& r) { return r.ranks > 1 ? fmt::format("{} ranks", r.ranks) : std::to_string(r.threads); }
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -266,6 +306,10 @@ int bench_command() {
   scenario::RunConfig config = options.config_path.empty() ? scenario::RunConfig{} : io::read_config(options.config_path);
   if (config.source.empty()) config.source = "defaults (bed A.1)";
   const auto thread_list = parse_int_list(options.threads, "--threads");
+  const auto rank_list = options.ranks.empty() ? std::vector<int>{} : parse_int_list(options.ranks, "--ranks");
+  // The rows: thread counts, then thread-rank counts (ranks[t] > 1).
+  std::vector<int> row_threads = thread_list, row_ranks(thread_list.size(), 1);
+  for (int r : rank_list) row_threads.push_back(1), row_ranks.push_back(r);
   const auto tile = parse_int_list(options.tile, "--tile");
   if (tile.size() != 2) throw InputError("--tile: expected NX,NY");
   if (options.repeats < 1) throw InputError("--repeats: expected >= 1");
@@ -302,16 +346,18 @@ int bench_command() {
     if (!trace_stream) throw InputError("cannot write " + options.trace_path);
   }
   // Interleave thread counts across repeats so that a change of machine load hits all of them.
-  std::vector<std::vector<RunResult>> results(thread_list.size());
+  std::vector<std::vector<RunResult>> results(row_threads.size());
   for (int rep = 0; rep < options.repeats; ++rep)
-    for (std::size_t t = 0; t < thread_list.size(); ++t) {
+    for (std::size_t t = 0; t < row_threads.size(); ++t) {
       std::ofstream* trace = rep == 0 && t == 0 && trace_stream.is_open() ? &trace_stream : nullptr;
       const bool first = rep == 0 && t == 0;
-      results[t].push_back(run_once(config, first ? std::move(packing) : make_start(), start_state.platen_z_m, thread_list[t], trace));
+      results[t].push_back(row_ranks[t] > 1 ? run_on_thread_ranks(config, make_start(), start_state.platen_z_m, row_ranks[t])
+                                            : run_once(config, first ? std::move(packing) : make_start(), start_state.platen_z_m,
+                                                       row_threads[t], trace));
       const auto& r = results[t].back();
       if (!options.quiet)
-        std::cerr << fmt::format("bench: repeat {} threads {}: {:.3f} s, {:.4g} M particle-steps/s\n", rep + 1, r.threads,
-                                 r.wall_s, r.particle_steps_per_s / 1e6);
+        std::cerr << fmt::format("bench: repeat {} {}: {:.3f} s, {:.4g} M particle-steps/s\n", rep + 1, row_label(r), r.wall_s,
+                                 r.particle_steps_per_s / 1e6);
     }
   const double rss_peak = peak_rss_bytes();
   const double timestep = results[0][0].timestep_s, skin = results[0][0].skin_m;
@@ -353,7 +399,7 @@ int bench_command() {
                            "other%", "rebuilds", "checksum");
   bool deterministic = true;
   double base_rate = 0;
-  for (std::size_t t = 0; t < thread_list.size(); ++t) {
+  for (std::size_t t = 0; t < row_threads.size(); ++t) {
     const auto& rs = results[t];
     std::vector<double> rate, wall, nb, fo, in, ou, cpu_rate;
     for (const auto& r : rs) {
@@ -369,12 +415,14 @@ int bench_command() {
     const double other = 1.0 - share_n - share_f - share_i - share_o;
     std::cout << fmt::format("{:>7} {:>12.4g} {:>4.3g}-{:<5.3g} {:>12.4g} {:>12.4g} {:>8.1f} {:>8.1f} {:>8.1f} {:>8.1f} {:>8.1f} {:>8} "
                              "{:>18x}\n",
-                             thread_list[t], med / 1e6, *std::min_element(rate.begin(), rate.end()) / 1e6,
-                             *std::max_element(rate.begin(), rate.end()) / 1e6, 1e9 * thread_list[t] / med, median(cpu_rate) / 1e6,
+                             row_label(rs[0]), med / 1e6, *std::min_element(rate.begin(), rate.end()) / 1e6,
+                             *std::max_element(rate.begin(), rate.end()) / 1e6, 1e9 * row_threads[t] * row_ranks[t] / med,
+                             median(cpu_rate) / 1e6,
                              100 * share_n,
                              100 * share_f, 100 * share_i, 100 * share_o, 100 * other, rs[0].rebuilds, rs[0].checksum);
     nlohmann::json e;
-    e["threads"] = thread_list[t];
+    e["threads"] = row_threads[t];
+    e["ranks"] = row_ranks[t];
     e["particle_steps_per_s_median"] = med;
     e["particle_steps_per_s"] = rate;
     e["wall_s"] = wall;
@@ -392,8 +440,8 @@ int bench_command() {
   j["wall_candidates"] = any.wall_candidates;
   j["engine_bytes_per_pebble"] = any.engine_bytes / n;
   j["bitwise_identical_across_threads"] = deterministic;
-  for (std::size_t t = 1; t < thread_list.size(); ++t)
-    std::cout << fmt::format("speed-up {} threads vs {}: {:.3f}\n", thread_list[t], thread_list[0],
+  for (std::size_t t = 1; t < row_threads.size(); ++t)
+    std::cout << fmt::format("speed-up {} vs {}: {:.3f}\n", row_label(results[t][0]), row_label(results[0][0]),
                              j["runs"][t]["particle_steps_per_s_median"].get<double>() / base_rate);
   std::cout << fmt::format("contacts at the end: {} pair candidates ({:.2f} per pebble), {} touching ({:.2f} per pebble), {} wall "
                            "candidates; platen stress {:.4g} kPa\n",
@@ -402,7 +450,8 @@ int bench_command() {
   std::cout << fmt::format("memory: peak RSS {:.1f} MB = {:.0f} B/pebble ({:.0f} B/pebble above the {:.1f} MB at start); "
                            "engine arrays {:.0f} B/pebble\n",
                            rss_peak / 1e6, rss_peak / n, (rss_peak - rss_start) / n, rss_start / 1e6, any.engine_bytes / n);
-  std::cout << "final state bitwise identical for every thread count and repeat: " << (deterministic ? "yes" : "NO") << "\n";
+  std::cout << "final state bitwise identical for every thread count" << (rank_list.empty() ? "" : ", rank count") << " and repeat: "
+            << (deterministic ? "yes" : "NO") << "\n";
   if (!options.json_path.empty()) io::write_file_atomically(options.json_path, j.dump(2) + "\n");
   return deterministic ? 0 : 5;
 }
@@ -419,6 +468,8 @@ const CommandRegistration registration{
        command.add_option("--warmup", options.warmup, "Untimed steps before them")->capture_default_str();
        command.add_option("--repeats", options.repeats, "Runs per thread count (the median is reported)")->capture_default_str();
        command.add_option("--threads", options.threads, "Comma-separated thread counts")->capture_default_str();
+       command.add_option("--ranks", options.ranks,
+                          "Also comma-separated thread-rank counts (the bed split as `run --ranks N` splits it, one thread a rank)");
        command.add_option("--tile", options.tile, "Repeat the packing NX,NY times in x and y (scaling)")->capture_default_str();
        command.add_option("--preload-Pa", options.preload_Pa,
                           "Start from the bed compressed to this platen stress (cached; 0: the settled packing)")
@@ -432,7 +483,7 @@ const CommandRegistration registration{
        command.add_flag("--quiet,-q", options.quiet, "No progress on stderr");
        return bench_command;
      },
-     "Benchmark the engine on the paper's bed: particle-steps/s, phase shares, memory, 1 vs 2 threads"}};
+     "Benchmark the engine on the paper's bed: particle-steps/s, phase shares, memory, 1 vs 2 threads (or thread ranks)"}};
 }  // namespace
 
 }  // namespace pebbledem::cli

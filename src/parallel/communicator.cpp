@@ -55,35 +55,48 @@ class SerialCommunicator final : public Communicator {
 // post the next), the split maximum's values, and the abort flag.
 class ThreadTeam {
  public:
-  explicit ThreadTeam(int ranks) : ranks_(ranks), posted_(static_cast<std::size_t>(ranks)), pending_(static_cast<std::size_t>(ranks)) {}
+  explicit ThreadTeam(int ranks)
+      : ranks_(ranks),
+        spin_limit_(static_cast<unsigned>(ranks) <= std::max(1u, std::thread::hardware_concurrency()) ? 16384 : 256),
+        posted_(static_cast<std::size_t>(ranks)),
+        pending_(static_cast<std::size_t>(ranks)) {}
   int size() const { return ranks_; }
 
-  // Spins briefly (a step's ranks usually meet within microseconds), then yields the core, so
-  // that more ranks than cores still progress.
+  // Spins, then sleeps until the last rank arrives (a futex, through std::atomic::wait). With a
+  // core for every rank the spin lasts up to about 0.3 ms (16,384 pauses of 20 ns here): the ranks
+  // of a step meet within tens of microseconds, and a sleeping rank takes about as long again to
+  // wake (sleeping after 20 us cost 2 ranks 6 % of bed A.1's rate). With more ranks than cores a
+  // spinning rank holds a core that the rank it waits for needs, so it spins 5 us only.
   void barrier() {
+    if (aborted_.load(std::memory_order_relaxed)) throw TeamAborted();
     const std::uint64_t generation = generation_.load(std::memory_order_acquire);
     if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == ranks_) {
       arrived_.store(0, std::memory_order_relaxed);
       generation_.fetch_add(1, std::memory_order_acq_rel);
+      generation_.notify_all();
       return;
     }
-    for (std::uint64_t spin = 0; generation_.load(std::memory_order_acquire) == generation; ++spin) {
-      if (aborted_.load(std::memory_order_relaxed)) throw TeamAborted();
-      if (spin < 4096) {
+    for (int spin = 0; spin < spin_limit_ && generation_.load(std::memory_order_acquire) == generation; ++spin) {
 #if defined(__x86_64__)
-        __builtin_ia32_pause();
+      __builtin_ia32_pause();
 #endif
-      } else {
-        std::this_thread::yield();
-      }
     }
+    while (generation_.load(std::memory_order_acquire) == generation) generation_.wait(generation, std::memory_order_acquire);
+    if (aborted_.load(std::memory_order_relaxed)) throw TeamAborted();
   }
-  void abort() { aborted_.store(true, std::memory_order_relaxed); }
+  // Wakes every rank waiting at the barrier; each then throws TeamAborted, as does any rank that
+  // reaches a barrier later.
+  void abort() {
+    aborted_.store(true, std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_acq_rel);
+    generation_.notify_all();
+  }
   const void*& posted(int rank) { return posted_[static_cast<std::size_t>(rank)]; }
   double& pending(int rank) { return pending_[static_cast<std::size_t>(rank)]; }
 
  private:
   const int ranks_;
+  const int spin_limit_;
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<std::uint64_t> generation_{0};
   alignas(64) std::atomic<bool> aborted_{false};

@@ -1,0 +1,36 @@
+// `pebbledem bench` end to end on the shipped 300-pebble packing (docs/validation.md, case M10):
+// the same compression steps on 1 and 2 OpenMP threads and on 2 thread ranks must end in the same
+// state, bit for bit (the checksum of every pebble's position, velocity, spin and force in id
+// order; for the ranks, of the state gathered from them). Tolerance: none. A split that lost one
+// pair across its face, or summed a pebble's forces in another order, would change the checksum.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.h"
+
+namespace fs = std::filesystem;
+using pebbledem::cli_test::run_pebbledem;
+using pebbledem::cli_test::slurp;
+
+TEST(BenchCli, ThreadsAndThreadRanksEndInTheSameState) {
+  const fs::path dir = fs::temp_directory_path() / "pebbledem_bench_cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "bed.toml") << "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.25\nhalf_width_y_mm = 1.0\n"
+                                     "[load]\nplaten_velocity_m_s = 0.5\n";
+  const fs::path packing = fs::path(PEBBLEDEM_SOURCE_DIR) / "tests" / "reliability" / "data" / "bed300_packing.csv";
+  const auto r = run_pebbledem(dir, "bench '" + (dir / "bed.toml").string() + "' --packing '" + packing.string() + "' --cache '" +
+                                        (dir / "cache").string() + "' --preload-Pa 0 --threads 1,2 --ranks 2 --steps 400 --warmup 10 "
+                                        "--repeats 1 --quiet --json '" + (dir / "bench.json").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("2 ranks"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bitwise identical for every thread count, rank count and repeat: yes"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(slurp(dir / "bench.json"));
+  ASSERT_EQ(j["runs"].size(), 3u);
+  EXPECT_EQ(j["runs"][2]["ranks"], 2);
+  EXPECT_EQ(j["runs"][0]["checksum"], j["runs"][2]["checksum"]);
+  EXPECT_EQ(j["runs"][0]["checksum"], j["runs"][1]["checksum"]);
+  EXPECT_TRUE(j["bitwise_identical_across_threads"].get<bool>());
+  fs::remove_all(dir);
+}
