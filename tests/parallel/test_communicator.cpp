@@ -99,12 +99,12 @@ TEST(ThreadRanks, ARankThatThrowsStopsTheOthersAndItsErrorComesOut) {
   try {
     parallel::run_as_thread_ranks(3, [&] {
       Communicator& c = parallel::world();
-      c.barrier();
-      if (c.rank() == 2) throw std::invalid_argument("rank 2 gave up");
       try {
+        c.barrier();
+        if (c.rank() == 2) throw std::invalid_argument("rank 2 gave up");
         for (int k = 0; k < 1000000; ++k) c.barrier();  // would never end without rank 2
       } catch (const parallel::TeamAborted&) {
-        ++stopped;
+        ++stopped;  // at the first barrier or a later one, whichever it was in when rank 2 failed
         throw;
       }
       return 0;
