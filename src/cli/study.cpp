@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "cli/command_registry.h"
+#include "cli/split_study_bed.h"
 #include "io/atomic_file.h"
 #include "io/study_reader.h"
 #include "io/study_report.h"
@@ -29,6 +30,9 @@ int run_study_command() {
   options.quick = quick;
   options.pebbles_override = pebbles;
   options.quiet = quiet;
+  // The last beds of an uneven round run split between thread ranks (2 cores: about 1.7x a bed on
+  // one, where OpenMP threads on one bed gave 1.0-1.6x on this VM).
+  options.run_split = split_study_bed_runner(quiet);
   std::stringstream list(beds);
   for (std::string label; std::getline(list, label, ',');)
     if (!label.empty()) options.only_beds.push_back(label);

@@ -200,18 +200,30 @@ std::vector<StudyBedResult> run_study(const StudyConfig& study, const StudyOptio
     const fs::path folder = fs::path(out_dir) / job.folder;
     io::prepare_output_dir(folder, true);
     io::write_packing_csv(folder / "packing.csv", particles);
-    auto setup = make_compression(c, std::move(particles));
-    io::CompressionFiles files(folder, c.output.vtu_snapshots > 0);
-    StudyObserver observer(files);
-    ProgressReporter progress(fmt::format("run {}", job.folder), options.quiet, 5.0);
-    const auto result = run_compression(setup, c, observer, progress);
     nlohmann::json summary;
     summary["bed"] = job.bed->label;
     summary["config"] = io::describe_config(c);
     summary["seed"] = c.pack.seed;
     summary["moduli"] = moduli.description;
     summary["packing_fraction_bulk"] = packed.packing_fraction_bulk;
-    files.finish(setup.simulation, result, summary);
+    const std::size_t pebbles = particles.size();
+    const std::string progress_label = fmt::format("run {}", job.folder);
+    StudyBedCycle cycle;
+    if (options.run_split && omp_get_max_threads() > 1) {
+      // The last beds of an uneven round: split between ranks, not OpenMP threads on one bed.
+      summary["thread_ranks"] = omp_get_max_threads();
+      cycle = options.run_split(c, std::move(particles), folder, progress_label, summary, omp_get_max_threads());
+    } else {
+      auto setup = make_compression(c, std::move(particles));
+      io::CompressionFiles files(folder, c.output.vtu_snapshots > 0);
+      StudyObserver observer(files);
+      ProgressReporter progress(progress_label, options.quiet, 5.0);
+      cycle.result = run_compression(setup, c, observer, progress);
+      files.finish(setup.simulation, cycle.result, summary);
+      cycle.curve = std::move(observer.curve);
+      cycle.contacts = std::move(observer.contacts);
+    }
+    const CompressionResult& result = cycle.result;
 
     StudyBedResult& r = results[j];
     r.label = job.bed->label;
@@ -219,7 +231,7 @@ std::vector<StudyBedResult> run_study(const StudyConfig& study, const StudyOptio
     r.parameters = describe_parameters(c);
     r.folder = job.folder;
     r.seed = c.pack.seed;
-    r.pebbles = setup.simulation.particles().size();
+    r.pebbles = pebbles;
     r.packing_fraction_bulk = packed.packing_fraction_bulk;
     r.bed_height_m = result.bed_height_at_seating_m;
     r.strain_at_peak = result.strain_at_peak;
@@ -231,12 +243,12 @@ std::vector<StudyBedResult> run_study(const StudyConfig& study, const StudyOptio
     r.max_inertial_number = result.max_inertial_number;
     const auto convention = c.strength.lab_energy_per_contact == "half" ? physics::LabEnergyPerContact::half
                                                                         : physics::LabEnergyPerContact::total;
-    r.crush = analysis::predict_crushing(observer.contacts, packed.particles.size(), strength, convention, study.draws,
+    r.crush = analysis::predict_crushing(cycle.contacts, packed.particles.size(), strength, convention, study.draws,
                                          c.pack.seed);
     r.paper_crushed_percent = job.bed->paper_crushed_percent;
-    for (const auto& contact : observer.contacts)
+    for (const auto& contact : cycle.contacts)
       if (contact.j >= 0) r.contact_forces_N.push_back(contact.normal_force_N);
-    r.stress_strain = std::move(observer.curve);
+    r.stress_strain = std::move(cycle.curve);
     r.wall_time_s = result.wall_time_s;
     r.steps = result.steps;
     r.crushed_during_loading = result.crushed_pebbles;

@@ -5,11 +5,18 @@
 // friction, which act after the frictionless compaction) share one packing: this also makes the
 // comparison between them a controlled one.
 #include <cstdint>
+#include <filesystem>
+#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "analysis/bed_sample.h"
 #include "analysis/crush_prediction.h"
+#include "dem/particles.h"
+#include "scenario/compression.h"
 #include "scenario/config.h"
 
 namespace pebbledem::scenario {
@@ -34,11 +41,28 @@ struct StudyConfig {
   std::vector<StudyBed> beds;
 };
 
+// What a bed's cycle leaves for the study's tables: its result, its stress-strain curve (strain,
+// platen stress on loading and unloading) and its touching contacts at peak stress.
+struct StudyBedCycle {
+  CompressionResult result;
+  std::vector<std::pair<double, double>> curve;
+  std::vector<analysis::ContactRecord> contacts;
+};
+// Runs a bed's cycle from `particles` split between `ranks` ranks, with the outputs of a serial
+// run written into `folder` (`summary` completed and written by its CompressionFiles::finish) and
+// the serial run's bits. The CLI gives it (thread ranks; scenario knows no ranks).
+using SplitBedRunner = std::function<StudyBedCycle(const RunConfig& config, dem::ParticleStore particles,
+                                                   const std::filesystem::path& folder, const std::string& progress_label,
+                                                   nlohmann::json summary, int ranks)>;
+
 struct StudyOptions {
   bool quick = false;
   std::size_t pebbles_override = 0;  // > 0: this many pebbles per bed (box narrowed to match)
   std::vector<std::string> only_beds;  // labels; empty: all
   bool quiet = false;
+  // When set, a bed given more than one thread (the last beds of an uneven round) runs split
+  // between that many ranks instead of on OpenMP threads sharing its arrays (docs/scaling.md).
+  SplitBedRunner run_split;
 };
 
 struct StudyBedResult {

@@ -1,0 +1,84 @@
+#include "cli/split_study_bed.h"
+
+#include <omp.h>
+
+#include <memory>
+
+#include "cli/parallel_run.h"
+#include "io/compression_outputs.h"
+#include "parallel/communicator.h"
+#include "parallel/halo_exchange.h"
+#include "parallel/mpi_session.h"
+#include "parallel/parallel_outputs.h"
+#include "parallel/state_transfer.h"
+
+namespace pebbledem::cli {
+namespace {
+
+// The study's observer on a split bed: the run's files as ParallelCompressionFiles writes them,
+// and on rank 0 the curve and the contacts at peak (gathered, in the serial run's order) that the
+// study's tables and crush prediction read.
+class SplitStudyObserver : public scenario::CompressionObserver {
+ public:
+  SplitStudyObserver(const std::filesystem::path& dir, bool vtu, io::CompressionFiles* files) : files_(dir, vtu, files) {}
+  void on_sample(const scenario::CompressionSample& s) override {
+    files_.on_sample(s);
+    if (parallel::world_rank() == 0 && (s.phase == "loading" || s.phase == "unloading"))
+      curve.emplace_back(s.strain, s.bed.platen_stress_Pa);
+  }
+  void on_peak(const dem::Simulation& sim, const scenario::CompressionSample& s) override {
+    files_.on_peak(sim, s);
+    auto gathered = parallel::gather_contacts(analysis::touching_contacts(sim));
+    if (parallel::world_rank() == 0) contacts = std::move(gathered);
+  }
+  void on_snapshot(const dem::Simulation& sim, std::size_t index) override { files_.on_snapshot(sim, index); }
+  std::vector<std::pair<double, double>> curve;
+  std::vector<analysis::ContactRecord> contacts;
+
+ private:
+  parallel::ParallelCompressionFiles files_;
+};
+
+}  // namespace
+
+scenario::SplitBedRunner split_study_bed_runner(bool quiet) {
+  return [quiet](const scenario::RunConfig& config, dem::ParticleStore particles, const std::filesystem::path& folder,
+                 const std::string& progress_label, nlohmann::json summary, int ranks) {
+    scenario::StudyBedCycle cycle;
+    parallel::run_as_thread_ranks(ranks, [&] {
+      omp_set_num_threads(1);
+      const bool root = parallel::world_rank() == 0;
+      // Every rank starts from the whole bed, as the serial run does, and keeps its own part.
+      // The first forces are then evaluated again on the split bed from released springs, as the
+      // serial run's were from the packing's (parallel_fresh_run does the same): the contacts'
+      // forces that the first stress row sums exist on every rank, and the bits are the serial
+      // run's from there on.
+      auto setup = scenario::make_compression(config, particles);
+      parallel::HaloExchange exchange(setup.simulation.particles(), setup.simulation.domain(),
+                                      parallel::halo_width(setup.simulation, false), config.parallel.max_imbalance,
+                                      grid_request(config.parallel));
+      setup.simulation.redistribute(&exchange, true);
+      setup.simulation.reset_springs();
+      setup.simulation.recompute_forces();
+      std::unique_ptr<io::CompressionFiles> files;
+      if (root) files = std::make_unique<io::CompressionFiles>(folder, config.output.vtu_snapshots > 0);
+      SplitStudyObserver observer(folder, config.output.vtu_snapshots > 0, files.get());
+      scenario::ProgressReporter progress(progress_label, quiet || !root, 5.0);
+      const auto result = scenario::run_compression(setup, config, observer, progress);
+      dem::SimulationState local;
+      setup.simulation.save_state(local);
+      dem::SimulationState whole = parallel::gather_state(local);
+      if (root) {
+        const dem::Simulation gathered(std::move(whole));
+        files->finish(gathered, result, summary);
+        cycle.result = result;
+        cycle.curve = std::move(observer.curve);
+        cycle.contacts = std::move(observer.contacts);
+      }
+      return 0;
+    });
+    return cycle;
+  };
+}
+
+}  // namespace pebbledem::cli
