@@ -76,7 +76,8 @@ class StudyObserver : public CompressionObserver {
 
 // Runs job(i) for every i of `order` on `threads` cores: `at_once` jobs side by side with
 // threads / at_once OpenMP threads each, then the last r < at_once jobs side by side with
-// threads / r threads each where wide(i) (a bed's results do not depend on its thread count), so
+// threads / r threads each where wide(i) (a bed's results do not depend on its thread count; the
+// job splits such a bed between as many thread ranks when StudyOptions::run_split is set), so
 // that no core idles through the last beds: seven beds on two cores take 3 rounds of two beds and
 // one bed on both cores instead of 4 rounds. (Small beds gain nothing from a second thread: `wide`
 // says which are big enough.) Each job runs on its own std::thread, which OpenMP treats as an
