@@ -29,6 +29,7 @@
 #include "cli/run_support.h"
 #include "common/error.h"
 #include "io/atomic_file.h"
+#include "io/checkpoint.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
 #include "cli/parallel_run.h"
@@ -81,12 +82,9 @@ std::vector<int> parse_int_list(const std::string& text, const char* what) {
   return values;
 }
 
-// FNV-1a, 64 bit: a stable cache key (std::hash is not stable across builds).
-std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t h = 1469598103934665603ull) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
-  return h;
-}
+// FNV-1a (io::fnv1a) from the seed the bench has always used, so that the cache folders and the
+// checksums recorded in docs/performance.md keep their values.
+constexpr std::uint64_t kBenchHashSeed = 1469598103934665603ull;
 
 double current_rss_bytes() {
   std::ifstream statm("/proc/self/statm");
@@ -114,7 +112,7 @@ std::filesystem::path cached_packing(const scenario::RunConfig& config) {
       if ((shaping || time_key || line == section) && line.rfind('#', 0) != 0) key_text += line + "\n";
     }
   }
-  const std::uint64_t key = fnv1a(key_text.data(), key_text.size());
+  const std::uint64_t key = io::fnv1a(key_text, kBenchHashSeed);
   const std::filesystem::path dir = std::filesystem::path(options.cache_dir) / fmt::format("pack-{:016x}", key);
   const std::filesystem::path csv = dir / "packing.csv";
   if (std::filesystem::exists(csv)) {
@@ -213,12 +211,7 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
     sim.invalidate_neighbors();
     sim.recompute_forces();
   }
-  std::unique_ptr<parallel::HaloExchange> exchange;
-  if (parallel::world_size() > 1) {
-    exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), parallel::halo_width(sim, false),
-                                                        config.parallel.max_imbalance, grid_request(config.parallel));
-    sim.redistribute(exchange.get(), true);
-  }
+  const auto exchange = parallel::world_size() > 1 ? split_whole_bed(sim, config.parallel) : nullptr;
   const double z0 = scenario::platen_z(platen);
   platen.velocity = config.load.platen_velocity_m_s;
   const auto write_trace = [&](std::uint64_t step) {

@@ -194,7 +194,7 @@ int pack_command() {
     return 128 + sig;
   }
   if (!root()) return packed.settled ? 0 : 4;
-  if (split) summary[parallel::in_thread_ranks() ? "thread_ranks" : "mpi_ranks"] = parallel::world_size(), summary["decomposition"] = *split_packing.description;
+  if (split) summary[ranks_summary_key()] = parallel::world_size(), summary["decomposition"] = *split_packing.description;
   write_packing_outputs(dir, packed, summary);
   std::error_code ec;
   std::filesystem::remove(path, ec);  // the packing is complete: nothing left to resume

@@ -30,7 +30,6 @@ void write_packing_outputs(const std::filesystem::path& dir, const scenario::Pac
 namespace {
 
 bool root() { return parallel::world_rank() == 0; }
-const char* rank_kind() { return parallel::in_thread_ranks() ? "thread ranks" : "MPI ranks"; }
 
 // Everything a decomposed run needs besides the programme, on every rank; `files` on rank 0 only.
 struct ParallelRun {
@@ -55,7 +54,7 @@ void split(ParallelRun& r, bool replicated) {
                                                         r.config->parallel.max_imbalance, grid_request(r.config->parallel),
                                                         replicated);
   sim.redistribute(r.exchange.get(), replicated);
-  r.summary[parallel::in_thread_ranks() ? "thread_ranks" : "mpi_ranks"] = parallel::world_size();
+  r.summary[ranks_summary_key()] = parallel::world_size();
   r.summary["decomposition"] = r.exchange->decomposition().describe();
   if (root()) std::cout << fmt::format("split between {} {}: {}\n", parallel::world_size(), rank_kind(), r.exchange->decomposition().describe());
 }
@@ -287,6 +286,16 @@ int parallel_resumed_run(const CommonRunOptions& options, const std::string& pac
   const int status = drive(run, r);
   if (root() && status == 0) progress.finish(fmt::format("{} steps", run.state().iteration));
   return status;
+}
+
+const char* ranks_summary_key() { return parallel::in_thread_ranks() ? "thread_ranks" : "mpi_ranks"; }
+const char* rank_kind() { return parallel::in_thread_ranks() ? "thread ranks" : "MPI ranks"; }
+
+std::unique_ptr<parallel::HaloExchange> split_whole_bed(dem::Simulation& sim, const scenario::ParallelConfig& config) {
+  auto exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), parallel::halo_width(sim, false),
+                                                           config.max_imbalance, grid_request(config));
+  sim.redistribute(exchange.get(), true);
+  return exchange;
 }
 
 parallel::GridRequest grid_request(const scenario::ParallelConfig& config) {

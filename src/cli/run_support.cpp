@@ -8,6 +8,7 @@
 #include <csignal>
 #include <chrono>
 #include <ctime>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -15,6 +16,7 @@
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
 #include "parallel/communicator.h"
+#include "parallel/halo_exchange.h"
 #include "parallel/mpi_session.h"
 
 namespace pebbledem::cli {
@@ -50,20 +52,15 @@ std::uint64_t state_checksum(const dem::ParticleStore& s) {
   std::vector<std::size_t> by_id(s.size());
   for (std::size_t i = 0; i < s.size(); ++i) by_id[i] = i;
   std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
-  std::uint64_t h = 1469598103934665603ull;
+  std::uint64_t h = 1469598103934665603ull;  // the seed of the checksums in docs/performance.md
   for (std::size_t i : by_id)
-    for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.fx, &s.fy, &s.fz}) {
-      const auto* p = reinterpret_cast<const unsigned char*>(&(*v)[i]);
-      for (std::size_t b = 0; b < sizeof(double); ++b) h = (h ^ p[b]) * 1099511628211ull;
-    }
+    for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.fx, &s.fy, &s.fz})
+      h = io::fnv1a(std::string_view(reinterpret_cast<const char*>(&(*v)[i]), sizeof(double)), h);
   return h;
 }
 
 double rank_cpu_s() {
-  if (!parallel::in_thread_ranks()) return process_cpu_s();
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  return parallel::in_thread_ranks() ? parallel::thread_cpu_s() : process_cpu_s();
 }
 
 nlohmann::json provenance(const scenario::RunConfig& config, int threads) {

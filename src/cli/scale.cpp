@@ -90,9 +90,7 @@ int scale_command() {
     if (!options.grid.empty() && std::sscanf(options.grid.c_str(), "%d,%d,%d", &config.parallel.grid_x, &config.parallel.grid_y,
                                              &config.parallel.grid_z) != 3)
       throw InputError("--grid: expected X,Y,Z sub-domains per axis (0 = chosen), e.g. 1,2,1");
-    exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), parallel::halo_width(sim, false),
-                                                        config.parallel.max_imbalance, grid_request(config.parallel));
-    sim.redistribute(exchange.get(), true);
+    exchange = split_whole_bed(sim, config.parallel);
   }
   if (root)
     std::cerr << fmt::format("scale: {} pebbles ({} x {} tiles), {} ranks x {} threads{}{}, {} steps x {} after {} warm-up\n", pebbles,
@@ -146,7 +144,7 @@ int scale_command() {
   // The final state, gathered on rank 0 (the same bits as a serial run's: `checksum`).
   dem::SimulationState local;
   sim.save_state(local);
-  const dem::SimulationState whole = parallel::gather_state(local);
+  const std::uint64_t checksum = state_checksum(parallel::gather_state(local).particles);  // on rank 0
   // Thread ranks share one process: its peak once, not once a rank.
   double rss_total = 0;
   for (double v : rss) rss_total += v;
@@ -189,7 +187,7 @@ int scale_command() {
   j["rss_at_start_bytes_rank0"] = rss_start;
   j["rebuilds"] = sim.rebuild_count();
   j["timestep_s"] = sim.settings().timestep_s;
-  j["checksum"] = fmt::format("{:016x}", state_checksum(whole.particles));
+  j["checksum"] = fmt::format("{:016x}", checksum);
   j["platen_stress_Pa"] = sim.wall_loads()[static_cast<std::size_t>(setup.frame.platen)].normal / setup.frame.area_m2;
   const std::string text = j.dump(2) + "\n";
   if (!options.json_path.empty()) io::write_file_atomically(options.json_path, text);
@@ -197,7 +195,7 @@ int scale_command() {
                            "{:.3g} particle-steps per CPU-second; halo {:.3g} s, reductions {:.3g} s per step on rank 0; "
                            "peak RSS {:.0f} B per pebble; checksum {:016x}\n",
                            pebbles, ranks, threads, median(rates), options.repeats, step_s, static_cast<double>(pebbles) / cpu_total,
-                           halo_step, reduce_step, rss_total / static_cast<double>(pebbles), state_checksum(whole.particles));
+                           halo_step, reduce_step, rss_total / static_cast<double>(pebbles), checksum);
   return 0;
 }
 

@@ -54,10 +54,7 @@ scenario::SplitBedRunner split_study_bed_runner(bool quiet) {
       // forces that the first stress row sums exist on every rank, and the bits are the serial
       // run's from there on.
       auto setup = scenario::make_compression(config, particles);
-      parallel::HaloExchange exchange(setup.simulation.particles(), setup.simulation.domain(),
-                                      parallel::halo_width(setup.simulation, false), config.parallel.max_imbalance,
-                                      grid_request(config.parallel));
-      setup.simulation.redistribute(&exchange, true);
+      const auto exchange = split_whole_bed(setup.simulation, config.parallel);
       setup.simulation.reset_springs();
       setup.simulation.recompute_forces();
       std::unique_ptr<io::CompressionFiles> files;

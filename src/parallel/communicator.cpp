@@ -176,11 +176,14 @@ class ThreadCommunicator final : public Communicator {
   }
 
  private:
+  // Into a buffer kept between calls: a step reduces every few microseconds (the wall loads, the
+  // rebuild criterion), and allocation there is what the engine's time loop avoids elsewhere.
   template <class T>
   void reduce(std::span<T> values, Op op) {
     team_.posted(rank_) = values.data();
     team_.barrier();
-    std::vector<T> result(static_cast<const T*>(team_.posted(0)), static_cast<const T*>(team_.posted(0)) + values.size());
+    std::vector<T>& result = buffer(T{});
+    result.assign(static_cast<const T*>(team_.posted(0)), static_cast<const T*>(team_.posted(0)) + values.size());
     for (int r = 1; r < size(); ++r) {
       const T* theirs = static_cast<const T*>(team_.posted(r));
       for (std::size_t i = 0; i < values.size(); ++i) result[i] = combine(result[i], theirs[i], op);
@@ -189,8 +192,13 @@ class ThreadCommunicator final : public Communicator {
     std::copy(result.begin(), result.end(), values.begin());
   }
 
+  std::vector<double>& buffer(double) { return doubles_; }
+  std::vector<std::int64_t>& buffer(std::int64_t) { return integers_; }
+
   ThreadTeam& team_;
   const int rank_;
+  std::vector<double> doubles_;
+  std::vector<std::int64_t> integers_;
 };
 
 thread_local Communicator* thread_rank_communicator = nullptr;

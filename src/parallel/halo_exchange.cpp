@@ -15,6 +15,12 @@
 
 namespace pebbledem::parallel {
 
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 double halo_width(const dem::Simulation& sim, bool over_all_ranks) {
   double max_radius = 0;
   for (double radius : sim.particles().radius) max_radius = std::max(max_radius, radius);
@@ -32,11 +38,6 @@ constexpr std::size_t kHistogramBins = 4096;
 
 // CPU time of the calling thread spent in a scope (the time a collective call burns while it waits for
 // another rank: on a shared machine, what the split costs besides the wall time).
-double thread_cpu_s() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
 struct CpuSpent {
   double& into;
   double start = thread_cpu_s();

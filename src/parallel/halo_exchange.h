@@ -40,6 +40,9 @@ struct ExchangeStatistics {
 // skin [m]; over all ranks (collective) when `over_all_ranks` (each rank holds part of the bed).
 double halo_width(const dem::Simulation& sim, bool over_all_ranks);
 
+// CPU time of the calling thread [s] (a thread rank's own, where the process's counts every rank).
+double thread_cpu_s();
+
 class HaloExchange final : public dem::SubdomainExchange {
  public:
   // Collective over world(). With `replicated`, every rank holds the whole bed in
