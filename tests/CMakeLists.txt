@@ -54,10 +54,10 @@ foreach(t ${split_tests})
   set_tests_properties(ranks.${t} PROPERTIES LABELS ranks PROCESSORS 2 ENVIRONMENT "OMP_NUM_THREADS=1;PEBBLEDEM_TEST_RANKS=2")
 endforeach()
 foreach(np 3 4)
-  add_test(NAME ranks${np}.DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits
-           COMMAND test_thread_ranks --gtest_filter=DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits)
-  set_tests_properties(ranks${np}.DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits PROPERTIES LABELS ranks PROCESSORS 2
-    ENVIRONMENT "OMP_NUM_THREADS=1;PEBBLEDEM_TEST_RANKS=${np}")
+  foreach(t DecomposedRun.SplittingThePeriodicAxisGivesTheSerialBits DecomposedRun.TimeBalanceGivesTheSlowerRankFewerPebbles)
+    add_test(NAME ranks${np}.${t} COMMAND test_thread_ranks --gtest_filter=${t})
+    set_tests_properties(ranks${np}.${t} PROPERTIES LABELS ranks PROCESSORS 2 ENVIRONMENT "OMP_NUM_THREADS=1;PEBBLEDEM_TEST_RANKS=${np}")
+  endforeach()
 endforeach()
 
 if(PEBBLEDEM_MPI)

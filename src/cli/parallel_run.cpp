@@ -51,7 +51,7 @@ struct ParallelRun {
 void split(ParallelRun& r, bool replicated) {
   auto& sim = r.setup->simulation;
   r.exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), parallel::halo_width(sim, !replicated),
-                                                        r.config->parallel.max_imbalance, grid_request(r.config->parallel),
+                                                        load_balance(r.config->parallel), grid_request(r.config->parallel),
                                                         replicated);
   sim.redistribute(r.exchange.get(), replicated);
   r.summary[ranks_summary_key()] = parallel::world_size();
@@ -132,9 +132,15 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
   dem::SimulationState local;
   run.simulation().save_state(local);
   const auto peak_rss = parallel::all_gather(peak_rss_bytes());  // before the gather adds the whole bed on rank 0
+  // Each rank's force and integration seconds, waiting excluded: what the time balance evens out.
+  const auto& times = run.simulation().phase_times();
+  const auto work_s = parallel::all_gather(times.forces_s + times.integration_s);
+  const auto pebbles = parallel::all_gather(static_cast<double>(run.simulation().particles().size()));
   dem::SimulationState whole = parallel::gather_state(local);
   if (!root()) return 0;
   r.summary["rank_peak_rss_bytes"] = peak_rss;
+  r.summary["rank_work_seconds"] = work_s;
+  r.summary["rank_pebbles_at_end"] = pebbles;
   const dem::Simulation gathered(std::move(whole));
   double height = 0, total = 0, bulk = 0;
   scenario::measure_packing(gathered.particles(), r.setup->frame.area_m2, height, total, bulk);
@@ -293,9 +299,17 @@ const char* rank_kind() { return parallel::in_thread_ranks() ? "thread ranks" : 
 
 std::unique_ptr<parallel::HaloExchange> split_whole_bed(dem::Simulation& sim, const scenario::ParallelConfig& config) {
   auto exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), parallel::halo_width(sim, false),
-                                                           config.max_imbalance, grid_request(config));
+                                                           load_balance(config), grid_request(config));
   sim.redistribute(exchange.get(), true);
   return exchange;
+}
+
+parallel::LoadBalance load_balance(const scenario::ParallelConfig& config) {
+  parallel::LoadBalance balance;
+  balance.by = config.balance == scenario::ParallelConfig::BalanceBy::time ? parallel::LoadBalance::By::time
+                                                                            : parallel::LoadBalance::By::count;
+  balance.max_imbalance = config.max_imbalance;
+  return balance;
 }
 
 parallel::GridRequest grid_request(const scenario::ParallelConfig& config) {
@@ -317,11 +331,11 @@ scenario::PackSplit pack_split(const scenario::RunConfig& config) {
     request.grid[1] = 1;
   }
   scenario::PackSplit split;
-  split.make_exchange = [max_imbalance = config.parallel.max_imbalance, request,
+  split.make_exchange = [balance = load_balance(config.parallel), request,
                          description = split.description](const dem::Simulation& sim) -> std::unique_ptr<dem::SubdomainExchange> {
     // Every rank holds the whole inserted bed: the same halo width everywhere without a reduction.
     auto exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), parallel::halo_width(sim, false),
-                                                             max_imbalance, request);
+                                                             balance, request);
     *description = exchange->decomposition().describe();
     return exchange;
   };

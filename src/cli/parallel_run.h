@@ -17,6 +17,8 @@ namespace pebbledem::cli {
 
 // The grid a split run may take, from [parallel] grid_x/grid_y/grid_z and split_periodic.
 parallel::GridRequest grid_request(const scenario::ParallelConfig& config);
+// How the boundaries follow the run, from [parallel] balance and max_imbalance.
+parallel::LoadBalance load_balance(const scenario::ParallelConfig& config);
 
 // Splits `sim`, which every rank holds whole (the same state everywhere), between the calling
 // thread's ranks: each keeps its own sub-domain (`scale`, `bench --ranks`, a study's split bed).

@@ -69,7 +69,8 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
     // pebbles were removed: the forced full rebuild that follows sets it afresh).
     const RebuildReference reference{&x0_, &y0_, &z0_};
     const bool reference_matches = x0_.size() == particles_.size();
-    exchange_->migrate(particles_, history, keep_reference && reference_matches ? &reference : nullptr, replicated);
+    exchange_->migrate(particles_, history, keep_reference && reference_matches ? &reference : nullptr, replicated,
+                       times_.forces_s + times_.integration_s);
   }
   // A rebuild that keeps the reference (a restored state, a split) sorts too: a gathered
   // checkpoint comes back in id order, which for a packing's insertion ids is no spatial order,

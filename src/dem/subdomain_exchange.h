@@ -45,9 +45,10 @@ class SubdomainExchange {
   // involves them (`history` is merged with what arrives) and, when `reference` is given, their
   // rebuild reference. With `replicated`, every rank holds the whole bed (a fresh start or a
   // gathered checkpoint): each keeps its own pebbles and drops the rest, no message is sent.
-  // May move the sub-domain boundaries first (load balance).
+  // May move the sub-domain boundaries first (load balance), by `work_seconds`: this rank's
+  // force and integration time so far, waiting excluded (Simulation::phase_times).
   virtual void migrate(ParticleStore& store, HistorySnapshot& history, const RebuildReference* reference,
-                       bool replicated) = 0;
+                       bool replicated, double work_seconds) = 0;
   // After migrate, with no ghosts: appends a halo copy (ParticleStore::add_halo, offset {0,0,0} in
   // `offsets`) of every remote pebble within `cutoff` of this sub-domain.
   virtual void build_halo(ParticleStore& store, double cutoff, std::vector<ImageOffset>& offsets) = 0;

@@ -202,6 +202,7 @@ std::vector<SectionSpec> build_schema() {
                }});
   s.push_back({"parallel",
                {
+                   choice("balance", {"time", "count"}, PEBBLEDEM_FIELD(parallel.balance)),
                    real("max_imbalance", D::none, at_least(1.0), PEBBLEDEM_FIELD(parallel.max_imbalance)),
                    integer("grid_x", K::count, closed(0, 1'000'000), PEBBLEDEM_FIELD(parallel.grid_x)),
                    integer("grid_y", K::count, closed(0, 1'000'000), PEBBLEDEM_FIELD(parallel.grid_y)),

@@ -118,11 +118,11 @@ std::array<int, 3> choose_grid(int ranks, const dem::Domain& box, const std::arr
   return best;
 }
 
-void AxisHistogram::add(double c) {
+void AxisHistogram::add(double c, double weight) {
   if (counts.empty()) return;
   const double scaled = (c - lo) / (hi - lo) * static_cast<double>(counts.size());
   const auto bin = static_cast<std::ptrdiff_t>(std::floor(std::clamp(scaled, 0.0, static_cast<double>(counts.size()) - 0.5)));
-  counts[static_cast<std::size_t>(bin)] += 1.0;
+  counts[static_cast<std::size_t>(bin)] += weight;
 }
 
 std::vector<double> quantile_cuts(const AxisHistogram& h, int parts, double min_width, bool closed_ends) {

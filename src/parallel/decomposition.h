@@ -54,12 +54,27 @@ struct GridRequest {
 std::array<int, 3> choose_grid(int ranks, const dem::Domain& box, const std::array<double, 3>& extent_lo,
                                const std::array<double, 3>& extent_hi, double min_width, const GridRequest& request = {});
 
-// Pebble counts in equal bins over [lo, hi) along one axis (clamped at the ends): the data the cuts
-// are placed from; summed over ranks in a decomposed run.
+// How the sub-domain boundaries follow the run ([parallel] balance and max_imbalance).
+struct LoadBalance {
+  // time: each rank's pebbles weigh what a pebble cost that rank since the last balance (its force
+  // and integration seconds, waiting excluded, over its pebble count), as LAMMPS's `balance weight
+  // time`: a rank on a slower core (a shared or virtual machine, a busier node) gets fewer
+  // pebbles. count: every pebble weighs 1. The results do not depend on the boundaries (the
+  // split-run contract, dem/subdomain_exchange.h), so neither does anything but the speed.
+  enum class By { time, count };
+  By by = By::time;
+  // The boundaries move when the largest rank's share (of the time or the count) passes this
+  // multiple of the mean.
+  double max_imbalance = 1.05;
+};
+
+// Pebble weights (counts, or seconds with LoadBalance::By::time) in equal bins over [lo, hi) along
+// one axis (clamped at the ends): the data the cuts are placed from; summed over ranks in a
+// decomposed run.
 struct AxisHistogram {
   double lo = 0, hi = 0;
   std::vector<double> counts;
-  void add(double c);
+  void add(double c, double weight = 1.0);
 };
 
 // Cuts at the k/parts quantiles of the histogram (linear within a bin), then moved apart so that

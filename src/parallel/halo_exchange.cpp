@@ -68,7 +68,9 @@ struct HaloExchange::Impl {
   std::unique_ptr<Communicator> comm;  // a duplicate of the calling thread's world()
   int rank = 0, size = 1;
   Decomposition d;
-  double halo_width = 0, max_imbalance = 1.1;
+  double halo_width = 0;
+  LoadBalance balance;
+  double work_at_last_check = 0;  // the rank's cumulative work seconds (migrate's argument) at the last look
   std::size_t id_bound = 0;
   // One link per split axis, in axis order: what was sent to each face neighbour at the last halo
   // build (store entries, re-sent at every refresh) and where the copies received from it sit.
@@ -84,18 +86,19 @@ struct HaloExchange::Impl {
   bool cuts_just_placed = false;        // by the constructor: the first migrate does not rebalance
   ExchangeStatistics stats;
 
-  void place_cuts(const dem::ParticleStore& s, bool replicated);
-  void maybe_rebalance(const dem::ParticleStore& s);
+  // weight: what each of this rank's pebbles adds to the histograms (1 for counts).
+  void place_cuts(const dem::ParticleStore& s, bool replicated, double weight = 1.0);
+  void maybe_rebalance(const dem::ParticleStore& s, double work_seconds);
 };
 
-HaloExchange::HaloExchange(const dem::ParticleStore& particles, const dem::Domain& box, double halo_width, double max_imbalance,
+HaloExchange::HaloExchange(const dem::ParticleStore& particles, const dem::Domain& box, double halo_width, const LoadBalance& balance,
                            const GridRequest& request, bool replicated)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.comm = world().duplicate();
   m.rank = m.comm->rank(), m.size = m.comm->size();
   m.halo_width = halo_width;
-  m.max_imbalance = max_imbalance;
+  m.balance = balance;
   const auto extent = bed_extent(particles, replicated, *m.comm);
   double ids = 0;
   for (auto id : particles.id) ids = std::max(ids, static_cast<double>(id) + 1.0);
@@ -123,7 +126,7 @@ const ExchangeStatistics& HaloExchange::statistics() const { return impl_->stats
 
 // Boundaries at pebble-count quantiles of each split axis: from this rank's pebbles when every rank
 // holds the whole bed, else from the histograms summed over ranks.
-void HaloExchange::Impl::place_cuts(const dem::ParticleStore& s, bool replicated) {
+void HaloExchange::Impl::place_cuts(const dem::ParticleStore& s, bool replicated, double weight) {
   const auto extent = bed_extent(s, replicated, *comm);
   for (int a = 0; a < 3; ++a) {
     const auto ua = static_cast<std::size_t>(a);
@@ -137,31 +140,42 @@ void HaloExchange::Impl::place_cuts(const dem::ParticleStore& s, bool replicated
       h.hi = std::max(extent[ua * 2 + 1], h.lo) + 1e-12;
     }
     h.counts.assign(kHistogramBins, 0.0);
-    for (std::size_t i = 0; i < s.size(); ++i) h.add(c[i]);
+    for (std::size_t i = 0; i < s.size(); ++i) h.add(c[i], weight);
     if (!replicated) comm->all_reduce(std::span<double>(h.counts), Communicator::Op::sum);
     d.cuts[ua] = quantile_cuts(h, d.grid[ua], halo_width, d.periodic[ua]);
   }
 }
 
-void HaloExchange::Impl::maybe_rebalance(const dem::ParticleStore& s) {
-  std::int64_t count[1] = {static_cast<std::int64_t>(s.size())};
-  std::int64_t total = count[0];
-  comm->all_reduce(std::span<std::int64_t>(&total, 1), Communicator::Op::sum);
-  comm->all_reduce(std::span<std::int64_t>(count, 1), Communicator::Op::max);
-  if (total == 0 || static_cast<double>(count[0]) * size <= max_imbalance * static_cast<double>(total)) return;
-  place_cuts(s, false);
+void HaloExchange::Impl::maybe_rebalance(const dem::ParticleStore& s, double work_seconds) {
+  // The measure of each rank's load: its pebbles, or the seconds it worked since the last look
+  // (one rebuild interval: what the cores give changes over a run).
+  const double work = work_seconds - work_at_last_check;
+  const bool by_time = balance.by == LoadBalance::By::time;
+  double load[2] = {by_time ? work : static_cast<double>(s.size()), 0.0};
+  load[1] = load[0];
+  comm->all_reduce(std::span<double>(load, 1), Communicator::Op::sum);
+  comm->all_reduce(std::span<double>(load + 1, 1), Communicator::Op::max);
+  // Below a millisecond of work in all (a rebuild right after a split or a restart) the clock says
+  // more about the timer than about the cores.
+  if (load[0] <= (by_time ? 1e-3 : 0.0)) return;
+  work_at_last_check = work_seconds;
+  if (load[1] * size <= balance.max_imbalance * load[0]) return;
+  // A pebble of this rank weighs what one cost it; a rank without pebbles adds nothing.
+  const double weight = by_time ? (s.size() > 0 ? work / static_cast<double>(s.size()) : 0.0) : 1.0;
+  place_cuts(s, false, weight);
   ++stats.rebalances;
 }
 
 void HaloExchange::migrate(dem::ParticleStore& s, dem::HistorySnapshot& history, const dem::RebuildReference* reference,
-                           bool replicated) {
+                           bool replicated, double work_seconds) {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
   Impl& m = *impl_;
   const double start = now_s();
   std::vector<double>* x0 = reference ? reference->x0 : nullptr;
   std::vector<double>* y0 = reference ? reference->y0 : nullptr;
   std::vector<double>* z0 = reference ? reference->z0 : nullptr;
-  if (!replicated && !m.cuts_just_placed) m.maybe_rebalance(s);
+  if (!replicated && !m.cuts_just_placed) m.maybe_rebalance(s, work_seconds);
+  if (m.cuts_just_placed) m.work_at_last_check = work_seconds;
   m.cuts_just_placed = false;
   const std::size_t n = s.size();
   std::vector<int> destination(n);

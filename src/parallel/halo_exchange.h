@@ -5,8 +5,8 @@
 // width of a sub-domain's faces, gathered axis by axis from the face neighbours (copies received
 // along one axis are passed on along the next, which covers edges and corners); migration of
 // pebbles that left their sub-domain, with their contact history; load balance by moving the
-// boundaries to pebble-count quantiles when the largest rank passes max_imbalance x the mean; exact
-// reductions. Along a split periodic axis the end sub-domains are neighbours across the wrap, and
+// boundaries to quantiles of the ranks' measured time per pebble (or of the pebble count) when the
+// largest rank passes max_imbalance x the mean (decomposition.h: LoadBalance); exact reductions. Along a split periodic axis the end sub-domains are neighbours across the wrap, and
 // the copies cross it raw (unshifted): the receiving rank's periodic images (dem/periodic_images)
 // then put every pair across the face in the frame of its lower-id pebble, as in a serial run.
 // A serial run never makes one; thread ranks need no MPI build.
@@ -53,7 +53,7 @@ class HaloExchange final : public dem::SubdomainExchange {
   // way, identically on every rank. halo_width: the neighbour cutoff plus the skin,
   // 2 max radius + skin [m], the same on every rank. A split periodic axis keeps the box's length:
   // the run must not rescale it (Simulation::rescale_periodic_axis refuses).
-  HaloExchange(const dem::ParticleStore& particles, const dem::Domain& box, double halo_width, double max_imbalance,
+  HaloExchange(const dem::ParticleStore& particles, const dem::Domain& box, double halo_width, const LoadBalance& balance,
                const GridRequest& request = {}, bool replicated = true);
   ~HaloExchange() override;
 
@@ -61,7 +61,7 @@ class HaloExchange final : public dem::SubdomainExchange {
   int ranks() const override;
   bool splits_axis(int axis) const override;
   void migrate(dem::ParticleStore& store, dem::HistorySnapshot& history, const dem::RebuildReference* reference,
-               bool replicated) override;
+               bool replicated, double work_seconds) override;
   void build_halo(dem::ParticleStore& store, double cutoff, std::vector<dem::ImageOffset>& offsets) override;
   void refresh_halo(dem::ParticleStore& store) override;
   void exchange_field(std::vector<double>& values, int components) override;

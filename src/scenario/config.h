@@ -129,9 +129,14 @@ struct OutputConfig {
 // A run split between MPI ranks (mpirun -np N pebbledem run ...; docs/scaling.md). Changes only
 // the speed, never the results, so it is left out of the configuration hash a resume checks.
 struct ParallelConfig {
-  // Sub-domain boundaries move (to pebble-count quantiles) when the largest rank's pebble count
-  // passes this multiple of the mean: 1.1 = 10 % more pebbles than the average rank.
-  double max_imbalance = 1.1;
+  // What the sub-domain boundaries balance (parallel/decomposition.h: LoadBalance): "time", each
+  // rank's measured force and integration seconds (a pebble weighs what one costs its rank), or
+  // "count", its pebbles.
+  enum class BalanceBy { time, count };
+  BalanceBy balance = BalanceBy::time;
+  // The boundaries move when the largest rank's share passes this multiple of the mean: 1.05 = 5 %
+  // more than the average rank (checked at every neighbour-list rebuild).
+  double max_imbalance = 1.05;
   // Sub-domains per axis (as LAMMPS's `processors`): 0 = chosen from the rank count and the box
   // shape, the least face area between sub-domains (docs/scaling.md). Their product must be the
   // rank count where all three are given.

@@ -64,13 +64,15 @@ inline scenario::CompressionSetup stirred_bed(double speed, double platen_speed 
   return setup;
 }
 
-// Splits `sim` between the ranks (a halo of 2 R_max + skin), pebbles sent to their sub-domains.
+// Splits `sim` between the ranks (a halo of 2 R_max + skin), pebbles sent to their sub-domains;
+// the boundaries balance pebble counts unless `by` says otherwise.
 inline std::unique_ptr<parallel::HaloExchange> split(dem::Simulation& sim, double max_imbalance,
-                                                     const parallel::GridRequest& request = {}) {
+                                                     const parallel::GridRequest& request = {},
+                                                     parallel::LoadBalance::By by = parallel::LoadBalance::By::count) {
   double max_radius = 0;
   for (double r : sim.particles().radius) max_radius = std::max(max_radius, r);
   auto exchange = std::make_unique<parallel::HaloExchange>(sim.particles(), sim.domain(), 2 * max_radius + sim.settings().skin_m,
-                                                           max_imbalance, request);
+                                                           parallel::LoadBalance{by, max_imbalance}, request);
   sim.redistribute(exchange.get(), true);
   return exchange;
 }

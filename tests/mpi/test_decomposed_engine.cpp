@@ -292,3 +292,62 @@ RANKS_TEST(DecomposedRun, SplittingThePeriodicAxisGivesTheSerialBits) {
   EXPECT_GT(migrated, 0u);
   EXPECT_GT(c.halo_first_pairs_seen, 0) << "no pair across the wrap in the frame of the other rank's pebble";
 }
+
+// The time balance (docs/validation.md, case M11): a rank that reports twice the work of the
+// others for the same number of pebbles gets fewer pebbles at the next rebuild, as many as make
+// the predicted times equal. Along a split into R slabs, rank 0 (the lowest slab) held n0 pebbles
+// at 2 s, the others theirs at 1 s: the R + 1 seconds shared equally leave rank 0 a slab of
+// (R + 1) / R seconds, n0 (R + 1) / (2 R) of its pebbles (3/4 of them on 2 ranks, 2/3 on 3).
+// Tolerance: 3 pebbles (the histogram's bins and the pebbles' spacing at the cut). Ignoring the
+// work (count weights) would leave n0, inverting it would give rank 0 more. The same report with
+// [parallel] balance = "count" moves nothing: the counts are balanced.
+RANKS_TEST(DecomposedRun, TimeBalanceGivesTheSlowerRankFewerPebbles) {
+  auto bed = mpitest::stirred_bed(0.0);
+  const auto outcome = [&](parallel::LoadBalance::By by) {
+    dem::ParticleStore store = bed.simulation.particles();
+    store.clear_ghosts();
+    double max_radius = 0;
+    for (double r : store.radius) max_radius = std::max(max_radius, r);
+    parallel::HaloExchange exchange(store, bed.simulation.domain(), 2 * max_radius + bed.simulation.settings().skin_m,
+                                    parallel::LoadBalance{by, 1.05});
+    dem::HistorySnapshot history;
+    history.pair_start.assign(store.size() + 1, 0), history.wall_start.assign(store.size() + 1, 0);
+    exchange.migrate(store, history, nullptr, true, 0.0);  // every rank keeps its own sub-domain's pebbles
+    const std::size_t before = store.size();
+    exchange.migrate(store, history, nullptr, false, rank() == 0 ? 2.0 : 1.0);
+    int split_axes = 0;
+    for (int g : exchange.decomposition().grid) split_axes += g > 1;
+    return std::tuple{before, store.size(), exchange.statistics().rebalances, split_axes};
+  };
+  const auto [before, after, rebalances, split_axes] = outcome(parallel::LoadBalance::By::time);
+  if (rank() == 0)
+    std::printf("[ measured ] %d ranks: rank 0 held %zu pebbles, %zu after the time balance (%d split axes)\n", ranks(), before, after,
+                split_axes);
+  EXPECT_EQ(rebalances, 1u);
+  if (rank() == 0) {
+    if (split_axes == 1) {
+      const double expected = static_cast<double>(before) * (ranks() + 1) / (2.0 * ranks());
+      EXPECT_NEAR(static_cast<double>(after), expected, 3.0);
+    } else {
+      EXPECT_LT(static_cast<double>(after), 0.95 * static_cast<double>(before));
+    }
+  }
+  const auto [count_before, count_after, count_rebalances, count_axes] = outcome(parallel::LoadBalance::By::count);
+  EXPECT_EQ(count_rebalances, 0u);
+  EXPECT_EQ(count_after, count_before);
+}
+
+// The time balance at every rebuild (max_imbalance 1: any difference in the ranks' work moves the
+// boundaries, wherever the clock puts them) keeps the serial bits, as M2 does for counts.
+RANKS_TEST(DecomposedRun, TimeBalanceAtEveryRebuildKeepsTheSerialBits) {
+  auto serial = mpitest::stirred_bed(3.0);
+  auto decomposed = mpitest::stirred_bed(3.0);
+  const auto exchange = split(decomposed.simulation, 1.0, {}, parallel::LoadBalance::By::time);
+  const auto c = step_both(serial.simulation, decomposed.simulation, 600);
+  EXPECT_EQ(c.steps_with_other_loads, 0u);
+  expect_same_bed(serial.simulation, decomposed.simulation, serial.frame);
+  if (rank() == 0)
+    std::printf("[ measured ] %llu time rebalances in 600 steps: all bits equal\n",
+                static_cast<unsigned long long>(exchange->statistics().rebalances));
+  EXPECT_GE(exchange->statistics().rebalances, 1u);
+}
