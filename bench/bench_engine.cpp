@@ -18,6 +18,7 @@
 #include "dem/contact_forces.h"
 #include "dem/integrator.h"
 #include "dem/neighbor_search.h"
+#include "dem/network_stability.h"
 #include "dem/periodic_images.h"
 #include "dem/simulation.h"
 #include "io/packing_csv.h"
@@ -224,6 +225,18 @@ void BM_Step(benchmark::State& state) {
   add_scene_counters(state, sim);
 }
 
+// One check of the loaded network's stable step (two power iterations of 25 steps over the
+// touching contacts), as a compression run does every 1,000 steps: items/s is pebbles/s.
+void BM_NetworkStability(benchmark::State& state) {
+  const dem::Simulation& sim = scene();
+  dem::NetworkStabilityWorkspace workspace;  // as a compression run keeps it between checks
+  for (auto _ : state)
+    benchmark::DoNotOptimize(dem::estimate_network_stability(sim.particles(), sim.pair_contacts(), sim.wall_contacts(), sim.walls(),
+                                                             sim.settings().forces, 25, nullptr, &workspace));
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sim.particles().size()));
+  add_scene_counters(state, sim);
+}
+
 }  // namespace
 
 BENCHMARK(BM_ContactKernel)->Arg(1)->Arg(2)->UseRealTime();
@@ -235,4 +248,5 @@ BENCHMARK(BM_NeighborBuild)->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_HistorySnapshot)->UseRealTime();
 BENCHMARK(BM_Integrator)->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_Step)->Arg(1)->Arg(2)->UseRealTime();
+BENCHMARK(BM_NetworkStability)->UseRealTime();
 BENCHMARK_MAIN();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 
 #include "common/exact_sum.h"
 
@@ -23,38 +24,58 @@ struct Vec {
 };
 inline Vec cross(const Vec& a, const Vec& b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 
-// The touching contacts, linearised, aligned with the contact lists (entry k of the pair list is
-// entry k here; `touching` false for the others): the unit normal from the second body to the
-// first, the lever arms to the contact point, and the normal and tangential coefficients of the
-// stiffness and of the damping operator.
+}  // namespace
+
+// The touching contacts, linearised and packed (the lists' candidates that are apart left out):
+// the bodies' entries in the iterate (`z`, 6 values an entry; the first body's owner for pairs,
+// the pebble for walls), the unit normal from the second body to the first, the lever arms to the
+// contact point, the normal and tangential coefficients of the stiffness and of the damping
+// operator, and each contact's load (3 + 3 values) of the current iteration.
 struct LinearContacts {
-  std::vector<std::uint8_t> touching;
+  std::vector<std::uint32_t> body_i, body_j;
   std::vector<double> nx, ny, nz, arm_i, arm_j, stiffness_n, stiffness_t, damping_n, damping_t;
-  void resize(std::size_t n) {
-    touching.assign(n, 0);
-    for (auto* v : {&nx, &ny, &nz, &arm_i, &arm_j, &stiffness_n, &stiffness_t, &damping_n, &damping_t}) v->assign(n, 0.0);
+  std::vector<double> f, nf;
+  void clear() {
+    body_i.clear(), body_j.clear();
+    for (auto* v : {&nx, &ny, &nz, &arm_i, &arm_j, &stiffness_n, &stiffness_t, &damping_n, &damping_t}) v->clear();
   }
-  void set(std::size_t k, double x, double y, double z, double ai, double aj, double S_n, double S_t, double g_n, double g_t) {
-    touching[k] = 1, nx[k] = x, ny[k] = y, nz[k] = z, arm_i[k] = ai, arm_j[k] = aj;
-    stiffness_n[k] = S_n, stiffness_t[k] = S_t, damping_n[k] = g_n, damping_t[k] = g_t;
+  std::size_t size() const { return nx.size(); }
+  void push(std::uint32_t i, std::uint32_t j, double x, double y, double z, double ai, double aj, double S_n, double S_t, double g_n,
+            double g_t) {
+    body_i.push_back(i), body_j.push_back(j);
+    nx.push_back(x), ny.push_back(y), nz.push_back(z), arm_i.push_back(ai), arm_j.push_back(aj);
+    stiffness_n.push_back(S_n), stiffness_t.push_back(S_t), damping_n.push_back(g_n), damping_t.push_back(g_t);
   }
 };
 
-struct Linearised {
+struct NetworkStabilityWorkspace::Impl {
   LinearContacts pairs, walls;
-  std::size_t touching = 0;
-  std::vector<std::uint32_t> first_start;  // the run of owned pebble b as first (the list is sorted by first)
+  std::size_t touching = 0;  // counted once over the whole bed
+  // Per owned pebble, its touching contacts in the order its sum visits them (the gather tables'
+  // order: the pairs it is second of, its run as first, its walls): the packed contact's index
+  // times 4 plus the role (0: pair as first, 1: pair as second, 2: wall).
+  std::vector<std::uint32_t> visit_start, visit;
+  std::vector<std::uint32_t> packed_of_pair;  // scratch: a pair's packed index (or kApart)
+  std::vector<double> inv_sqrt_mass, inv_sqrt_inertia;
+  std::vector<double> w, y, z;  // the iterate, its image, the iterate scaled per entry
 };
 
-Linearised linearise(const ParticleStore& s, const PairContacts& pairs, const WallContacts& wc, const std::vector<PlaneWall>& walls,
-                     const ForceSettings& settings) {
-  Linearised out;
-  out.pairs.resize(pairs.size());
-  out.walls.resize(wc.size());
-  out.first_start.assign(s.size() + 1, 0);
-  for (std::size_t k = 0; k < pairs.size(); ++k)
-    if (pairs.first[k] < s.size()) ++out.first_start[pairs.first[k] + 1];
-  for (std::size_t b = 0; b < s.size(); ++b) out.first_start[b + 1] += out.first_start[b];
+NetworkStabilityWorkspace::NetworkStabilityWorkspace() : impl_(std::make_unique<Impl>()) {}
+NetworkStabilityWorkspace::~NetworkStabilityWorkspace() = default;
+NetworkStabilityWorkspace::NetworkStabilityWorkspace(NetworkStabilityWorkspace&&) noexcept = default;
+NetworkStabilityWorkspace& NetworkStabilityWorkspace::operator=(NetworkStabilityWorkspace&&) noexcept = default;
+
+namespace {
+
+using Work = NetworkStabilityWorkspace::Impl;
+constexpr std::uint32_t kApart = 0xFFFFFFFFu;
+enum Role : std::uint32_t { as_first = 0, as_second = 1, as_wall = 2 };
+
+void linearise(const ParticleStore& s, const PairContacts& pairs, const WallContacts& wc, const std::vector<PlaneWall>& walls,
+               const ForceSettings& settings, Work& out) {
+  out.pairs.clear(), out.walls.clear();
+  out.touching = 0;
+  out.packed_of_pair.assign(pairs.size(), kApart);
   const double D = settings.damping_factor;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const double delta = pairs.overlap[k];
@@ -69,11 +90,13 @@ Linearised linearise(const ParticleStore& s, const PairContacts& pairs, const Wa
     const double m_star = s.mass[i] * s.mass[j] / (s.mass[i] + s.mass[j]);
     const double a = std::sqrt(R_star * delta);
     const double S_n = 2.0 * E_star * a, S_t = 8.0 * G_star * a;
-    out.pairs.set(k, dx / d, dy / d, dz / d, s.radius[i] - 0.5 * delta, s.radius[j] - 0.5 * delta, S_n, S_t,
-                  D * std::sqrt(m_star * S_n), D * std::sqrt(m_star * S_t));
+    out.packed_of_pair[k] = static_cast<std::uint32_t>(out.pairs.size());
+    out.pairs.push(s.owner[i], s.owner[j], dx / d, dy / d, dz / d, s.radius[i] - 0.5 * delta, s.radius[j] - 0.5 * delta, S_n, S_t,
+                   D * std::sqrt(m_star * S_n), D * std::sqrt(m_star * S_t));
     // Counted once over the whole bed: by the rank of the lower-id pebble (all of them serially).
     if (s.is_local(s.pebble_id(i) < s.pebble_id(j) ? i : j)) ++out.touching;
   }
+  std::vector<std::uint32_t> packed_of_wall(wc.size(), kApart);
   for (std::size_t k = 0; k < wc.size(); ++k) {
     const double delta = wc.overlap[k];
     if (!(delta > 0.0)) continue;
@@ -84,35 +107,62 @@ Linearised linearise(const ParticleStore& s, const PairContacts& pairs, const Wa
     const double G_star = 1.0 / (s.shear_compliance[i] + w.shear_compliance());
     const double a = std::sqrt(s.radius[i] * delta);
     const double S_n = 2.0 * E_star * a, S_t = 8.0 * G_star * a;
-    out.walls.set(k, w.normal.x, w.normal.y, w.normal.z, s.radius[i] - 0.5 * delta, 0.0, S_n, S_t, D * std::sqrt(s.mass[i] * S_n),
-                  D * std::sqrt(s.mass[i] * S_t));
+    packed_of_wall[k] = static_cast<std::uint32_t>(out.walls.size());
+    out.walls.push(static_cast<std::uint32_t>(i), 0, w.normal.x, w.normal.y, w.normal.z, s.radius[i] - 0.5 * delta, 0.0, S_n, S_t,
+                   D * std::sqrt(s.mass[i] * S_n), D * std::sqrt(s.mass[i] * S_t));
     ++out.touching;
   }
-  return out;
+  // Each owned pebble's visits, in the order of the sum of dem/contact_forces: partners in
+  // increasing id (those it is second of through its gather list, then its run as first: the
+  // list is sorted by first), then its wall contacts.
+  const std::size_t n = s.size();
+  out.visit_start.assign(n + 1, 0);
+  out.visit.clear();
+  std::size_t run = 0;  // the first pair of pebble b's run as first
+  for (std::size_t b = 0; b < n; ++b) {
+    for (std::uint32_t e = pairs.gather_start[b]; e < pairs.gather_start[b + 1]; ++e) {
+      const std::uint32_t c = out.packed_of_pair[pairs.gather_index[e]];
+      if (c != kApart) out.visit.push_back(4 * c + as_second);
+    }
+    while (run < pairs.size() && pairs.first[run] < b) ++run;
+    for (; run < pairs.size() && pairs.first[run] == b; ++run) {
+      const std::uint32_t c = out.packed_of_pair[run];
+      if (c != kApart) out.visit.push_back(4 * c + as_first);
+    }
+    for (std::uint32_t e = wc.gather_start[b]; e < wc.gather_start[b + 1]; ++e) {
+      const std::uint32_t c = packed_of_wall[wc.gather_index[e]];
+      if (c != kApart) out.visit.push_back(4 * c + as_wall);
+    }
+    out.visit_start[b + 1] = static_cast<std::uint32_t>(out.visit.size());
+  }
 }
 
-// f = S_n (u.n) n + S_t (u - (u.n) n) of contact k for the relative motion u of its contact
-// points, and n x f; B_i^T f goes to body i, -B_j^T f to body j (B_rot^T f = -arm (n x f)).
-struct ContactLoad {
-  std::vector<double> f, nf;  // 3 per contact
-};
-
-void contact_loads(const LinearContacts& c, std::size_t k, const double* zi, const double* zj, bool use_damping, ContactLoad& out) {
-  const Vec n{c.nx[k], c.ny[k], c.nz[k]};
-  Vec arm{c.arm_i[k] * zi[3], c.arm_i[k] * zi[4], c.arm_i[k] * zi[5]};
-  Vec rel{zi[0], zi[1], zi[2]};
-  if (zj) {
-    rel = {zi[0] - zj[0], zi[1] - zj[1], zi[2] - zj[2]};
-    arm = {arm.x + c.arm_j[k] * zj[3], arm.y + c.arm_j[k] * zj[4], arm.z + c.arm_j[k] * zj[5]};
+// f = S_n (u.n) n + S_t (u - (u.n) n) of every packed contact for the relative motion u of its
+// contact points, and n x f; B_i^T f goes to body i, -B_j^T f to body j (B_rot^T f = -arm (n x f)).
+void contact_loads(LinearContacts& c, const double* z, bool with_second_body, bool use_damping) {
+  const std::size_t count = c.size();
+  c.f.resize(3 * count), c.nf.resize(3 * count);
+  const double* kn_of = use_damping ? c.damping_n.data() : c.stiffness_n.data();
+  const double* kt_of = use_damping ? c.damping_t.data() : c.stiffness_t.data();
+  for (std::size_t k = 0; k < count; ++k) {
+    const double* zi = &z[6 * static_cast<std::size_t>(c.body_i[k])];
+    const Vec n{c.nx[k], c.ny[k], c.nz[k]};
+    Vec arm{c.arm_i[k] * zi[3], c.arm_i[k] * zi[4], c.arm_i[k] * zi[5]};
+    Vec rel{zi[0], zi[1], zi[2]};
+    if (with_second_body) {
+      const double* zj = &z[6 * static_cast<std::size_t>(c.body_j[k])];
+      rel = {zi[0] - zj[0], zi[1] - zj[1], zi[2] - zj[2]};
+      arm = {arm.x + c.arm_j[k] * zj[3], arm.y + c.arm_j[k] * zj[4], arm.z + c.arm_j[k] * zj[5]};
+    }
+    const Vec spin = cross(n, arm);
+    const Vec u{rel.x + spin.x, rel.y + spin.y, rel.z + spin.z};
+    const double un = u.x * n.x + u.y * n.y + u.z * n.z;
+    const double kn = kn_of[k], kt = kt_of[k];
+    const Vec f{kt * u.x + (kn - kt) * un * n.x, kt * u.y + (kn - kt) * un * n.y, kt * u.z + (kn - kt) * un * n.z};
+    const Vec nf = cross(n, f);
+    c.f[3 * k] = f.x, c.f[3 * k + 1] = f.y, c.f[3 * k + 2] = f.z;
+    c.nf[3 * k] = nf.x, c.nf[3 * k + 1] = nf.y, c.nf[3 * k + 2] = nf.z;
   }
-  const Vec spin = cross(n, arm);
-  const Vec u{rel.x + spin.x, rel.y + spin.y, rel.z + spin.z};
-  const double un = u.x * n.x + u.y * n.y + u.z * n.z;
-  const double kn = use_damping ? c.damping_n[k] : c.stiffness_n[k], kt = use_damping ? c.damping_t[k] : c.stiffness_t[k];
-  const Vec f{kt * u.x + (kn - kt) * un * n.x, kt * u.y + (kn - kt) * un * n.y, kt * u.z + (kn - kt) * un * n.z};
-  const Vec nf = cross(n, f);
-  out.f[3 * k] = f.x, out.f[3 * k + 1] = f.y, out.f[3 * k + 2] = f.z;
-  out.nf[3 * k] = nf.x, out.nf[3 * k + 1] = nf.y, out.nf[3 * k + 2] = nf.z;
 }
 
 // y = M^-1/2 A M^-1/2 w over 6 values per owned pebble (translation, then rotation), where A is
@@ -121,37 +171,27 @@ void contact_loads(const LinearContacts& c, std::size_t k, const double* zi, con
 // u = (t_i - t_j) + n x (arm_i theta_i + arm_j theta_j). Each contact's load is computed once,
 // then each pebble sums its contacts in the order of the contact lists' gather tables (pairs by
 // the partner's id, then walls), so the result does not depend on memory order or on the split
-// between ranks; `z` = M^-1/2 w per entry, halo copies included.
-void apply(const ParticleStore& s, const PairContacts& pairs, const WallContacts& wc, const Linearised& lin,
-           const std::vector<double>& inv_sqrt_mass, const std::vector<double>& inv_sqrt_inertia, bool use_damping,
-           const std::vector<double>& z, std::vector<double>& y, ContactLoad& pair_load, ContactLoad& wall_load) {
-  for (std::size_t k = 0; k < pairs.size(); ++k)
-    if (lin.pairs.touching[k])
-      contact_loads(lin.pairs, k, &z[6 * s.owner[pairs.first[k]]], &z[6 * s.owner[pairs.second[k]]], use_damping, pair_load);
-  for (std::size_t k = 0; k < wc.size(); ++k)
-    if (lin.walls.touching[k]) contact_loads(lin.walls, k, &z[6 * wc.pebble[k]], nullptr, use_damping, wall_load);
-  const std::size_t n = s.size();
+// between ranks; `work.z` = M^-1/2 w per entry, halo copies included.
+void apply(std::size_t n, bool use_damping, Work& work) {
+  contact_loads(work.pairs, work.z.data(), true, use_damping);
+  contact_loads(work.walls, work.z.data(), false, use_damping);
+  const double* const f_of[3] = {work.pairs.f.data(), work.pairs.f.data(), work.walls.f.data()};
+  const double* const nf_of[3] = {work.pairs.nf.data(), work.pairs.nf.data(), work.walls.nf.data()};
+  const double* const arm_of[3] = {work.pairs.arm_i.data(), work.pairs.arm_j.data(), work.walls.arm_i.data()};
+  const std::uint32_t* visit = work.visit.data();
   for (std::size_t b = 0; b < n; ++b) {
+    const double im = work.inv_sqrt_mass[b], ii = work.inv_sqrt_inertia[b];
     double t[6] = {0, 0, 0, 0, 0, 0};
-    const auto add = [&](const ContactLoad& load, std::size_t k, double sign, double arm_b) {
-      t[0] += sign * load.f[3 * k] * inv_sqrt_mass[b], t[1] += sign * load.f[3 * k + 1] * inv_sqrt_mass[b];
-      t[2] += sign * load.f[3 * k + 2] * inv_sqrt_mass[b];
-      t[3] -= arm_b * load.nf[3 * k] * inv_sqrt_inertia[b];
-      t[4] -= arm_b * load.nf[3 * k + 1] * inv_sqrt_inertia[b];
-      t[5] -= arm_b * load.nf[3 * k + 2] * inv_sqrt_inertia[b];
-    };
-    // Partners in increasing id: those b is second of (its gather list), then its run as first.
-    for (std::uint32_t e = pairs.gather_start[b]; e < pairs.gather_start[b + 1]; ++e) {
-      const std::size_t k = pairs.gather_index[e];
-      if (lin.pairs.touching[k]) add(pair_load, k, -1.0, lin.pairs.arm_j[k]);
+    for (std::uint32_t e = work.visit_start[b]; e < work.visit_start[b + 1]; ++e) {
+      const std::uint32_t role = visit[e] & 3u;
+      const std::size_t k = visit[e] >> 2;
+      const double sign = role == as_second ? -1.0 : 1.0, arm_b = arm_of[role][k];
+      const double* f = f_of[role] + 3 * k;
+      const double* nf = nf_of[role] + 3 * k;
+      t[0] += sign * f[0] * im, t[1] += sign * f[1] * im, t[2] += sign * f[2] * im;
+      t[3] -= arm_b * nf[0] * ii, t[4] -= arm_b * nf[1] * ii, t[5] -= arm_b * nf[2] * ii;
     }
-    for (std::size_t k = lin.first_start[b]; k < lin.first_start[b + 1]; ++k)
-      if (lin.pairs.touching[k]) add(pair_load, k, 1.0, lin.pairs.arm_i[k]);
-    for (std::uint32_t e = wc.gather_start[b]; e < wc.gather_start[b + 1]; ++e) {
-      const std::size_t k = wc.gather_index[e];
-      if (lin.walls.touching[k]) add(wall_load, k, 1.0, lin.walls.arm_i[k]);
-    }
-    for (int d = 0; d < 6; ++d) y[6 * b + static_cast<std::size_t>(d)] = t[d];
+    for (int d = 0; d < 6; ++d) work.y[6 * b + static_cast<std::size_t>(d)] = t[d];
   }
 }
 
@@ -166,13 +206,11 @@ double dot(const std::vector<double>& a, const std::vector<double>& b, std::size
 // Largest eigenvalue of the symmetric positive semi-definite operator by power iteration with
 // the Rayleigh quotient (which approaches the top of the spectrum from below, fast even when the
 // top eigenvalues are close together, as in a disordered packing).
-double largest_eigenvalue(const ParticleStore& s, const PairContacts& pairs, const WallContacts& wc, const Linearised& lin,
-                          const std::vector<double>& inv_sqrt_mass, const std::vector<double>& inv_sqrt_inertia, bool use_damping,
-                          int iterations, SubdomainExchange* exchange) {
+double largest_eigenvalue(const ParticleStore& s, bool use_damping, int iterations, SubdomainExchange* exchange, Work& work) {
   const std::size_t n = s.size(), m = s.extended_size();
-  std::vector<double> w(6 * n), y(6 * n), z(6 * m, 0.0);
-  ContactLoad pair_load{std::vector<double>(3 * pairs.size()), std::vector<double>(3 * pairs.size())};
-  ContactLoad wall_load{std::vector<double>(3 * wc.size()), std::vector<double>(3 * wc.size())};
+  work.w.resize(6 * n), work.y.resize(6 * n);
+  work.z.assign(6 * m, 0.0);
+  std::vector<double>& w = work.w;
   // A start vector fixed by the pebbles' ids (not their storage order, which re-sorting changes).
   for (std::size_t b = 0; b < n; ++b)
     for (std::size_t d = 0; d < 6; ++d) {
@@ -187,11 +225,12 @@ double largest_eigenvalue(const ParticleStore& s, const PairContacts& pairs, con
     const double inv_norm = 1.0 / std::sqrt(norm2);
     for (double& v : w) v *= inv_norm;
     for (std::size_t b = 0; b < n; ++b)
-      for (std::size_t d = 0; d < 6; ++d) z[6 * b + d] = w[6 * b + d] * (d < 3 ? inv_sqrt_mass[b] : inv_sqrt_inertia[b]);
-    if (exchange) exchange->exchange_field(z, 6);  // the halo copies' values, from their ranks
-    apply(s, pairs, wc, lin, inv_sqrt_mass, inv_sqrt_inertia, use_damping, z, y, pair_load, wall_load);
-    lambda = std::max(lambda, dot(w, y, 6 * n, exchange));
-    w.swap(y);
+      for (std::size_t d = 0; d < 6; ++d)
+        work.z[6 * b + d] = w[6 * b + d] * (d < 3 ? work.inv_sqrt_mass[b] : work.inv_sqrt_inertia[b]);
+    if (exchange) exchange->exchange_field(work.z, 6);  // the halo copies' values, from their ranks
+    apply(n, use_damping, work);
+    lambda = std::max(lambda, dot(w, work.y, 6 * n, exchange));
+    w.swap(work.y);
   }
   return lambda;
 }
@@ -200,22 +239,23 @@ double largest_eigenvalue(const ParticleStore& s, const PairContacts& pairs, con
 
 NetworkStability estimate_network_stability(const ParticleStore& s, const PairContacts& pairs, const WallContacts& wall_contacts,
                                             const std::vector<PlaneWall>& walls, const ForceSettings& settings, int iterations,
-                                            SubdomainExchange* exchange) {
+                                            SubdomainExchange* exchange, NetworkStabilityWorkspace* workspace) {
+  NetworkStabilityWorkspace local;
+  Work& work = workspace ? *workspace->impl_ : *local.impl_;
   NetworkStability result;
-  const Linearised lin = linearise(s, pairs, wall_contacts, walls, settings);
-  const std::uint64_t touching = exchange ? exchange->sum(static_cast<std::uint64_t>(lin.touching)) : lin.touching;
+  linearise(s, pairs, wall_contacts, walls, settings, work);
+  const std::uint64_t touching = exchange ? exchange->sum(static_cast<std::uint64_t>(work.touching)) : work.touching;
   result.touching_contacts = touching;
   if (touching == 0) {
     result.critical_timestep_s = std::numeric_limits<double>::infinity();
     return result;
   }
   const std::size_t n = s.size();
-  std::vector<double> inv_sqrt_mass(n), inv_sqrt_inertia(n);
-  for (std::size_t b = 0; b < n; ++b) inv_sqrt_mass[b] = std::sqrt(s.inv_mass[b]), inv_sqrt_inertia[b] = std::sqrt(s.inv_inertia[b]);
-  const double omega2 = largest_eigenvalue(s, pairs, wall_contacts, lin, inv_sqrt_mass, inv_sqrt_inertia, false, iterations, exchange);
-  const double damping = settings.damping_factor > 0.0
-                             ? largest_eigenvalue(s, pairs, wall_contacts, lin, inv_sqrt_mass, inv_sqrt_inertia, true, iterations, exchange)
-                             : 0.0;
+  work.inv_sqrt_mass.resize(n), work.inv_sqrt_inertia.resize(n);
+  for (std::size_t b = 0; b < n; ++b)
+    work.inv_sqrt_mass[b] = std::sqrt(s.inv_mass[b]), work.inv_sqrt_inertia[b] = std::sqrt(s.inv_inertia[b]);
+  const double omega2 = largest_eigenvalue(s, false, iterations, exchange, work);
+  const double damping = settings.damping_factor > 0.0 ? largest_eigenvalue(s, true, iterations, exchange, work) : 0.0;
   result.max_angular_frequency_rad_s = std::sqrt(omega2);
   result.max_damping_rate_1_s = damping;
   result.critical_timestep_s = leapfrog_critical_timestep(result.max_angular_frequency_rad_s, damping);

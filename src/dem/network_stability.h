@@ -20,6 +20,7 @@
 // with the half-step velocity in the damping force is the leapfrog scheme, whose amplification
 // matrix for x'' = -omega^2 x - c x' is stable when omega^2 dt^2 + 2 c dt < 4.
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include "dem/contact_forces.h"
@@ -40,6 +41,24 @@ struct NetworkStability {
 // The largest dt with omega^2 dt^2 + 2 c dt < 4 (leapfrog with explicit damping).
 double leapfrog_critical_timestep(double angular_frequency_rad_s, double damping_rate_1_s);
 
+// The buffers of estimate_network_stability, kept between checks: a compression run checks every
+// 1,000 steps, and fresh buffers each time (about 7 MB for the 8,000-pebble bed) cost a fifth of a
+// check in page faults and zeroing.
+class NetworkStabilityWorkspace {
+ public:
+  NetworkStabilityWorkspace();
+  ~NetworkStabilityWorkspace();
+  NetworkStabilityWorkspace(NetworkStabilityWorkspace&&) noexcept;
+  NetworkStabilityWorkspace& operator=(NetworkStabilityWorkspace&&) noexcept;
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+  friend NetworkStability estimate_network_stability(const ParticleStore&, const PairContacts&, const WallContacts&,
+                                                     const std::vector<PlaneWall>&, const ForceSettings&, int, SubdomainExchange*,
+                                                     NetworkStabilityWorkspace*);
+};
+
 // Power iteration over the touching pair and wall contacts of the last force evaluation (their
 // overlaps) at the current positions. Each pebble sums its contacts in the gather tables' order
 // (partners by id) and the dot products are exact sums, so the result does not depend on the
@@ -49,6 +68,6 @@ double leapfrog_critical_timestep(double angular_frequency_rad_s, double damping
 NetworkStability estimate_network_stability(const ParticleStore& store, const PairContacts& pairs,
                                             const WallContacts& wall_contacts, const std::vector<PlaneWall>& walls,
                                             const ForceSettings& settings, int iterations = 25,
-                                            SubdomainExchange* exchange = nullptr);
+                                            SubdomainExchange* exchange = nullptr, NetworkStabilityWorkspace* workspace = nullptr);
 
 }  // namespace pebbledem::dem

@@ -341,7 +341,7 @@ void CompressionRun::step() {
 void CompressionRun::check_network_stability() {
   CompressionState& st = state_;
   const auto est = dem::estimate_network_stability(sim_.particles(), sim_.pair_contacts(), sim_.wall_contacts(), sim_.walls(),
-                                                   sim_.settings().forces, 25, sim_.exchange());
+                                                   sim_.settings().forces, 25, sim_.exchange(), &stability_workspace_);
   if (!std::isfinite(est.critical_timestep_s)) return;
   auto& r = st.result;
   r.min_critical_timestep_s = r.min_critical_timestep_s > 0 ? std::min(r.min_critical_timestep_s, est.critical_timestep_s)

@@ -12,6 +12,7 @@
 
 #include "analysis/bed_sample.h"
 #include "common/exact_sum.h"
+#include "dem/network_stability.h"
 #include "dem/simulation.h"
 #include "dem/simulation_state.h"
 #include "scenario/config.h"
@@ -170,6 +171,7 @@ class CompressionRun {
   double servo_gain_ = 0, max_travel_ = 0, stress_quantum_ = 0, travel_quantum_ = 0;
   GuardLimits limits_;
   bool warned_unstable_ = false;  // the user's fixed step was found unstable (warned once)
+  dem::NetworkStabilityWorkspace stability_workspace_;  // the network check's buffers, reused
   // The guards' last good state (buffers reused from check to check).
   dem::SimulationState good_sim_;
   CompressionState good_run_;
