@@ -50,7 +50,8 @@ void ExactSum::add_scaled(std::uint64_t magnitude, bool negative, int exponent) 
   if (++pending_ >= (1u << 30)) normalise();
 }
 
-void ExactSum::add_products(const double* a, const double* b, std::size_t n) {
+template <class Term>
+void ExactSum::add_binned(std::size_t n, Term term_of) {
   // One integer bin per biased exponent: a bin holds up to 1,024 signed 53-bit mantissas without
   // overflow, and its sum is added to the digits as one term. Terms whose bits would not all fit
   // the digits (tiny, huge, subnormal, zero, inf, NaN) take add() in their turn, so the state is
@@ -74,7 +75,7 @@ void ExactSum::add_products(const double* a, const double* b, std::size_t n) {
     lowest = 2048, highest = -1, in_bins = 0;
   };
   for (std::size_t k = 0; k < n; ++k) {
-    const double term = a[k] * b[k];
+    const double term = term_of(k);
     const auto bits = std::bit_cast<std::uint64_t>(term);
     const int biased = static_cast<int>((bits >> 52) & 0x7ff);
     if (biased < kBiasedLowest || biased > kBiasedHighest) {
@@ -88,6 +89,14 @@ void ExactSum::add_products(const double* a, const double* b, std::size_t n) {
     if (++in_bins == kFlushEvery) flush();
   }
   flush();
+}
+
+void ExactSum::add_products(const double* a, const double* b, std::size_t n) {
+  add_binned(n, [a, b](std::size_t k) { return a[k] * b[k]; });
+}
+
+void ExactSum::add_terms(const double* terms, std::size_t n) {
+  add_binned(n, [terms](std::size_t k) { return terms[k]; });
 }
 
 void ExactSum::normalise() {

@@ -27,6 +27,8 @@ class ExactSum {
   // k, about three times faster for long runs of terms (a dot product over every pebble). Terms of
   // one exponent are summed as integers first and reach the digits once per 1,024 terms.
   void add_products(const double* a, const double* b, std::size_t n);
+  // Adds the n terms, exactly: the same state as add(terms[k]) for each k, as add_products.
+  void add_terms(const double* terms, std::size_t n);
   // Adds another accumulator exactly.
   void add(const ExactSum& other);
   // The correctly rounded total (plus the overflow sum when there is one).
@@ -44,6 +46,9 @@ class ExactSum {
  private:
   // Adds magnitude * 2^exponent (magnitude < 2^63, exponent >= kLowestBit, below the top) exactly.
   void add_scaled(std::uint64_t magnitude, bool negative, int exponent);
+  // add_products and add_terms: term(k) for k < n, binned by exponent.
+  template <class Term>
+  void add_binned(std::size_t n, Term term);
 
   std::array<std::int64_t, kDigits> digit_{};
   double overflow_ = 0.0;

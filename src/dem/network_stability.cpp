@@ -115,12 +115,15 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
   // Each owned pebble's visits, in the order of the sum of dem/contact_forces: partners in
   // increasing id (those it is second of through its gather list, then its run as first: the
   // list is sorted by first), then its wall contacts.
+  // Lists emptied since the last build (pebbles just removed: Simulation::remove_particles) have
+  // no gather tables, and no contacts to visit.
   const std::size_t n = s.size();
+  const bool pair_tables = pairs.gather_start.size() == n + 1, wall_tables = wc.gather_start.size() == n + 1;
   out.visit_start.assign(n + 1, 0);
   out.visit.clear();
   std::size_t run = 0;  // the first pair of pebble b's run as first
   for (std::size_t b = 0; b < n; ++b) {
-    for (std::uint32_t e = pairs.gather_start[b]; e < pairs.gather_start[b + 1]; ++e) {
+    for (std::uint32_t e = pair_tables ? pairs.gather_start[b] : 0; pair_tables && e < pairs.gather_start[b + 1]; ++e) {
       const std::uint32_t c = out.packed_of_pair[pairs.gather_index[e]];
       if (c != kApart) out.visit.push_back(4 * c + as_second);
     }
@@ -129,7 +132,7 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
       const std::uint32_t c = out.packed_of_pair[run];
       if (c != kApart) out.visit.push_back(4 * c + as_first);
     }
-    for (std::uint32_t e = wc.gather_start[b]; e < wc.gather_start[b + 1]; ++e) {
+    for (std::uint32_t e = wall_tables ? wc.gather_start[b] : 0; wall_tables && e < wc.gather_start[b + 1]; ++e) {
       const std::uint32_t c = packed_of_wall[wc.gather_index[e]];
       if (c != kApart) out.visit.push_back(4 * c + as_wall);
     }

@@ -251,11 +251,16 @@ void CompressionRun::step() {
   particle_steps_ += static_cast<double>(st.initial_pebbles - (removing ? st.crushed_count : 0));
   for (std::size_t w = 0; w < sim_.walls().size() && w < sim_.wall_loads().size(); ++w)
     st.wall_work_J += std::fabs(sim_.wall_loads()[w].normal * sim_.walls()[w].velocity) * sim_.settings().timestep_s;
+  // The network check before the crushing: it reads the contacts of the forces just evaluated,
+  // which a crush step empties (removed pebbles) or outdates (softened ones, whose halo copies on
+  // other ranks keep the old modulus until the rebuild that crushing asks for: a check after it
+  // saw a pair across a sub-domain face with two moduli, and a split run's step left the serial
+  // one's in the 6th digit).
+  if (config_.time.stability_check_steps > 0 && load.mode != LoadMode::none && k % config_.time.stability_check_steps == 0)
+    check_network_stability();
   if (config_.strength.during_loading != CrushResponse::none && st.phase == "loading" && k % kCrushCheckEvery == 0)
     handle_crushing();
   if (k % guard_every == 0 || !forces_and_velocities_finite(sim_)) check_guards();
-  if (config_.time.stability_check_steps > 0 && load.mode != LoadMode::none && k % config_.time.stability_check_steps == 0)
-    check_network_stability();
 
   dem::PlaneWall* platen = frame_.platen >= 0 ? &sim_.walls()[frame_.platen] : nullptr;
   const double stress = platen ? platen_stress(sim_, frame_) : 0.0;

@@ -69,6 +69,23 @@ TEST(ExactSum, ProductsLeaveTheStateOfThePlainLoop) {
   EXPECT_EQ(batched.value(), -5000.0 * (std::ldexp(1.0, 60) - 1024.0));
 }
 
+// add_terms (the wall loads' sums, every step): the state of add() a term, specials included.
+TEST(ExactSum, TermsLeaveTheStateOfThePlainLoop) {
+  std::mt19937_64 rng(12);
+  std::vector<double> terms;
+  for (int k = 0; k < 5000; ++k)
+    terms.push_back(std::ldexp(std::uniform_real_distribution<double>(-1, 1)(rng), std::uniform_int_distribution<int>(-400, 200)(rng)));
+  terms[17] = std::ldexp(1.0, -1074), terms[400] = -0.0, terms[1000] = 1e300, terms[3000] = std::numeric_limits<double>::infinity();
+  ExactSum plain, batched;
+  for (double t : terms) plain.add(t);
+  batched.add_terms(terms.data(), terms.size());
+  std::array<std::int64_t, ExactSum::kWords> wp{}, wb{};
+  plain.to_words(wp), batched.to_words(wb);
+  EXPECT_EQ(wp, wb);
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(plain.overflow()), std::bit_cast<std::uint64_t>(batched.overflow()));
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(plain.value()), std::bit_cast<std::uint64_t>(batched.value()));
+}
+
 TEST(ExactSum, AnyOrderAndAnySplitGiveTheSameBits) {
   std::mt19937_64 rng(7);
   std::vector<double> terms;
