@@ -18,7 +18,7 @@ namespace pebbledem::cli {
 namespace {
 std::string study_path, out_dir, beds;
 bool force = false, quiet = false, quick = false;
-std::size_t pebbles = 0;
+std::size_t pebbles = 0, split_from = 4000;
 int threads = 0;
 
 int run_study_command() {
@@ -33,6 +33,7 @@ int run_study_command() {
   // The last beds of an uneven round run split between thread ranks (2 cores: about 1.7x a bed on
   // one, where OpenMP threads on one bed gave 1.0-1.6x on this VM).
   options.run_split = split_study_bed_runner(quiet);
+  options.wide_bed_pebbles = split_from;
   std::stringstream list(beds);
   for (std::string label; std::getline(list, label, ',');)
     if (!label.empty()) options.only_beds.push_back(label);
@@ -63,6 +64,10 @@ const CommandRegistration registration{
        command.add_flag("--force", force, "Write into an existing, non-empty results folder");
        command.add_flag("--quiet,-q", quiet, "No progress on stderr");
        command.add_option("--threads", threads, "Threads (beds run in parallel, one per thread)")->check(CLI::Range(1, 1024));
+       command.add_option("--split-from", split_from,
+                          "Beds of at least this many pebbles take the spare threads of an uneven last round, split "
+                          "between thread ranks (default 4000)")
+           ->check(CLI::Range(std::size_t{1}, std::size_t{50'000'000}));
        return run_study_command;
      },
      "Run the paper's study: pack and compress every bed, Table 1, Fig. 4-5, report.md"}};

@@ -168,7 +168,7 @@ std::vector<StudyBedResult> run_study(const StudyConfig& study, const StudyOptio
   std::iota(packing_order.begin(), packing_order.end(), std::size_t{0});
   // A bed of a few thousand pebbles runs faster on two threads; below that the threads' overhead
   // eats the gain (docs/performance.md).
-  constexpr std::size_t kWideBed = 4000;
+  const std::size_t kWideBed = options.wide_bed_pebbles;
   run_jobs(packing_order, threads, at_once, [&](std::size_t p) { return packing_jobs[p]->config.bed.n_pebbles >= kWideBed; },
            [&](std::size_t p) {
     const Job& job = *packing_jobs[p];

@@ -63,6 +63,9 @@ struct StudyOptions {
   // When set, a bed given more than one thread (the last beds of an uneven round) runs split
   // between that many ranks instead of on OpenMP threads sharing its arrays (docs/scaling.md).
   SplitBedRunner run_split;
+  // Beds of at least this many pebbles take the spare cores of an uneven last round (packing and
+  // cycle); smaller ones gain nothing from a second core (docs/performance.md).
+  std::size_t wide_bed_pebbles = 4000;
 };
 
 struct StudyBedResult {

@@ -106,3 +106,21 @@ TEST_F(BedCli, ReducedPaperStudyGivesSetBSofterThanSetA) {
   EXPECT_NE(table.find("crushed_percent_mean"), std::string::npos);
   EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 3);  // header + 2 beds
 }
+
+TEST_F(BedCli, AStudysSplitBedWritesTheSerialStudysBytes) {
+  // One bed on 2 threads is an uneven round: with --split-from 300 the 300-pebble bed runs split
+  // between 2 thread ranks (the path of the full study's last bed, docs/validation.md case M10).
+  // Its outputs and the study's table must be the one-thread study's bytes.
+  const std::string study = std::string(PEBBLEDEM_SOURCE_DIR) + "/examples/paper/study.toml";
+  const std::string common = "study '" + study + "' --pebbles 300 --beds A.1 --split-from 300 --quiet --out ";
+  const auto one = run_pebbledem(dir, common + path("one") + " --threads 1", 1);
+  ASSERT_EQ(one.status, 0) << one.err;
+  const auto two = run_pebbledem(dir, common + path("two") + " --threads 2", 2);
+  ASSERT_EQ(two.status, 0) << two.err;
+  const auto summary = nlohmann::json::parse(slurp(dir / "two" / "A.1" / "summary.json"));
+  ASSERT_TRUE(summary.contains("thread_ranks")) << "the bed did not run split";
+  EXPECT_EQ(summary["thread_ranks"].get<int>(), 2);
+  EXPECT_FALSE(nlohmann::json::parse(slurp(dir / "one" / "A.1" / "summary.json")).contains("thread_ranks"));
+  for (const char* file : {"A.1/stress_strain.csv", "A.1/contacts_at_peak.csv", "A.1/particles.csv", "table1.csv"})
+    EXPECT_TRUE(slurp(dir / "two" / file) == slurp(dir / "one" / file)) << file << " differs from the one-thread study's";
+}
