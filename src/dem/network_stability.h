@@ -41,6 +41,19 @@ struct NetworkStability {
 // The largest dt with omega^2 dt^2 + 2 c dt < 4 (leapfrog with explicit damping).
 double leapfrog_critical_timestep(double angular_frequency_rad_s, double damping_rate_1_s);
 
+class NetworkStabilityWorkspace;
+
+// Power iteration over the touching pair and wall contacts of the last force evaluation (their
+// overlaps) at the current positions. Each pebble sums its contacts in the gather tables' order
+// (partners by id) and the dot products are exact sums, so the result does not depend on the
+// thread count, the memory order or, with `exchange` (a run split between MPI ranks: collective,
+// one halo exchange of the iterate per iteration), the number of ranks: the time step it sets has
+// the same bits everywhere. Costs about 2 x `iterations` passes over the contacts.
+NetworkStability estimate_network_stability(const ParticleStore& store, const PairContacts& pairs,
+                                            const WallContacts& wall_contacts, const std::vector<PlaneWall>& walls,
+                                            const ForceSettings& settings, int iterations = 25,
+                                            SubdomainExchange* exchange = nullptr, NetworkStabilityWorkspace* workspace = nullptr);
+
 // The buffers of estimate_network_stability, kept between checks: a compression run checks every
 // 1,000 steps, and fresh buffers each time (about 7 MB for the 8,000-pebble bed) cost a fifth of a
 // check in page faults and zeroing.
@@ -58,16 +71,5 @@ class NetworkStabilityWorkspace {
                                                      const std::vector<PlaneWall>&, const ForceSettings&, int, SubdomainExchange*,
                                                      NetworkStabilityWorkspace*);
 };
-
-// Power iteration over the touching pair and wall contacts of the last force evaluation (their
-// overlaps) at the current positions. Each pebble sums its contacts in the gather tables' order
-// (partners by id) and the dot products are exact sums, so the result does not depend on the
-// thread count, the memory order or, with `exchange` (a run split between MPI ranks: collective,
-// one halo exchange of the iterate per iteration), the number of ranks: the time step it sets has
-// the same bits everywhere. Costs about 2 x `iterations` passes over the contacts.
-NetworkStability estimate_network_stability(const ParticleStore& store, const PairContacts& pairs,
-                                            const WallContacts& wall_contacts, const std::vector<PlaneWall>& walls,
-                                            const ForceSettings& settings, int iterations = 25,
-                                            SubdomainExchange* exchange = nullptr, NetworkStabilityWorkspace* workspace = nullptr);
 
 }  // namespace pebbledem::dem
