@@ -235,6 +235,8 @@ void BM_NetworkStability(benchmark::State& state) {
                                                              sim.settings().forces, 25, nullptr, &workspace));
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sim.particles().size()));
   add_scene_counters(state, sim);
+  // What a compression run keeps between checks.
+  state.counters["workspace_B_per_pebble"] = static_cast<double>(workspace.bytes()) / static_cast<double>(sim.particles().size());
 }
 
 }  // namespace

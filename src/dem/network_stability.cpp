@@ -35,9 +35,18 @@ struct LinearContacts {
   std::vector<std::uint32_t> body_i, body_j;
   std::vector<double> nx, ny, nz, arm_i, arm_j, stiffness_n, stiffness_t, damping_n, damping_t;
   std::vector<double> f, nf;
-  void clear() {
-    body_i.clear(), body_j.clear();
-    for (auto* v : {&nx, &ny, &nz, &arm_i, &arm_j, &stiffness_n, &stiffness_t, &damping_n, &damping_t}) v->clear();
+  // Empties the arrays, with room for `count` contacts and an eighth more (the touching contacts
+  // grow from check to check under load): push_back's doubling would keep up to twice that.
+  void clear(std::size_t count) {
+    const std::size_t room = count + count / 8;
+    for (auto* v : {&body_i, &body_j}) {
+      v->clear();
+      if (v->capacity() < count) v->reserve(room);
+    }
+    for (auto* v : {&nx, &ny, &nz, &arm_i, &arm_j, &stiffness_n, &stiffness_t, &damping_n, &damping_t}) {
+      v->clear();
+      if (v->capacity() < count) v->reserve(room);
+    }
   }
   std::size_t size() const { return nx.size(); }
   void push(std::uint32_t i, std::uint32_t j, double x, double y, double z, double ai, double aj, double S_n, double S_t, double g_n,
@@ -65,15 +74,35 @@ NetworkStabilityWorkspace::~NetworkStabilityWorkspace() = default;
 NetworkStabilityWorkspace::NetworkStabilityWorkspace(NetworkStabilityWorkspace&&) noexcept = default;
 NetworkStabilityWorkspace& NetworkStabilityWorkspace::operator=(NetworkStabilityWorkspace&&) noexcept = default;
 
+std::size_t NetworkStabilityWorkspace::bytes() const {
+  const Impl& m = *impl_;
+  std::size_t total = 0;
+  const auto add = [&total](const auto& v) { total += v.capacity() * sizeof(v[0]); };
+  for (const LinearContacts* c : {&m.pairs, &m.walls}) {
+    add(c->body_i), add(c->body_j);
+    for (const auto* v : {&c->nx, &c->ny, &c->nz, &c->arm_i, &c->arm_j, &c->stiffness_n, &c->stiffness_t, &c->damping_n,
+                          &c->damping_t, &c->f, &c->nf})
+      add(*v);
+  }
+  add(m.visit_start), add(m.visit), add(m.packed_of_pair);
+  for (const auto* v : {&m.inv_sqrt_mass, &m.inv_sqrt_inertia, &m.w, &m.y, &m.z}) add(*v);
+  return total;
+}
+
 namespace {
 
 using Work = NetworkStabilityWorkspace::Impl;
 constexpr std::uint32_t kApart = 0xFFFFFFFFu;
+// Buffers up to this size stay between checks (bed A.1: 5.0 MB; beds of up to about 50,000 pebbles).
+constexpr std::size_t kKeepBuffersBelowBytes = std::size_t{32} << 20;
 enum Role : std::uint32_t { as_first = 0, as_second = 1, as_wall = 2 };
 
 void linearise(const ParticleStore& s, const PairContacts& pairs, const WallContacts& wc, const std::vector<PlaneWall>& walls,
                const ForceSettings& settings, Work& out) {
-  out.pairs.clear(), out.walls.clear();
+  std::size_t touching_pairs = 0, touching_walls = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) touching_pairs += pairs.overlap[k] > 0.0;
+  for (std::size_t k = 0; k < wc.size(); ++k) touching_walls += wc.overlap[k] > 0.0;
+  out.pairs.clear(touching_pairs), out.walls.clear(touching_walls);
   out.touching = 0;
   out.packed_of_pair.assign(pairs.size(), kApart);
   const double D = settings.damping_factor;
@@ -121,6 +150,8 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
   const bool pair_tables = pairs.gather_start.size() == n + 1, wall_tables = wc.gather_start.size() == n + 1;
   out.visit_start.assign(n + 1, 0);
   out.visit.clear();
+  if (const std::size_t visits = 2 * out.pairs.size() + out.walls.size(); out.visit.capacity() < visits)
+    out.visit.reserve(visits + visits / 8);
   std::size_t run = 0;  // the first pair of pebble b's run as first
   for (std::size_t b = 0; b < n; ++b) {
     for (std::uint32_t e = pair_tables ? pairs.gather_start[b] : 0; pair_tables && e < pairs.gather_start[b + 1]; ++e) {
@@ -144,6 +175,8 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
 // contact points, and n x f; B_i^T f goes to body i, -B_j^T f to body j (B_rot^T f = -arm (n x f)).
 void contact_loads(LinearContacts& c, const double* z, bool with_second_body, bool use_damping) {
   const std::size_t count = c.size();
+  for (auto* v : {&c.f, &c.nf})
+    if (v->capacity() < 3 * count) v->reserve(3 * (count + count / 8));
   c.f.resize(3 * count), c.nf.resize(3 * count);
   const double* kn_of = use_damping ? c.damping_n.data() : c.stiffness_n.data();
   const double* kt_of = use_damping ? c.damping_t.data() : c.stiffness_t.data();
@@ -245,6 +278,15 @@ NetworkStability estimate_network_stability(const ParticleStore& s, const PairCo
                                             SubdomainExchange* exchange, NetworkStabilityWorkspace* workspace) {
   NetworkStabilityWorkspace local;
   Work& work = workspace ? *workspace->impl_ : *local.impl_;
+  // A large bed's buffers go back after each check: between checks its memory is the engine's
+  // (about 630 bytes a pebble held for a check of a few tens of milliseconds every 1,000 steps),
+  // and their page faults cost a large bed the same share of the check as a small one.
+  struct Release {
+    NetworkStabilityWorkspace* workspace;
+    ~Release() {
+      if (workspace && workspace->bytes() > kKeepBuffersBelowBytes) *workspace->impl_ = Work{};
+    }
+  } release{workspace};
   NetworkStability result;
   linearise(s, pairs, wall_contacts, walls, settings, work);
   const std::uint64_t touching = exchange ? exchange->sum(static_cast<std::uint64_t>(work.touching)) : work.touching;

@@ -63,6 +63,7 @@ class NetworkStabilityWorkspace {
   ~NetworkStabilityWorkspace();
   NetworkStabilityWorkspace(NetworkStabilityWorkspace&&) noexcept;
   NetworkStabilityWorkspace& operator=(NetworkStabilityWorkspace&&) noexcept;
+  std::size_t bytes() const;  // what the buffers hold now (capacities)
   struct Impl;
 
  private:
