@@ -13,34 +13,6 @@
 #include "parallel/state_transfer.h"
 
 namespace pebbledem::cli {
-namespace {
-
-// The study's observer on a split bed: the run's files as ParallelCompressionFiles writes them,
-// and on rank 0 the curve and the contacts at peak (gathered, in the serial run's order) that the
-// study's tables and crush prediction read.
-class SplitStudyObserver : public scenario::CompressionObserver {
- public:
-  SplitStudyObserver(const std::filesystem::path& dir, bool vtu, io::CompressionFiles* files) : files_(dir, vtu, files) {}
-  void on_sample(const scenario::CompressionSample& s) override {
-    files_.on_sample(s);
-    if (parallel::world_rank() == 0 && (s.phase == "loading" || s.phase == "unloading"))
-      curve.emplace_back(s.strain, s.bed.platen_stress_Pa);
-  }
-  void on_peak(const dem::Simulation& sim, const scenario::CompressionSample& s) override {
-    files_.on_peak(sim, s);
-    auto gathered = parallel::gather_contacts(analysis::touching_contacts(sim));
-    if (parallel::world_rank() == 0) contacts = std::move(gathered);
-  }
-  void on_snapshot(const dem::Simulation& sim, std::size_t index) override { files_.on_snapshot(sim, index); }
-  std::vector<std::pair<double, double>> curve;
-  std::vector<analysis::ContactRecord> contacts;
-
- private:
-  parallel::ParallelCompressionFiles files_;
-};
-
-}  // namespace
-
 scenario::SplitBedRunner split_study_bed_runner(bool quiet) {
   return [quiet](const scenario::RunConfig& config, dem::ParticleStore particles, const std::filesystem::path& folder,
                  const std::string& progress_label, nlohmann::json summary, int ranks) {
@@ -59,7 +31,12 @@ scenario::SplitBedRunner split_study_bed_runner(bool quiet) {
       setup.simulation.recompute_forces();
       std::unique_ptr<io::CompressionFiles> files;
       if (root) files = std::make_unique<io::CompressionFiles>(folder, config.output.vtu_snapshots > 0);
-      SplitStudyObserver observer(folder, config.output.vtu_snapshots > 0, files.get());
+      // The run's files as ParallelCompressionFiles writes them; the contacts at peak gathered on
+      // rank 0 in the serial run's order, for the study's tables and crush prediction.
+      parallel::ParallelCompressionFiles split_files(folder, config.output.vtu_snapshots > 0, files.get());
+      scenario::StudyBedObserver observer(split_files, [](const dem::Simulation& sim) {
+        return parallel::gather_contacts(analysis::touching_contacts(sim));
+      });
       scenario::ProgressReporter progress(progress_label, quiet || !root, 5.0);
       const auto result = scenario::run_compression(setup, config, observer, progress);
       dem::SimulationState local;

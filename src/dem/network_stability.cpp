@@ -26,6 +26,13 @@ inline Vec cross(const Vec& a, const Vec& b) { return {a.y * b.z - a.z * b.y, a.
 
 }  // namespace
 
+// Room for `count` values and an eighth more when a vector has less: the touching contacts grow
+// from check to check under load, and push_back's doubling would keep up to twice as many.
+template <class T>
+void reserve_with_headroom(std::vector<T>& v, std::size_t count) {
+  if (v.capacity() < count) v.reserve(count + count / 8);
+}
+
 // The touching contacts, linearised and packed (the lists' candidates that are apart left out):
 // the bodies' entries in the iterate (`z`, 6 values an entry; the first body's owner for pairs,
 // the pebble for walls), the unit normal from the second body to the first, the lever arms to the
@@ -35,18 +42,12 @@ struct LinearContacts {
   std::vector<std::uint32_t> body_i, body_j;
   std::vector<double> nx, ny, nz, arm_i, arm_j, stiffness_n, stiffness_t, damping_n, damping_t;
   std::vector<double> f, nf;
-  // Empties the arrays, with room for `count` contacts and an eighth more (the touching contacts
-  // grow from check to check under load): push_back's doubling would keep up to twice that.
+  // Empties the arrays, with room for `count` contacts (and their loads).
   void clear(std::size_t count) {
-    const std::size_t room = count + count / 8;
-    for (auto* v : {&body_i, &body_j}) {
-      v->clear();
-      if (v->capacity() < count) v->reserve(room);
-    }
-    for (auto* v : {&nx, &ny, &nz, &arm_i, &arm_j, &stiffness_n, &stiffness_t, &damping_n, &damping_t}) {
-      v->clear();
-      if (v->capacity() < count) v->reserve(room);
-    }
+    for (auto* v : {&body_i, &body_j}) v->clear(), reserve_with_headroom(*v, count);
+    for (auto* v : {&nx, &ny, &nz, &arm_i, &arm_j, &stiffness_n, &stiffness_t, &damping_n, &damping_t})
+      v->clear(), reserve_with_headroom(*v, count);
+    for (auto* v : {&f, &nf}) reserve_with_headroom(*v, 3 * count);
   }
   std::size_t size() const { return nx.size(); }
   void push(std::uint32_t i, std::uint32_t j, double x, double y, double z, double ai, double aj, double S_n, double S_t, double g_n,
@@ -147,11 +148,11 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
   // Lists emptied since the last build (pebbles just removed: Simulation::remove_particles) have
   // no gather tables, and no contacts to visit.
   const std::size_t n = s.size();
+  for (LinearContacts* c : {&out.pairs, &out.walls}) c->f.resize(3 * c->size()), c->nf.resize(3 * c->size());
   const bool pair_tables = pairs.gather_start.size() == n + 1, wall_tables = wc.gather_start.size() == n + 1;
   out.visit_start.assign(n + 1, 0);
   out.visit.clear();
-  if (const std::size_t visits = 2 * out.pairs.size() + out.walls.size(); out.visit.capacity() < visits)
-    out.visit.reserve(visits + visits / 8);
+  reserve_with_headroom(out.visit, 2 * out.pairs.size() + out.walls.size());
   std::size_t run = 0;  // the first pair of pebble b's run as first
   for (std::size_t b = 0; b < n; ++b) {
     for (std::uint32_t e = pair_tables ? pairs.gather_start[b] : 0; pair_tables && e < pairs.gather_start[b + 1]; ++e) {
@@ -175,9 +176,6 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
 // contact points, and n x f; B_i^T f goes to body i, -B_j^T f to body j (B_rot^T f = -arm (n x f)).
 void contact_loads(LinearContacts& c, const double* z, bool with_second_body, bool use_damping) {
   const std::size_t count = c.size();
-  for (auto* v : {&c.f, &c.nf})
-    if (v->capacity() < 3 * count) v->reserve(3 * (count + count / 8));
-  c.f.resize(3 * count), c.nf.resize(3 * count);
   const double* kn_of = use_damping ? c.damping_n.data() : c.stiffness_n.data();
   const double* kt_of = use_damping ? c.damping_t.data() : c.stiffness_t.data();
   for (std::size_t k = 0; k < count; ++k) {

@@ -54,25 +54,6 @@ std::string describe_parameters(const RunConfig& c) {
                      c.bed.radius_distribution == RadiusDistribution::gaussian ? "R Gaussian" : "R constant", c.contact.friction);
 }
 
-// Captures the contacts at peak for the crush prediction, and forwards everything to the files.
-class StudyObserver : public CompressionObserver {
- public:
-  explicit StudyObserver(io::CompressionFiles& files) : files_(files) {}
-  void on_sample(const CompressionSample& s) override {
-    files_.on_sample(s);
-    if (s.phase == "loading" || s.phase == "unloading") curve.emplace_back(s.strain, s.bed.platen_stress_Pa);
-  }
-  void on_peak(const dem::Simulation& sim, const CompressionSample& s) override {
-    files_.on_peak(sim, s);
-    contacts = analysis::touching_contacts(sim);
-  }
-  void on_snapshot(const dem::Simulation& sim, std::size_t index) override { files_.on_snapshot(sim, index); }
-  std::vector<analysis::ContactRecord> contacts;
-  std::vector<std::pair<double, double>> curve;
-
- private:
-  io::CompressionFiles& files_;
-};
 
 // Runs job(i) for every i of `order` on `threads` cores: `at_once` jobs side by side with
 // threads / at_once OpenMP threads each, then the last r < at_once jobs side by side with
@@ -129,6 +110,21 @@ double expected_cost(const RunConfig& c) {
 
 }  // namespace
 
+StudyBedObserver::StudyBedObserver(CompressionObserver& files, ContactsAtPeak contacts_at_peak)
+    : files_(files), contacts_at_peak_(std::move(contacts_at_peak)) {}
+
+void StudyBedObserver::on_sample(const CompressionSample& s) {
+  files_.on_sample(s);
+  if (s.phase == "loading" || s.phase == "unloading") curve.emplace_back(s.strain, s.bed.platen_stress_Pa);
+}
+
+void StudyBedObserver::on_peak(const dem::Simulation& sim, const CompressionSample& s) {
+  files_.on_peak(sim, s);
+  contacts = contacts_at_peak_(sim);
+}
+
+void StudyBedObserver::on_snapshot(const dem::Simulation& sim, std::size_t index) { files_.on_snapshot(sim, index); }
+
 std::vector<StudyBedResult> run_study(const StudyConfig& study, const StudyOptions& options, const std::string& out_dir) {
   struct Job {
     const StudyBed* bed;
@@ -168,8 +164,8 @@ std::vector<StudyBedResult> run_study(const StudyConfig& study, const StudyOptio
   std::iota(packing_order.begin(), packing_order.end(), std::size_t{0});
   // A bed of a few thousand pebbles runs faster on two threads; below that the threads' overhead
   // eats the gain (docs/performance.md).
-  const std::size_t kWideBed = options.wide_bed_pebbles;
-  run_jobs(packing_order, threads, at_once, [&](std::size_t p) { return packing_jobs[p]->config.bed.n_pebbles >= kWideBed; },
+  const std::size_t wide_bed = options.wide_bed_pebbles;
+  run_jobs(packing_order, threads, at_once, [&](std::size_t p) { return packing_jobs[p]->config.bed.n_pebbles >= wide_bed; },
            [&](std::size_t p) {
     const Job& job = *packing_jobs[p];
     ProgressReporter progress(fmt::format("pack {}", job.folder), options.quiet, 5.0);
@@ -183,7 +179,7 @@ std::vector<StudyBedResult> run_study(const StudyConfig& study, const StudyOptio
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return expected_cost(jobs[a].config) > expected_cost(jobs[b].config); });
-  run_jobs(order, threads, at_once, [&](std::size_t j) { return jobs[j].config.bed.n_pebbles >= kWideBed; },
+  run_jobs(order, threads, at_once, [&](std::size_t j) { return jobs[j].config.bed.n_pebbles >= wide_bed; },
            [&](std::size_t j) {
     const Job& job = jobs[j];
     const RunConfig& c = job.config;
@@ -217,7 +213,7 @@ std::vector<StudyBedResult> run_study(const StudyConfig& study, const StudyOptio
     } else {
       auto setup = make_compression(c, std::move(particles));
       io::CompressionFiles files(folder, c.output.vtu_snapshots > 0);
-      StudyObserver observer(files);
+      StudyBedObserver observer(files, [](const dem::Simulation& sim) { return analysis::touching_contacts(sim); });
       ProgressReporter progress(progress_label, options.quiet, 5.0);
       cycle.result = run_compression(setup, c, observer, progress);
       files.finish(setup.simulation, cycle.result, summary);

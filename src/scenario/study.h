@@ -48,6 +48,24 @@ struct StudyBedCycle {
   std::vector<std::pair<double, double>> curve;
   std::vector<analysis::ContactRecord> contacts;
 };
+// A study bed's observer: forwards everything to the run's files (`files`) and keeps the curve and
+// the contacts at peak that StudyBedCycle holds, the latter from `contacts_at_peak` (the bed's
+// touching contacts; on a split bed, those gathered on rank 0).
+class StudyBedObserver : public CompressionObserver {
+ public:
+  using ContactsAtPeak = std::function<std::vector<analysis::ContactRecord>(const dem::Simulation&)>;
+  StudyBedObserver(CompressionObserver& files, ContactsAtPeak contacts_at_peak);
+  void on_sample(const CompressionSample& s) override;
+  void on_peak(const dem::Simulation& sim, const CompressionSample& s) override;
+  void on_snapshot(const dem::Simulation& sim, std::size_t index) override;
+  std::vector<std::pair<double, double>> curve;
+  std::vector<analysis::ContactRecord> contacts;
+
+ private:
+  CompressionObserver& files_;
+  ContactsAtPeak contacts_at_peak_;
+};
+
 // Runs a bed's cycle from `particles` split between `ranks` ranks, with the outputs of a serial
 // run written into `folder` (`summary` completed and written by its CompressionFiles::finish) and
 // the serial run's bits. The CLI gives it (thread ranks; scenario knows no ranks).
