@@ -17,6 +17,14 @@ option(PEBBLEDEM_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; scripts
 # MPI domain decomposition (docs/scaling.md): `mpirun -np N pebbledem run ...`. Off: no MPI code is
 # compiled (src/parallel/ builds its serial stubs) and the binary runs serially as always.
 option(PEBBLEDEM_MPI "Build with MPI domain decomposition (needs libopenmpi-dev)" OFF)
+# Precompiled headers for the heavy header-only libraries (CLI11, nlohmann json, fmt, GoogleTest):
+# they were most of the compile time of a clean build, which CI pays three times (docs/reliability.md).
+option(PEBBLEDEM_PCH "Precompile the common third-party headers" ON)
+# Unity builds of the command line and the test executables (each folder's files in one translation
+# unit): a third of the compile time of theirs. The library is left to CMAKE_UNITY_BUILD (on in the
+# sanitizer and fuzz builds of CI, off by default so that the engine's code generation is the
+# measured one of docs/performance.md).
+option(PEBBLEDEM_UNITY "Unity-build the command line and the tests" ON)
 
 set(PEBBLEDEM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 # Floating point (docs/performance.md): no fused multiply-adds, so that results are the same with
@@ -62,6 +70,10 @@ add_library(pebbledem_lib STATIC ${PEBBLEDEM_LIB_SOURCES})
 target_include_directories(pebbledem_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(pebbledem_lib PRIVATE ${PEBBLEDEM_WARNINGS})
 target_compile_definitions(pebbledem_lib PUBLIC PEBBLEDEM_VERSION="${PROJECT_VERSION}")
+if(PEBBLEDEM_PCH)
+  target_precompile_headers(pebbledem_lib PRIVATE <fmt/format.h> <nlohmann/json.hpp> <vector> <string>
+                            <algorithm> <cmath> <filesystem>)
+endif()
 target_link_libraries(pebbledem_lib PUBLIC OpenMP::OpenMP_CXX Threads::Threads fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
 if(PEBBLEDEM_MPI)
   target_link_libraries(pebbledem_lib PUBLIC MPI::MPI_CXX)
@@ -73,6 +85,13 @@ file(GLOB PEBBLEDEM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.
 add_executable(pebbledem ${PEBBLEDEM_CLI_SOURCES})
 target_compile_options(pebbledem PRIVATE ${PEBBLEDEM_WARNINGS})
 target_link_libraries(pebbledem PRIVATE pebbledem_lib CLI11::CLI11)
+if(PEBBLEDEM_UNITY)
+  set_target_properties(pebbledem PROPERTIES UNITY_BUILD ON)
+endif()
+if(PEBBLEDEM_PCH)
+  target_precompile_headers(pebbledem PRIVATE <CLI/CLI.hpp> <fmt/format.h> <nlohmann/json.hpp>
+                            <iostream> <filesystem> <string> <vector>)
+endif()
 
 if(PEBBLEDEM_BUILD_TESTS)
   enable_testing()

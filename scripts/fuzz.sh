@@ -23,7 +23,7 @@ fi
 
 jobs="${FUZZ_BUILD_JOBS:-2}"
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
-      -DPEBBLEDEM_FUZZ=ON -DPEBBLEDEM_BUILD_TESTS=OFF -DPEBBLEDEM_BUILD_BENCH=OFF >/dev/null
+      -DPEBBLEDEM_FUZZ=ON -DPEBBLEDEM_BUILD_TESTS=OFF -DPEBBLEDEM_BUILD_BENCH=OFF -DCMAKE_UNITY_BUILD=ON >/dev/null
 targets=("$@")
 if ((${#targets[@]} == 0)); then
   for f in fuzz/fuzz_*.cpp; do targets+=("$(basename "$f" .cpp)"); done

@@ -16,7 +16,7 @@ cd "$(dirname "$0")/.."
 # Needs the packages of scripts/setup.sh (.ci/run runs scripts/run_tests.sh, which installs them, first).
 jobs="${SANITIZE_BUILD_JOBS:-$(nproc)}"
 cmake -S . -B build-asan-rel -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" \
-      -DPEBBLEDEM_SANITIZE=ON -DPEBBLEDEM_BUILD_BENCH=OFF >/dev/null
+      -DPEBBLEDEM_SANITIZE=ON -DPEBBLEDEM_BUILD_BENCH=OFF -DCMAKE_UNITY_BUILD=ON >/dev/null
 cmake --build build-asan-rel -j "$jobs"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

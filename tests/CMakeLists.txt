@@ -5,6 +5,24 @@ include(GoogleTest)
 set(PEBBLEDEM_CRUSH_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data/crush-tests" CACHE PATH
     "Real Zwick crush-test exports; tests that need them skip when the folder is absent")
 file(GLOB PEBBLEDEM_TEST_FOLDERS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+# Each test executable is a unity build (PEBBLEDEM_UNITY; every test file keeps its helpers in a
+# namespace of its own), with GoogleTest's header precompiled once for the folder executables
+# (they share their flags) and once for each split-run one (PEBBLEDEM_PCH, ../CMakeLists.txt).
+set(PEBBLEDEM_TEST_PCH <gtest/gtest.h> <fmt/format.h> <cmath> <filesystem> <fstream> <string> <vector>)
+set(PEBBLEDEM_TEST_PCH_OWNER "")
+function(pebbledem_test_build_speedups target)
+  if(PEBBLEDEM_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON)
+  endif()
+  if(NOT PEBBLEDEM_PCH)
+    return()
+  endif()
+  if(ARGN)
+    target_precompile_headers(${target} REUSE_FROM ${ARGN})
+  else()
+    target_precompile_headers(${target} PRIVATE ${PEBBLEDEM_TEST_PCH})
+  endif()
+endfunction()
 foreach(folder ${PEBBLEDEM_TEST_FOLDERS})
   # tests/mpi/ and tests/mpi_cli/ are built below: on thread ranks in every build, under mpirun
   # (their own main; mpirun started by the test) in an MPI build.
@@ -20,6 +38,10 @@ foreach(folder ${PEBBLEDEM_TEST_FOLDERS})
         PEBBLEDEM_BINARY="$<TARGET_FILE:pebbledem>"
         PEBBLEDEM_CRUSH_DATA_DIR="${PEBBLEDEM_CRUSH_DATA_DIR}")
       add_dependencies(test_${name} pebbledem)
+      pebbledem_test_build_speedups(test_${name} ${PEBBLEDEM_TEST_PCH_OWNER})
+      if(NOT PEBBLEDEM_TEST_PCH_OWNER)
+        set(PEBBLEDEM_TEST_PCH_OWNER test_${name})
+      endif()
       gtest_discover_tests(test_${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60
                            PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
     endif()
@@ -36,6 +58,7 @@ add_executable(test_thread_ranks ${split_test_sources} ${CMAKE_CURRENT_SOURCE_DI
 target_compile_options(test_thread_ranks PRIVATE ${PEBBLEDEM_WARNINGS})
 target_link_libraries(test_thread_ranks PRIVATE pebbledem_lib GTest::gtest)
 target_compile_definitions(test_thread_ranks PRIVATE PEBBLEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+pebbledem_test_build_speedups(test_thread_ranks)
 # "Suite.Name" of every TEST, TEST_F or RANKS_TEST line of `sources` (one CTest entry each).
 function(pebbledem_test_names out)
   set(names)
@@ -64,6 +87,7 @@ if(PEBBLEDEM_MPI)
   file(GLOB mpi_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_*.cpp)
   list(APPEND mpi_sources ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_main.cpp)
   add_executable(test_mpi ${mpi_sources})
+  pebbledem_test_build_speedups(test_mpi)
   target_compile_options(test_mpi PRIVATE ${PEBBLEDEM_WARNINGS})
   target_link_libraries(test_mpi PRIVATE pebbledem_lib GTest::gtest)
   target_compile_definitions(test_mpi PRIVATE
@@ -104,6 +128,7 @@ target_compile_definitions(test_ranks_cli PRIVATE
   PEBBLEDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   PEBBLEDEM_BINARY="$<TARGET_FILE:pebbledem>")
 add_dependencies(test_ranks_cli pebbledem)
+pebbledem_test_build_speedups(test_ranks_cli)
 gtest_discover_tests(test_ranks_cli TEST_PREFIX "ranks." DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS ranks PROCESSORS 2 ENVIRONMENT "OMP_NUM_THREADS=1")
 if(PEBBLEDEM_MPI)
@@ -116,6 +141,7 @@ if(PEBBLEDEM_MPI)
     PEBBLEDEM_BINARY="$<TARGET_FILE:pebbledem>"
     PEBBLEDEM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(test_mpi_cli pebbledem)
+  pebbledem_test_build_speedups(test_mpi_cli)
   gtest_discover_tests(test_mpi_cli TEST_PREFIX "mpi." DISCOVERY_TIMEOUT 60
                        PROPERTIES LABELS mpi PROCESSORS 2 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
 endif()

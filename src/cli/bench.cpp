@@ -62,7 +62,7 @@ struct BenchOptions {
   double preload_hold_s = 2e-4;
   bool quiet = false;
 };
-BenchOptions options;
+BenchOptions bench_options;
 
 std::vector<int> parse_int_list(const std::string& text, const char* what) {
   std::vector<int> values;
@@ -113,19 +113,19 @@ std::filesystem::path cached_packing(const scenario::RunConfig& config) {
     }
   }
   const std::uint64_t key = io::fnv1a(key_text, kBenchHashSeed);
-  const std::filesystem::path dir = std::filesystem::path(options.cache_dir) / fmt::format("pack-{:016x}", key);
+  const std::filesystem::path dir = std::filesystem::path(bench_options.cache_dir) / fmt::format("pack-{:016x}", key);
   const std::filesystem::path csv = dir / "packing.csv";
   if (std::filesystem::exists(csv)) {
-    if (!options.quiet) std::cerr << "bench: cached packing " << csv.string() << "\n";
+    if (!bench_options.quiet) std::cerr << "bench: cached packing " << csv.string() << "\n";
     return csv;
   }
   std::filesystem::create_directories(dir);
-  if (!options.quiet) std::cerr << "bench: no cached packing for this config; packing into " << dir.string() << " (minutes)\n";
-  scenario::ProgressReporter progress("pack", options.quiet);
+  if (!bench_options.quiet) std::cerr << "bench: no cached packing for this config; packing into " << dir.string() << " (minutes)\n";
+  scenario::ProgressReporter progress("pack", bench_options.quiet);
   const auto packed = scenario::pack_bed(config, progress);
   io::write_packing_csv(csv, packed.particles);
   io::write_file_atomically(dir / "config.txt", key_text);
-  if (!options.quiet)
+  if (!bench_options.quiet)
     std::cerr << fmt::format("bench: packed {} pebbles in {:.1f} s, bed height {:.4g} mm\n", packed.particles.size(),
                              packed.wall_time_s, packed.bed_height_m * 1e3);
   return csv;
@@ -144,37 +144,37 @@ struct StartState {
 struct NullObserver : scenario::CompressionObserver {};
 
 StartState cached_preload(const scenario::RunConfig& config, const std::filesystem::path& packing_csv) {
-  if (options.preload_Pa <= 0) return {packing_csv, 0.0};
+  if (bench_options.preload_Pa <= 0) return {packing_csv, 0.0};
   const std::filesystem::path dir = packing_csv.parent_path();
-  const std::string stem = fmt::format("preload-{:.0f}Pa-{}", options.preload_Pa, packing_csv.stem().string());
+  const std::string stem = fmt::format("preload-{:.0f}Pa-{}", bench_options.preload_Pa, packing_csv.stem().string());
   const std::filesystem::path csv = dir / (stem + ".csv"), meta = dir / (stem + ".txt");
   if (std::filesystem::exists(csv) && std::filesystem::exists(meta)) {
     std::ifstream in(meta);
     StartState st{csv, 0.0};
     in >> st.platen_z_m;
     if (in && st.platen_z_m > 0) {
-      if (!options.quiet) std::cerr << "bench: cached bed under load " << csv.string() << "\n";
+      if (!bench_options.quiet) std::cerr << "bench: cached bed under load " << csv.string() << "\n";
       return st;
     }
   }
-  if (!options.quiet)
-    std::cerr << fmt::format("bench: compressing the bed to {:.3g} MPa once (cached in {}; minutes)\n", options.preload_Pa / 1e6,
+  if (!bench_options.quiet)
+    std::cerr << fmt::format("bench: compressing the bed to {:.3g} MPa once (cached in {}; minutes)\n", bench_options.preload_Pa / 1e6,
                              csv.string());
   scenario::RunConfig c = config;
   c.load.mode = scenario::LoadMode::servo;
-  c.load.servo_stress_Pa = options.preload_Pa;
-  c.load.hold_time_s = options.preload_hold_s;
+  c.load.servo_stress_Pa = bench_options.preload_Pa;
+  c.load.hold_time_s = bench_options.preload_hold_s;
   c.output.vtu_snapshots = 0;
   auto setup = scenario::make_compression(c, load_packing(packing_csv, c));
   NullObserver observer;
-  scenario::ProgressReporter progress("preload", options.quiet);
+  scenario::ProgressReporter progress("preload", bench_options.quiet);
   const auto result = scenario::run_compression(setup, c, observer, progress);
   const auto& sim = setup.simulation;
   const double z = scenario::platen_z(sim.walls()[static_cast<std::size_t>(setup.frame.platen)]);
   io::write_packing_csv(csv, sim.particles());
   io::write_file_atomically(meta, fmt::format("{:.17g}\n# platen z [m] after {} steps to {:.6g} Pa and a hold of {:.3g} s\n", z,
-                                              result.steps, options.preload_Pa, options.preload_hold_s));
-  if (!options.quiet) std::cerr << fmt::format("bench: preloaded in {} steps, {:.1f} s\n", result.steps, result.wall_time_s);
+                                              result.steps, bench_options.preload_Pa, bench_options.preload_hold_s));
+  if (!bench_options.quiet) std::cerr << fmt::format("bench: preloaded in {} steps, {:.1f} s\n", result.steps, result.wall_time_s);
   return {csv, z};
 }
 
@@ -224,9 +224,9 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
   if (trace) *trace << "step,time_s,platen_z_m,travel_m,platen_stress_Pa,bottom_stress_Pa\n";
   write_trace(0);
   std::uint64_t k = 0;
-  for (; k < options.warmup; ++k) {
+  for (; k < bench_options.warmup; ++k) {
     sim.step();
-    if (trace && (k + 1) % options.trace_every == 0) write_trace(k + 1);
+    if (trace && (k + 1) % bench_options.trace_every == 0) write_trace(k + 1);
   }
   const dem::PhaseTimes before = sim.phase_times();
   const std::uint64_t rebuilds_before = sim.rebuild_count();
@@ -234,16 +234,16 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
   volatile double sink = 0;
   const double start = omp_get_wtime();
   const double cpu_start = process_cpu_s();
-  for (std::uint64_t m = 0; m < options.steps; ++m, ++k) {
+  for (std::uint64_t m = 0; m < bench_options.steps; ++m, ++k) {
     sim.step();
-    if ((m + 1) % options.sample_every == 0) {
+    if ((m + 1) % bench_options.sample_every == 0) {
       // The output phase of a run: one stress-strain row (Love-Weber stress, contact statistics).
       const double t0 = omp_get_wtime();
       const auto sample = analysis::sample_bed(sim, frame);
       sink = sink + sample.stress_Pa[2];
       output_s += omp_get_wtime() - t0;
     }
-    if (trace && (k + 1) % options.trace_every == 0) write_trace(k + 1);
+    if (trace && (k + 1) % bench_options.trace_every == 0) write_trace(k + 1);
   }
   RunResult r;
   r.threads = threads;
@@ -258,7 +258,7 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
   r.integration_s = after.integration_s - before.integration_s;
   r.output_s = output_s;
   r.rebuilds = sim.rebuild_count() - rebuilds_before;
-  r.particle_steps_per_s = static_cast<double>(options.steps) * static_cast<double>(pebbles) / r.wall_s;
+  r.particle_steps_per_s = static_cast<double>(bench_options.steps) * static_cast<double>(pebbles) / r.wall_s;
   r.pair_candidates = sim.pair_contacts().size();
   for (std::size_t c = 0; c < sim.pair_contacts().size(); ++c) r.touching_pairs += sim.pair_contacts().normal_force[c] != 0.0;
   r.wall_candidates = sim.wall_contacts().size();
@@ -296,21 +296,21 @@ double median(std::vector<double> v) {
 }
 
 int bench_command() {
-  scenario::RunConfig config = options.config_path.empty() ? scenario::RunConfig{} : io::read_config(options.config_path);
+  scenario::RunConfig config = bench_options.config_path.empty() ? scenario::RunConfig{} : io::read_config(bench_options.config_path);
   if (config.source.empty()) config.source = "defaults (bed A.1)";
-  const auto thread_list = parse_int_list(options.threads, "--threads");
-  const auto rank_list = options.ranks.empty() ? std::vector<int>{} : parse_int_list(options.ranks, "--ranks");
+  const auto thread_list = parse_int_list(bench_options.threads, "--threads");
+  const auto rank_list = bench_options.ranks.empty() ? std::vector<int>{} : parse_int_list(bench_options.ranks, "--ranks");
   // The rows: thread counts, then thread-rank counts (ranks[t] > 1).
   std::vector<int> row_threads = thread_list, row_ranks(thread_list.size(), 1);
   for (int r : rank_list) row_threads.push_back(1), row_ranks.push_back(r);
-  const auto tile = parse_int_list(options.tile, "--tile");
+  const auto tile = parse_int_list(bench_options.tile, "--tile");
   if (tile.size() != 2) throw InputError("--tile: expected NX,NY");
-  if (options.repeats < 1) throw InputError("--repeats: expected >= 1");
-  if (options.sample_every < 1 || options.trace_every < 1) throw InputError("--sample-every/--trace-every: expected >= 1");
+  if (bench_options.repeats < 1) throw InputError("--repeats: expected >= 1");
+  if (bench_options.sample_every < 1 || bench_options.trace_every < 1) throw InputError("--sample-every/--trace-every: expected >= 1");
 
   const double rss_start = current_rss_bytes();
-  const std::filesystem::path packing_file = options.packing_path.empty() ? cached_packing(config)
-                                                                          : std::filesystem::path(options.packing_path);
+  const std::filesystem::path packing_file = bench_options.packing_path.empty() ? cached_packing(config)
+                                                                          : std::filesystem::path(bench_options.packing_path);
   const StartState start_state = cached_preload(config, packing_file);
   // Every run gets the start state read and tiled afresh rather than a copy of a kept one, so that
   // the process's peak memory is one run's (what the engine needs), not a run's plus the bench's
@@ -330,17 +330,17 @@ int bench_command() {
   std::cout << fmt::format("pebbledem bench: {} pebbles ({} x {} tiles of {}), box {:.4g} x {:.4g} mm, {} steps after {} warm-up, "
                            "{} repeats, platen {:.4g} mm/s, a stress row every {} steps\n",
                            packing.size(), tile[0], tile[1], start_state.csv.string(), 2e3 * config.bed.half_width_x_m,
-                           2e3 * config.bed.half_width_y_m, options.steps, options.warmup, options.repeats,
-                           config.load.platen_velocity_m_s * 1e3, options.sample_every);
+                           2e3 * config.bed.half_width_y_m, bench_options.steps, bench_options.warmup, bench_options.repeats,
+                           config.load.platen_velocity_m_s * 1e3, bench_options.sample_every);
 
   std::ofstream trace_stream;
-  if (!options.trace_path.empty()) {
-    trace_stream.open(options.trace_path);
-    if (!trace_stream) throw InputError("cannot write " + options.trace_path);
+  if (!bench_options.trace_path.empty()) {
+    trace_stream.open(bench_options.trace_path);
+    if (!trace_stream) throw InputError("cannot write " + bench_options.trace_path);
   }
   // Interleave thread counts across repeats so that a change of machine load hits all of them.
   std::vector<std::vector<RunResult>> results(row_threads.size());
-  for (int rep = 0; rep < options.repeats; ++rep)
+  for (int rep = 0; rep < bench_options.repeats; ++rep)
     for (std::size_t t = 0; t < row_threads.size(); ++t) {
       std::ofstream* trace = rep == 0 && t == 0 && trace_stream.is_open() ? &trace_stream : nullptr;
       const bool first = rep == 0 && t == 0;
@@ -348,7 +348,7 @@ int bench_command() {
                                             : run_once(config, first ? std::move(packing) : make_start(), start_state.platen_z_m,
                                                        row_threads[t], trace));
       const auto& r = results[t].back();
-      if (!options.quiet)
+      if (!bench_options.quiet)
         std::cerr << fmt::format("bench: repeat {} {}: {:.3f} s, {:.4g} M particle-steps/s\n", rep + 1, row_label(r), r.wall_s,
                                  r.particle_steps_per_s / 1e6);
     }
@@ -361,7 +361,7 @@ int bench_command() {
   j["tile"] = tile;
   j["packing"] = packing_file.string();
   j["start_state"] = start_state.csv.string();
-  j["preload_Pa"] = options.preload_Pa;
+  j["preload_Pa"] = bench_options.preload_Pa;
   j["platen_start_z_m"] = start_state.platen_z_m;
   // What an equivalent deck for another code needs (bench/vs_liggghts.sh).
   j["half_width_x_m"] = config.bed.half_width_x_m;
@@ -376,9 +376,9 @@ int bench_command() {
   j["rolling_friction"] = config.contact.rolling_friction;
   j["wall_E_Pa"] = config.walls.E_Pa;
   j["wall_poisson_ratio"] = config.walls.poisson_ratio;
-  j["steps"] = options.steps;
-  j["warmup"] = options.warmup;
-  j["repeats"] = options.repeats;
+  j["steps"] = bench_options.steps;
+  j["warmup"] = bench_options.warmup;
+  j["repeats"] = bench_options.repeats;
   j["timestep_s"] = timestep;
   j["platen_velocity_m_s"] = config.load.platen_velocity_m_s;
   j["peak_rss_bytes"] = rss_peak;
@@ -397,7 +397,7 @@ int bench_command() {
     std::vector<double> rate, wall, nb, fo, in, ou, cpu_rate;
     for (const auto& r : rs) {
       rate.push_back(r.particle_steps_per_s), wall.push_back(r.wall_s);
-      cpu_rate.push_back(static_cast<double>(options.steps) * n / r.cpu_s);
+      cpu_rate.push_back(static_cast<double>(bench_options.steps) * n / r.cpu_s);
       nb.push_back(r.neighbor_s / r.wall_s), fo.push_back(r.forces_s / r.wall_s);
       in.push_back(r.integration_s / r.wall_s), ou.push_back(r.output_s / r.wall_s);
       if (r.checksum != results[0][0].checksum) deterministic = false;
@@ -445,35 +445,35 @@ int bench_command() {
                            rss_peak / 1e6, rss_peak / n, (rss_peak - rss_start) / n, rss_start / 1e6, any.engine_bytes / n);
   std::cout << "final state bitwise identical for every thread count" << (rank_list.empty() ? "" : ", rank count") << " and repeat: "
             << (deterministic ? "yes" : "NO") << "\n";
-  if (!options.json_path.empty()) io::write_file_atomically(options.json_path, j.dump(2) + "\n");
+  if (!bench_options.json_path.empty()) io::write_file_atomically(bench_options.json_path, j.dump(2) + "\n");
   return deterministic ? 0 : 5;
 }
 
-const CommandRegistration registration{
+const CommandRegistration bench_registration{
     {"bench", 90,
      [](CLI::App& command) -> std::function<int()> {
-       command.add_option("config", options.config_path, "Run configuration (TOML); default: the paper's bed A.1")
+       command.add_option("config", bench_options.config_path, "Run configuration (TOML); default: the paper's bed A.1")
            ->check(CLI::ExistingFile);
-       command.add_option("--packing", options.packing_path, "Packing CSV to start from (default: the cached packing of the config)")
+       command.add_option("--packing", bench_options.packing_path, "Packing CSV to start from (default: the cached packing of the config)")
            ->check(CLI::ExistingFile);
-       command.add_option("--cache", options.cache_dir, "Folder that keeps packings between runs")->capture_default_str();
-       command.add_option("--steps", options.steps, "Timed compression steps per run")->capture_default_str();
-       command.add_option("--warmup", options.warmup, "Untimed steps before them")->capture_default_str();
-       command.add_option("--repeats", options.repeats, "Runs per thread count (the median is reported)")->capture_default_str();
-       command.add_option("--threads", options.threads, "Comma-separated thread counts")->capture_default_str();
-       command.add_option("--ranks", options.ranks,
+       command.add_option("--cache", bench_options.cache_dir, "Folder that keeps packings between runs")->capture_default_str();
+       command.add_option("--steps", bench_options.steps, "Timed compression steps per run")->capture_default_str();
+       command.add_option("--warmup", bench_options.warmup, "Untimed steps before them")->capture_default_str();
+       command.add_option("--repeats", bench_options.repeats, "Runs per thread count (the median is reported)")->capture_default_str();
+       command.add_option("--threads", bench_options.threads, "Comma-separated thread counts")->capture_default_str();
+       command.add_option("--ranks", bench_options.ranks,
                           "Also comma-separated thread-rank counts (the bed split as `run --ranks N` splits it, one thread a rank)");
-       command.add_option("--tile", options.tile, "Repeat the packing NX,NY times in x and y (scaling)")->capture_default_str();
-       command.add_option("--preload-Pa", options.preload_Pa,
+       command.add_option("--tile", bench_options.tile, "Repeat the packing NX,NY times in x and y (scaling)")->capture_default_str();
+       command.add_option("--preload-Pa", bench_options.preload_Pa,
                           "Start from the bed compressed to this platen stress (cached; 0: the settled packing)")
            ->capture_default_str();
-       command.add_option("--preload-hold", options.preload_hold_s, "Hold at the preload stress [s] before saving")
+       command.add_option("--preload-hold", bench_options.preload_hold_s, "Hold at the preload stress [s] before saving")
            ->capture_default_str();
-       command.add_option("--sample-every", options.sample_every, "Steps between stress rows (the output phase)")->capture_default_str();
-       command.add_option("--trace", options.trace_path, "CSV of platen travel and stress (first run)");
-       command.add_option("--trace-every", options.trace_every, "Steps between trace rows")->capture_default_str();
-       command.add_option("--json", options.json_path, "Write the results as JSON");
-       command.add_flag("--quiet,-q", options.quiet, "No progress on stderr");
+       command.add_option("--sample-every", bench_options.sample_every, "Steps between stress rows (the output phase)")->capture_default_str();
+       command.add_option("--trace", bench_options.trace_path, "CSV of platen travel and stress (first run)");
+       command.add_option("--trace-every", bench_options.trace_every, "Steps between trace rows")->capture_default_str();
+       command.add_option("--json", bench_options.json_path, "Write the results as JSON");
+       command.add_flag("--quiet,-q", bench_options.quiet, "No progress on stderr");
        return bench_command;
      },
      "Benchmark the engine on the paper's bed: particle-steps/s, phase shares, memory, 1 vs 2 threads (or thread ranks)"}};

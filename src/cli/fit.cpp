@@ -146,7 +146,7 @@ int run_fit(const FitOptions& options) {
   return 0;
 }
 
-const CommandRegistration registration{
+const CommandRegistration fit_registration{
     {"fit", 10,
      [](CLI::App& command) -> std::function<int()> {
        auto options = std::make_shared<FitOptions>();

@@ -68,11 +68,11 @@ void write_packing_outputs(const std::filesystem::path& dir, const scenario::Pac
 }
 
 namespace {
-CommonRunOptions options;
-std::string resume_dir;
-std::uint64_t checkpoint_every_steps = 0;
+CommonRunOptions pack_options;
+std::string pack_resume_dir;
+std::uint64_t pack_checkpoint_every_steps = 0;
 
-bool root() { return parallel::world_rank() == 0; }
+bool is_root_rank() { return parallel::world_rank() == 0; }
 
 // Checkpoints of a packing: every [output] checkpoint_interval_s of wall time (and every
 // --checkpoint-every-steps steps), and on SIGINT or SIGTERM, which then stops it. Split, every rank
@@ -91,7 +91,7 @@ struct PackCheckpoints {
     dem::SimulationState local;
     sim.save_state(local);
     dem::SimulationState whole = split ? parallel::gather_state(local) : std::move(local);
-    if (!root()) return;
+    if (!is_root_rank()) return;
     io::Checkpoint c;
     c.config_hash = io::config_hash(*config);
     c.config_text = io::describe_config(*config);
@@ -115,10 +115,10 @@ struct PackCheckpoints {
         interrupted_by = sig;
         return true;
       }
-      const bool due = interval > 0 && root() && omp_get_wtime() >= next_by_clock;
+      const bool due = interval > 0 && is_root_rank() && omp_get_wtime() >= next_by_clock;
       by_clock = split ? parallel::all_max(due ? 1.0 : 0.0) > 0 : due;
     }
-    const bool by_steps = checkpoint_every_steps > 0 && steps_since_save >= checkpoint_every_steps;
+    const bool by_steps = pack_checkpoint_every_steps > 0 && steps_since_save >= pack_checkpoint_every_steps;
     if (by_clock || by_steps) {
       save(sim, progress);
       next_by_clock = omp_get_wtime() + config->output.checkpoint_interval_s;
@@ -130,13 +130,13 @@ struct PackCheckpoints {
 
 int pack_command() {
   // Split between thread ranks (--ranks N): every rank packs its sub-domain, as under mpirun.
-  if (options.ranks > 1 && !parallel::in_thread_ranks()) return run_on_ranks(options.ranks, pack_command);
-  const bool resuming = !resume_dir.empty();
-  if (!resuming && (options.config_path.empty() || options.out_dir.empty()))
+  if (pack_options.ranks > 1 && !parallel::in_thread_ranks()) return run_on_ranks(pack_options.ranks, pack_command);
+  const bool resuming = !pack_resume_dir.empty();
+  if (!resuming && (pack_options.config_path.empty() || pack_options.out_dir.empty()))
     throw InputError("pack: give a CONFIG and --out DIR (or --resume DIR to continue a packing)");
-  if (resuming && !options.out_dir.empty() && std::filesystem::path(options.out_dir) != std::filesystem::path(resume_dir))
+  if (resuming && !pack_options.out_dir.empty() && std::filesystem::path(pack_options.out_dir) != std::filesystem::path(pack_resume_dir))
     throw InputError("pack --resume writes into the folder it resumes; leave out --out");
-  const std::filesystem::path dir = resuming ? std::filesystem::path(resume_dir) : std::filesystem::path(options.out_dir);
+  const std::filesystem::path dir = resuming ? std::filesystem::path(pack_resume_dir) : std::filesystem::path(pack_options.out_dir);
   const std::filesystem::path path = dir / io::kCheckpointName;
   // Under mpirun every rank packs its sub-domain; rank 0 writes the outputs.
   const bool split = parallel::world_size() > 1;
@@ -146,7 +146,7 @@ int pack_command() {
   if (resuming) {
     // Every rank reads the checkpoint: the same checks, the same verdict, the whole bed on each.
     io::Checkpoint checkpoint = io::read_checkpoint(path);
-    config = resumed_config(checkpoint, options.config_path, path.string(), true);
+    config = resumed_config(checkpoint, pack_options.config_path, path.string(), true);
     summary = nlohmann::json::parse(checkpoint.summary_json, nullptr, false);
     if (!summary.is_object()) throw InputError(path.string() + ": its summary is not a JSON object");
     summary["resumed_at_steps"].push_back(checkpoint.simulation.steps);
@@ -157,16 +157,16 @@ int pack_command() {
       for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
         if (entry.path().filename().string().find(".tmp.") != std::string::npos) std::filesystem::remove(entry.path(), ec);
     });
-    if (root())
+    if (is_root_rank())
       std::cout << fmt::format("resuming the packing in {} at step {} ({}, step {} of it)\n", dir.string(),
                                control.resume_state->steps,
                                control.resume.phase == 0 ? "compaction" : control.resume.phase == 1 ? "relaxation under the lid" : "settling",
                                control.resume.k);
   } else {
-    config = io::read_config(options.config_path);
-    parallel::on_root_then_share([&] { io::prepare_output_dir(options.out_dir, options.force); });
+    config = io::read_config(pack_options.config_path);
+    parallel::on_root_then_share([&] { io::prepare_output_dir(pack_options.out_dir, pack_options.force); });
   }
-  const int threads = apply_threads(options);
+  const int threads = apply_threads(pack_options);
   if (!resuming) summary = provenance(config, threads);
   summary["threads"] = threads;
   PackCheckpoints checkpoints;
@@ -179,7 +179,7 @@ int pack_command() {
     return checkpoints.after_step(sim, progress);
   };
 
-  scenario::ProgressReporter progress("pack", options.quiet || !root());
+  scenario::ProgressReporter progress("pack", pack_options.quiet || !is_root_rank());
   const scenario::PackSplit split_packing = split ? pack_split(config) : scenario::PackSplit{};
   const auto packed = [&] {
     const StopSignalScope signals;
@@ -188,12 +188,12 @@ int pack_command() {
   }();
   if (packed.stopped) {
     const int sig = checkpoints.interrupted_by;
-    if (root())
+    if (is_root_rank())
       std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: pebbledem pack --resume {}\n",
                                sig == SIGINT ? "SIGINT" : "SIGTERM", packed.steps, path.string(), dir.string());
     return 128 + sig;
   }
-  if (!root()) return packed.settled ? 0 : 4;
+  if (!is_root_rank()) return packed.settled ? 0 : 4;
   if (split) summary[ranks_summary_key()] = parallel::world_size(), summary["decomposition"] = *split_packing.description;
   write_packing_outputs(dir, packed, summary);
   std::error_code ec;
@@ -203,18 +203,18 @@ int pack_command() {
   return packed.settled ? 0 : 4;
 }
 
-const CommandRegistration registration{
+const CommandRegistration pack_registration{
     {"pack", 20,
      [](CLI::App& command) -> std::function<int()> {
-       add_common_run_options(command, options);
+       add_common_run_options(command, pack_options);
        // With --resume the config and the folder come from the checkpoint.
        command.get_option("config")->required(false);
        command.get_option("--out")->required(false);
-       command.add_option("--resume", resume_dir,
+       command.add_option("--resume", pack_resume_dir,
                           "Continue the packing whose checkpoint.bin is in this folder (written every [output] "
                           "checkpoint_interval_s and on SIGINT/SIGTERM)")
            ->check(CLI::ExistingDirectory);
-       command.add_option("--checkpoint-every-steps", checkpoint_every_steps, "Also write a checkpoint every N steps")
+       command.add_option("--checkpoint-every-steps", pack_checkpoint_every_steps, "Also write a checkpoint every N steps")
            ->check(CLI::PositiveNumber);
        return [] { return pack_command(); };
      },

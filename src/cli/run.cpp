@@ -25,27 +25,27 @@ std::string describe_packing(const scenario::PackResult& p);
 void write_packing_outputs(const std::filesystem::path& dir, const scenario::PackResult& p, nlohmann::json summary);
 
 namespace {
-CommonRunOptions options;
+CommonRunOptions run_options;
 std::string packing_path;
-std::string resume_dir;
-std::uint64_t checkpoint_every_steps = 0;
+std::string run_resume_dir;
+std::uint64_t run_checkpoint_every_steps = 0;
 
 int fresh_run() {
-  if (options.config_path.empty() || options.out_dir.empty())
+  if (run_options.config_path.empty() || run_options.out_dir.empty())
     throw InputError("run: give a CONFIG and --out DIR (or --resume DIR to continue a run)");
-  const auto config = io::read_config(options.config_path);
-  io::prepare_output_dir(options.out_dir, options.force);
-  const int threads = apply_threads(options);
+  const auto config = io::read_config(run_options.config_path);
+  io::prepare_output_dir(run_options.out_dir, run_options.force);
+  const int threads = apply_threads(run_options);
   nlohmann::json summary = provenance(config, threads);
   dem::ParticleStore particles;
   if (!packing_path.empty()) {
     particles = load_packing(packing_path, config);
     summary["packing_file"] = packing_path;
   } else {
-    scenario::ProgressReporter pack_progress("pack", options.quiet);
+    scenario::ProgressReporter pack_progress("pack", run_options.quiet);
     auto packed = scenario::pack_bed(config, pack_progress);
     std::cout << describe_packing(packed) << "\n";
-    write_packing_outputs(options.out_dir, packed, summary);
+    write_packing_outputs(run_options.out_dir, packed, summary);
     summary["packing_fraction_bulk"] = packed.packing_fraction_bulk;
     summary["packing_wall_time_s"] = packed.wall_time_s;
     particles = std::move(packed.particles);
@@ -56,27 +56,27 @@ int fresh_run() {
   summary["timestep_s"] = setup.simulation.settings().timestep_s;
   summary["timestep"] = setup.timestep_description;
   summary["pebbles"] = setup.simulation.particles().size();
-  io::CompressionFiles files(options.out_dir, config.output.vtu_snapshots > 0);
-  scenario::ProgressReporter progress("run", options.quiet);
+  io::CompressionFiles files(run_options.out_dir, config.output.vtu_snapshots > 0);
+  scenario::ProgressReporter progress("run", run_options.quiet);
   scenario::CompressionRun run(setup, config, files, progress);
-  CheckpointedRunInputs in{options.out_dir, &config, &setup, &files, summary, packing, checkpoint_every_steps, threads, &progress};
+  CheckpointedRunInputs in{run_options.out_dir, &config, &setup, &files, summary, packing, run_checkpoint_every_steps, threads, &progress};
   return drive_checkpointed_run(run, in);
 }
 
 int resumed_run() {
-  const std::filesystem::path dir = resume_dir;
+  const std::filesystem::path dir = run_resume_dir;
   const std::string path = (dir / io::kCheckpointName).string();
   io::Checkpoint checkpoint = io::read_checkpoint(path);
-  scenario::RunConfig config = resumed_config(checkpoint, options.config_path, path);
+  scenario::RunConfig config = resumed_config(checkpoint, run_options.config_path, path);
   if (!packing_path.empty()) io::check_checkpoint_packing(checkpoint, io::packing_hash(load_packing(packing_path, config)), path);
-  if (!options.out_dir.empty() && std::filesystem::path(options.out_dir) != dir)
+  if (!run_options.out_dir.empty() && std::filesystem::path(run_options.out_dir) != dir)
     throw InputError("run --resume writes into the folder it resumes; leave out --out");
   // Temporaries of files being written when the run was killed (AtomicFile: NAME.tmp.PID.N) are
   // incomplete by construction; the resumed run writes those files again.
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
     if (entry.path().filename().string().find(".tmp.") != std::string::npos) std::filesystem::remove(entry.path(), ec);
-  const int threads = apply_threads(options);
+  const int threads = apply_threads(run_options);
   nlohmann::json summary = nlohmann::json::parse(checkpoint.summary_json, nullptr, false);
   if (!summary.is_object()) throw InputError(path + ": its summary is not a JSON object");
   auto& resumes = summary["resumed_at_steps"];
@@ -89,9 +89,9 @@ int resumed_run() {
   scenario::CompressionSetup setup{dem::Simulation(std::move(checkpoint.simulation)), checkpoint.frame,
                                    checkpoint.timestep_description};
   io::CompressionFiles files(dir, config.output.vtu_snapshots > 0, programme.result.samples, programme.snapshot_times_s);
-  scenario::ProgressReporter progress("run", options.quiet);
+  scenario::ProgressReporter progress("run", run_options.quiet);
   scenario::CompressionRun run(setup, config, files, progress, std::move(checkpoint.compression));
-  CheckpointedRunInputs in{dir, &config, &setup, &files, summary, checkpoint.packing_hash, checkpoint_every_steps, threads,
+  CheckpointedRunInputs in{dir, &config, &setup, &files, summary, checkpoint.packing_hash, run_checkpoint_every_steps, threads,
                            &progress};
   return drive_checkpointed_run(run, in);
 }
@@ -99,28 +99,28 @@ int resumed_run() {
 int run_command() {
   // Started by mpirun on several ranks, or split between thread ranks (--ranks N): the decomposed
   // run (cli/parallel_run.h).
-  if (options.ranks > 1 && !parallel::in_thread_ranks()) return run_on_ranks(options.ranks, run_command);
+  if (run_options.ranks > 1 && !parallel::in_thread_ranks()) return run_on_ranks(run_options.ranks, run_command);
   if (parallel::world_size() > 1)
-    return resume_dir.empty() ? parallel_fresh_run(options, packing_path, checkpoint_every_steps)
-                              : parallel_resumed_run(options, packing_path, resume_dir, checkpoint_every_steps);
-  return resume_dir.empty() ? fresh_run() : resumed_run();
+    return run_resume_dir.empty() ? parallel_fresh_run(run_options, packing_path, run_checkpoint_every_steps)
+                              : parallel_resumed_run(run_options, packing_path, run_resume_dir, run_checkpoint_every_steps);
+  return run_resume_dir.empty() ? fresh_run() : resumed_run();
 }
 
-const CommandRegistration registration{
+const CommandRegistration run_registration{
     {"run", 30,
      [](CLI::App& command) -> std::function<int()> {
-       add_common_run_options(command, options);
+       add_common_run_options(command, run_options);
        // With --resume the config and the folder come from the checkpoint.
        command.get_option("config")->required(false);
        command.get_option("--out")->required(false);
        command.add_option("--packing", packing_path,
                           "Packing CSV (id,x_m,y_m,z_m,r_m[,material and velocity columns]); packs the bed when absent")
            ->check(CLI::ExistingFile);
-       command.add_option("--resume", resume_dir,
+       command.add_option("--resume", run_resume_dir,
                           "Continue the interrupted run in this results folder from its checkpoint.bin (CONFIG, when given, "
                           "must be the run's config; outputs are appended)")
            ->check(CLI::ExistingDirectory);
-       command.add_option("--checkpoint-every-steps", checkpoint_every_steps,
+       command.add_option("--checkpoint-every-steps", run_checkpoint_every_steps,
                           "Also write a checkpoint every N steps (besides [output] checkpoint_interval_s of wall time)");
        return run_command;
      },

@@ -52,7 +52,7 @@ int run_study_command() {
   return 0;
 }
 
-const CommandRegistration registration{
+const CommandRegistration study_registration{
     {"study", 40,
      [](CLI::App& command) -> std::function<int()> {
        command.add_option("study", study_path, "Study file (TOML), e.g. examples/paper/study.toml")->required()->check(CLI::ExistingFile);

@@ -85,7 +85,7 @@ int run_synth(const SynthOptions& o) {
   return 0;
 }
 
-const CommandRegistration registration{
+const CommandRegistration synth_crush_registration{
     {"synth-crush", 20,
      [](CLI::App& command) -> std::function<int()> {
        auto o = std::make_shared<SynthOptions>();

@@ -7,7 +7,7 @@
 
 namespace pebbledem::cli {
 namespace {
-const CommandRegistration registration{{"info", 100,
+const CommandRegistration version_info_registration{{"info", 100,
                                         [](CLI::App&) -> std::function<int()> {
                                           return [] {
                                             std::cout << "pebbledem " << PEBBLEDEM_VERSION << "\n"

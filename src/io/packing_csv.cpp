@@ -28,10 +28,10 @@ struct ColumnSpec {
   std::string_view what;  // for "expected <what> <range>"
 };
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr Range kAny{};
-constexpr Range kPositive{0.0, kInf, true, false};
-constexpr Range kNonNegative{0.0, kInf, false, false};
+constexpr Range kPositive{0.0, kInfinity, true, false};
+constexpr Range kNonNegative{0.0, kInfinity, false, false};
 constexpr Range kPoisson{-1.0, 0.5, true, true};
 
 // In the order they are written. The id column is handled apart (an integer, not a quantity).

@@ -6,6 +6,10 @@
 #include "analysis/crush_prediction.h"
 #include "physics/hertz.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace analysis_crush_prediction_test {
+
 using namespace pebbledem;
 
 namespace {
@@ -50,3 +54,6 @@ TEST(CrushPrediction, RepeatedDrawsMatchWeibullProbability) {
   // The spread between draws is binomial: sd = sqrt(p(1-p)/n), within 15 %.
   EXPECT_NEAR(p.sd_crushed_percent / (se * std::sqrt(200.0)), 1.0, 0.15);
 }
+
+}  // namespace analysis_crush_prediction_test
+}  // namespace

@@ -6,6 +6,10 @@
 
 #include "cli_runner.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace cli_bed_cli_test {
+
 namespace fs = std::filesystem;
 using pebbledem::cli_test::run_pebbledem;
 using pebbledem::cli_test::slurp;
@@ -124,3 +128,6 @@ TEST_F(BedCli, AStudysSplitBedWritesTheSerialStudysBytes) {
   for (const char* file : {"A.1/stress_strain.csv", "A.1/contacts_at_peak.csv", "A.1/particles.csv", "table1.csv"})
     EXPECT_TRUE(slurp(dir / "two" / file) == slurp(dir / "one" / file)) << file << " differs from the one-thread study's";
 }
+
+}  // namespace cli_bed_cli_test
+}  // namespace

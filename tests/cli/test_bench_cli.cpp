@@ -9,6 +9,10 @@
 
 #include "cli_runner.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace cli_bench_cli_test {
+
 namespace fs = std::filesystem;
 using pebbledem::cli_test::run_pebbledem;
 using pebbledem::cli_test::slurp;
@@ -34,3 +38,6 @@ TEST(BenchCli, ThreadsAndThreadRanksEndInTheSameState) {
   EXPECT_TRUE(j["bitwise_identical_across_threads"].get<bool>());
   fs::remove_all(dir);
 }
+
+}  // namespace cli_bench_cli_test
+}  // namespace

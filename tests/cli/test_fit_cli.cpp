@@ -14,6 +14,10 @@ namespace fs = std::filesystem;
 
 #include "cli_runner.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace cli_fit_cli_test {
+
 namespace {
 using pebbledem::cli_test::CommandResult;
 using pebbledem::cli_test::slurp;
@@ -237,3 +241,6 @@ TEST_F(FitCli, HelpListsTheOptions) {
                              "--exclude-flagged", "--strict"})
     EXPECT_NE(r.out.find(option), std::string::npos) << option;
 }
+
+}  // namespace cli_fit_cli_test
+}  // namespace

@@ -3,6 +3,10 @@
 
 #include "crushtest/batch_statistics.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace crushtest_batch_statistics_test {
+
 using namespace pebbledem::crushtest;
 
 namespace {
@@ -45,3 +49,6 @@ TEST(BatchStatistics, TooFewForAWeibullFitSaysWhy) {
   EXPECT_FALSE(one.kappa.weibull);
   EXPECT_EQ(one.kappa.note, "no Weibull fit: Weibull fit needs at least two values");
 }
+
+}  // namespace crushtest_batch_statistics_test
+}  // namespace

@@ -5,6 +5,10 @@
 #include "crushtest/curve_landmarks.h"
 #include "curve_builders.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace crushtest_curve_landmarks_test {
+
 using namespace pebbledem;
 using namespace pebbledem::crushtest;
 using namespace pebbledem::crushtest::testing;
@@ -83,3 +87,6 @@ TEST(Landmarks, UnusableCurvesAreRefusedWithALineNumber) {
   tiny.force_N = {0, 1};
   EXPECT_THROW(find_landmarks(tiny), InputError);
 }
+
+}  // namespace crushtest_curve_landmarks_test
+}  // namespace

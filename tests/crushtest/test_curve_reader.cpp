@@ -7,6 +7,10 @@
 #include "common/error.h"
 #include "crushtest/curve_reader.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace crushtest_curve_reader_test {
+
 using namespace pebbledem;
 using namespace pebbledem::crushtest;
 namespace fs = std::filesystem;
@@ -202,3 +206,6 @@ TEST(CurveInput, FormatToldByContent) {
   EXPECT_FALSE(looks_like_long_format("\"Standard travel\",\"Standard force\"\n"));
   EXPECT_FALSE(looks_like_long_format(""));
 }
+
+}  // namespace crushtest_curve_reader_test
+}  // namespace

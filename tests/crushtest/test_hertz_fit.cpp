@@ -6,6 +6,10 @@
 #include "crushtest/power_law_fit.h"
 #include "curve_builders.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace crushtest_hertz_fit_test {
+
 using namespace pebbledem::crushtest;
 using namespace pebbledem::crushtest::testing;
 
@@ -82,3 +86,6 @@ TEST(PowerLawFit, FindsTheExponentOfNonHertzianCurves) {
     }
   }
 }
+
+}  // namespace crushtest_hertz_fit_test
+}  // namespace

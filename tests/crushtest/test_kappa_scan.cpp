@@ -7,6 +7,10 @@
 #include "curve_builders.h"
 #include "physics/hertz.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace crushtest_kappa_scan_test {
+
 using namespace pebbledem;
 using namespace pebbledem::crushtest;
 using namespace pebbledem::crushtest::testing;
@@ -65,3 +69,6 @@ TEST(KappaScan, StopsAtOneAndSaysSo) {
   EXPECT_DOUBLE_EQ(scan.kappa, 1.0);
   EXPECT_TRUE(scan.at_upper_limit);
 }
+
+}  // namespace crushtest_kappa_scan_test
+}  // namespace

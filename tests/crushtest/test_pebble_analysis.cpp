@@ -7,6 +7,10 @@
 #include "curve_builders.h"
 #include "physics/hertz.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace crushtest_pebble_analysis_test {
+
 using namespace pebbledem;
 using namespace pebbledem::crushtest;
 using namespace pebbledem::crushtest::testing;
@@ -102,3 +106,6 @@ TEST(PebbleAnalysis, ScanMethodUsesTheScanResults) {
   EXPECT_DOUBLE_EQ(f.kappa, f.scan->kappa);
   EXPECT_DOUBLE_EQ(f.E_pebble_Pa, f.kappa * 90e9);
 }
+
+}  // namespace crushtest_pebble_analysis_test
+}  // namespace

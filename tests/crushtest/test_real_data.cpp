@@ -10,6 +10,10 @@
 #include "crushtest/curve_reader.h"
 #include "stats/descriptive.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace crushtest_real_data_test {
+
 using namespace pebbledem;
 using namespace pebbledem::crushtest;
 namespace fs = std::filesystem;
@@ -159,3 +163,6 @@ TEST(RealData, IprBatch3LoadCellLimitIsFlagged) {
   EXPECT_EQ(at_limit, header_at_limit);
   EXPECT_GE(at_limit, 10);
 }
+
+}  // namespace crushtest_real_data_test
+}  // namespace

@@ -9,6 +9,10 @@
 #include "crushtest/synthetic_curves.h"
 #include "stats/weibull.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace crushtest_round_trip_test {
+
 using namespace pebbledem;
 using namespace pebbledem::crushtest;
 
@@ -132,3 +136,6 @@ TEST(RoundTrip, ScanAndLeastSquaresAgree) {
   EXPECT_GT(compared, 35);
   EXPECT_NEAR(sum_scan / sum_lsq, 1.0, 0.01);
 }
+
+}  // namespace crushtest_round_trip_test
+}  // namespace

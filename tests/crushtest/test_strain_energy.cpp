@@ -4,6 +4,10 @@
 #include "crushtest/strain_energy.h"
 #include "curve_builders.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace crushtest_strain_energy_test {
+
 using namespace pebbledem::crushtest;
 using namespace pebbledem::crushtest::testing;
 
@@ -41,3 +45,6 @@ TEST(StrainEnergy, HertzEnergyBelowThePreload) {
   EXPECT_EQ(hertz_energy_below(0.0, A), 0.0);
   EXPECT_EQ(hertz_energy_below(-0.1, A), 0.0);
 }
+
+}  // namespace crushtest_strain_energy_test
+}  // namespace

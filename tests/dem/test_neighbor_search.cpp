@@ -10,6 +10,10 @@
 #include "dem/neighbor_search.h"
 #include "stats/random_stream.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace dem_neighbor_search_test {
+
 using namespace pebbledem;
 
 namespace {
@@ -83,3 +87,6 @@ TEST(NeighborSearch, ABedThatFillsThePeriodIsNotFolded) {
   EXPECT_EQ(listed_pairs(s, pairs), brute_force_pairs(s));
   EXPECT_GE(search.grid_cells()[1], 70);
 }
+
+}  // namespace dem_neighbor_search_test
+}  // namespace

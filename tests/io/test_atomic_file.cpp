@@ -9,6 +9,10 @@
 
 #include "scratch_dir.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace io_atomic_file_test {
+
 using namespace pebbledem;
 namespace fs = std::filesystem;
 
@@ -46,3 +50,6 @@ TEST(OutputDir, RefusesNonEmptyFolderWithoutForce) {
   EXPECT_TRUE(fs::is_directory(dir / "fresh"));
   fs::remove_all(dir);
 }
+
+}  // namespace io_atomic_file_test
+}  // namespace

@@ -11,6 +11,10 @@
 #include "io/config_schema.h"
 #include "io/table_reader.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace io_config_reader_test {
+
 using namespace pebbledem;
 using scenario::RunConfig;
 
@@ -406,3 +410,6 @@ TEST(ConfigReader, DocsListEveryKey) {
           << "docs/config.md [" << section.name << "] lacks `" << key.si_key() << "`";
   }
 }
+
+}  // namespace io_config_reader_test
+}  // namespace

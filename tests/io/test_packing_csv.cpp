@@ -18,6 +18,10 @@
 
 #include "scratch_dir.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace io_packing_csv_test {
+
 using namespace pebbledem;
 namespace fs = std::filesystem;
 
@@ -287,3 +291,6 @@ TEST(LineReader, StreamsAcrossChunkBoundaries) {
   EXPECT_EQ(n, expected.size());
   EXPECT_EQ(reader.file_size(), text.size());
 }
+
+}  // namespace io_packing_csv_test
+}  // namespace

@@ -12,6 +12,10 @@
 #include "io/study_report.h"
 #include "scratch_dir.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace io_study_report_test {
+
 using namespace pebbledem;
 
 namespace {
@@ -63,3 +67,6 @@ TEST(StudyReport, SingleReplicatePointsToTheSetting) {
   EXPECT_EQ(md.find("## Replicate beds"), std::string::npos);
   EXPECT_NE(md.find("needs replicate beds (`[study] replicates`)"), std::string::npos);
 }
+
+}  // namespace io_study_report_test
+}  // namespace

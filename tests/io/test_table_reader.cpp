@@ -3,6 +3,10 @@
 #include "common/error.h"
 #include "io/table_reader.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace io_table_reader_test {
+
 using namespace pebbledem;
 
 TEST(TableReader, ParsesCommaSeparatedWithLineNumbers) {
@@ -51,3 +55,6 @@ TEST(ParseDouble, RejectsNanInfAndTrailingGarbage) {
   EXPECT_DOUBLE_EQ(*io::parse_double("0,25", true), 0.25);
   EXPECT_FALSE(io::parse_double("0,25", false));
 }
+
+}  // namespace io_table_reader_test
+}  // namespace

@@ -18,6 +18,10 @@
 
 #include "scratch_dir.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace io_vtu_writer_test {
+
 using namespace pebbledem;
 namespace fs = std::filesystem;
 
@@ -238,3 +242,6 @@ TEST(VtuWriter, PvdListsTheSnapshots) {
   EXPECT_EQ(datasets[1]->attributes.at("file"), "a&amp;b &quot;c&quot;.vtu");
   EXPECT_THROW(io::write_pvd(dir / "bad.pvd", {{std::nan(""), "x.vtu"}}), std::invalid_argument);
 }
+
+}  // namespace io_vtu_writer_test
+}  // namespace

@@ -22,6 +22,10 @@
 #include "parallel/halo_exchange.h"
 #include "parallel/state_transfer.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace mpi_decomposed_engine_test {
+
 using namespace pebbledem;
 
 namespace {
@@ -351,3 +355,6 @@ RANKS_TEST(DecomposedRun, TimeBalanceAtEveryRebuildKeepsTheSerialBits) {
                 static_cast<unsigned long long>(exchange->statistics().rebalances));
   EXPECT_GE(exchange->statistics().rebalances, 1u);
 }
+
+}  // namespace mpi_decomposed_engine_test
+}  // namespace

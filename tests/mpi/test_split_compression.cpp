@@ -5,6 +5,10 @@
 
 #include "decomposed_bed.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace mpi_split_compression_test {
+
 using namespace pebbledem;
 
 RANKS_TEST(SplitCompression, ProgressCountsEveryRanksPebbles) {
@@ -24,3 +28,6 @@ RANKS_TEST(SplitCompression, ProgressCountsEveryRanksPebbles) {
   EXPECT_EQ(state.particle_steps, static_cast<double>(steps) * static_cast<double>(whole_bed))
       << "this rank owns " << own << " of " << whole_bed << " pebbles";
 }
+
+}  // namespace mpi_split_compression_test
+}  // namespace

@@ -24,6 +24,10 @@
 #include <thread>
 #include <vector>
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace mpi_cli_mpi_cli_test {
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -340,3 +344,6 @@ TEST_F(MpiCli, AnInputErrorIsReportedOnceAndStopsEveryRank) {
   EXPECT_NE(log.find("max_imbalance"), std::string::npos) << log;
   EXPECT_EQ(log.find("error:"), log.rfind("error:")) << "the error is printed by every rank:\n" << log;
 }
+
+}  // namespace mpi_cli_mpi_cli_test
+}  // namespace

@@ -14,6 +14,10 @@
 
 #include "../mpi/decomposed_bed.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace parallel_canonical_order_test {
+
 using namespace pebbledem;
 
 namespace {
@@ -84,3 +88,6 @@ TEST(CanonicalOrder, MortonKeyInterleavesCellBits) {
   // The 8 cells of a 2x2x2 block aligned at even indices are 8 consecutive keys.
   EXPECT_EQ(morton_key(5, 3, 7) - morton_key(4, 2, 6), 7u);
 }
+
+}  // namespace parallel_canonical_order_test
+}  // namespace

@@ -11,6 +11,10 @@
 #include <string>
 #include <vector>
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace parallel_communicator_test {
+
 using namespace pebbledem;
 using parallel::Communicator;
 
@@ -117,3 +121,6 @@ TEST(ThreadRanks, ARankThatThrowsStopsTheOthersAndItsErrorComesOut) {
   EXPECT_FALSE(parallel::in_thread_ranks());
   EXPECT_EQ(parallel::world().size(), 1);  // back to the one-rank communicator
 }
+
+}  // namespace parallel_communicator_test
+}  // namespace

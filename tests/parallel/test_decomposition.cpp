@@ -9,6 +9,10 @@
 #include "common/error.h"
 #include "parallel/decomposition.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace parallel_decomposition_test {
+
 using namespace pebbledem;
 
 namespace {
@@ -127,3 +131,6 @@ TEST(Decomposition, CutsAtQuantilesKeepTheHaloWidth) {
   EXPECT_NEAR(closed[1], 5.0, 1e-12);
   EXPECT_GE(10.0 - closed[1], 2.5 - 1e-12);
 }
+
+}  // namespace parallel_decomposition_test
+}  // namespace

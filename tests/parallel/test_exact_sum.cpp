@@ -13,6 +13,10 @@
 
 #include "common/exact_sum.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace parallel_exact_sum_test {
+
 using pebbledem::ExactSum;
 
 namespace {
@@ -120,3 +124,6 @@ TEST(ExactSum, WordsRoundTrip) {
   t.from_words(words, 0.0);
   EXPECT_EQ(t.value(), s.value());
 }
+
+}  // namespace parallel_exact_sum_test
+}  // namespace

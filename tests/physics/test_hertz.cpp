@@ -5,6 +5,10 @@
 #include "physics/hertz.h"
 #include "physics/materials.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace physics_hertz_test {
+
 using namespace pebbledem::physics;
 
 TEST(Hertz, PlatenCrushMatchesClosedForm) {
@@ -57,3 +61,6 @@ TEST(Materials, PresetsExist) {
   EXPECT_DOUBLE_EQ(find_material("li2tio3")->E_bulk_Pa, 124e9);
   EXPECT_FALSE(find_material("unobtainium"));
 }
+
+}  // namespace physics_hertz_test
+}  // namespace

@@ -7,6 +7,10 @@
 
 #include "process_runner.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace reliability_cli_determinism_test {
+
 using namespace pebbledem::reliability;
 
 TEST(CliDeterminism, OneAndTwoThreadsAndRepeatedRunsWriteIdenticalOutputs) {
@@ -28,3 +32,6 @@ TEST(CliDeterminism, OneAndTwoThreadsAndRepeatedRunsWriteIdenticalOutputs) {
   EXPECT_GE(compared, 5u);
   fs::remove_all(scratch);
 }
+
+}  // namespace reliability_cli_determinism_test
+}  // namespace

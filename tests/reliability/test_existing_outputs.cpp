@@ -6,6 +6,10 @@
 
 #include "process_runner.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace reliability_existing_outputs_test {
+
 using namespace pebbledem::reliability;
 
 TEST(ExistingOutputs, EverySubcommandRefusesToOverwriteWithoutForce) {
@@ -38,3 +42,6 @@ TEST(ExistingOutputs, EverySubcommandRefusesToOverwriteWithoutForce) {
   EXPECT_EQ(entries, 1u) << "a refused command left files behind";
   fs::remove_all(scratch);
 }
+
+}  // namespace reliability_existing_outputs_test
+}  // namespace

@@ -10,6 +10,10 @@
 
 #include "process_runner.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace reliability_kill_resume_test {
+
 using namespace pebbledem::reliability;
 
 namespace {
@@ -190,3 +194,6 @@ TEST_F(KillResume, ForeignOrDamagedCheckpointIsRefused) {
   ASSERT_EQ(run(resume_args(out), scratch_ / "foreign_resume.log"), 0) << slurp(scratch_ / "foreign_resume.log");
   EXPECT_TRUE(differing_outputs(reference_, out).empty());
 }
+
+}  // namespace reliability_kill_resume_test
+}  // namespace

@@ -14,6 +14,10 @@
 #include "process_runner.h"
 #include "scenario/compression.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace reliability_numerical_guards_test {
+
 using namespace pebbledem;
 using namespace pebbledem::reliability;
 
@@ -149,3 +153,6 @@ TEST(NumericalGuards, NeighbourSearchRefusesNonFinitePositionsInsteadOfHanging) 
     }
   }
 }
+
+}  // namespace reliability_numerical_guards_test
+}  // namespace

@@ -6,6 +6,10 @@
 
 #include "process_runner.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace reliability_pack_resume_test {
+
 using namespace pebbledem::reliability;
 
 namespace {
@@ -55,3 +59,6 @@ TEST(PackResume, SigtermThenResumeWritesTheUninterruptedPacking) {
   EXPECT_NE(slurp(out / "packing_summary.json").find("resumed_at_steps"), std::string::npos);
   fs::remove_all(scratch);
 }
+
+}  // namespace reliability_pack_resume_test
+}  // namespace

@@ -13,6 +13,10 @@
 #include "dem/simulation_state.h"
 #include "stats/random_stream.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace reliability_state_restore_test {
+
 using namespace pebbledem;
 using namespace pebbledem::scenes;
 
@@ -187,3 +191,6 @@ TEST(StateRestore, ARestoreInNoSpatialOrderSortsAndKeepsTheBits) {
   const std::size_t differing = differing_bits(a, b);
   EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ after the restart";
 }
+
+}  // namespace reliability_state_restore_test
+}  // namespace

@@ -6,6 +6,10 @@
 #include "scenario/packing.h"
 #include "small_bed.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace scenario_crushing_during_loading_test {
+
 using namespace pebbledem;
 
 namespace {
@@ -48,3 +52,6 @@ TEST(CrushingDuringLoading, WeakPebblesSoftenAndTheBedGivesWay) {
   EXPECT_GT(last, 0.0);
   EXPECT_GT(softened.strain_at_peak, intact.strain_at_peak);
 }
+
+}  // namespace scenario_crushing_during_loading_test
+}  // namespace

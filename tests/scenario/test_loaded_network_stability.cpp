@@ -16,6 +16,10 @@
 #include "scenario/packing.h"
 #include "small_bed.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace scenario_loaded_network_stability_test {
+
 using namespace pebbledem;
 
 namespace {
@@ -70,3 +74,6 @@ TEST(LoadedNetworkStability, CheckKeepsTheUnloadingBedCalm) {
   EXPECT_LT(with.result.min_timestep_s, 0.8 * with.result.max_timestep_s);
   EXPECT_DOUBLE_EQ(without.result.min_timestep_s, without.result.max_timestep_s);
 }
+
+}  // namespace scenario_loaded_network_stability_test
+}  // namespace

@@ -13,6 +13,10 @@
 
 #include "scenario/progress.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace scenario_progress_test {
+
 namespace {
 
 // What `print` writes to stderr.
@@ -95,3 +99,6 @@ TEST(Progress, AResumedTaskCountsFromItsFirstUpdate) {
   const double eta = std::stod(next.substr(eta_at + 4));
   EXPECT_LT(eta, 1.0) << "0.1 of the task in about 20 ms leaves 0.6 for about 0.12 s: " << next;
 }
+
+}  // namespace scenario_progress_test
+}  // namespace

@@ -10,6 +10,10 @@
 #include "scenario/packing.h"
 #include "small_bed.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace scenario_small_bed_test {
+
 using namespace pebbledem;
 
 namespace {
@@ -88,3 +92,6 @@ TEST(SmallBed, LocalDampingPacksTheSameBedInFewerSteps) {
   EXPECT_LT(damped.packing_fraction_bulk, 0.66);
   EXPECT_NEAR(damped.packing_fraction_total, undamped.packing_fraction_total, 0.03);
 }
+
+}  // namespace scenario_small_bed_test
+}  // namespace

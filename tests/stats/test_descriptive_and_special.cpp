@@ -8,6 +8,10 @@
 #include "stats/descriptive.h"
 #include "stats/special_functions.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace stats_descriptive_and_special_test {
+
 using namespace pebbledem::stats;
 
 TEST(Descriptive, KnownValues) {
@@ -35,3 +39,6 @@ TEST(SpecialFunctions, RegularizedLowerGammaClosedForms) {
   EXPECT_EQ(regularized_lower_gamma(2.0, INFINITY), 1.0);
   EXPECT_THROW(regularized_lower_gamma(0.0, 1.0), std::invalid_argument);
 }
+
+}  // namespace stats_descriptive_and_special_test
+}  // namespace

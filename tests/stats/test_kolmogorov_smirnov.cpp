@@ -8,6 +8,10 @@
 #include "stats/kolmogorov_smirnov.h"
 #include "stats/random_stream.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace stats_kolmogorov_smirnov_test {
+
 using namespace pebbledem::stats;
 
 TEST(KolmogorovSmirnov, StatisticOfAHandWorkedSample) {
@@ -61,3 +65,6 @@ TEST(KolmogorovSmirnov, TestRejectsTheWrongLaw) {
   EXPECT_GT(wrong.statistic, 0.15);
   EXPECT_LT(wrong.p_value, 1e-3);
 }
+
+}  // namespace stats_kolmogorov_smirnov_test
+}  // namespace

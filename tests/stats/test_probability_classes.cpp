@@ -5,6 +5,10 @@
 
 #include "stats/probability_classes.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace stats_probability_classes_test {
+
 using namespace pebbledem::stats;
 
 TEST(ProbabilityClasses, TenClassesOfTheLi4SiO4Law) {
@@ -37,3 +41,6 @@ TEST(ProbabilityClasses, TenClassesOfTheLi4SiO4Law) {
   EXPECT_NEAR(law.quantile(0.45), 39.6, 0.1);
   EXPECT_THROW(equal_probability_classes(law, 0), std::invalid_argument);
 }
+
+}  // namespace stats_probability_classes_test
+}  // namespace

@@ -2,6 +2,10 @@
 
 #include "stats/random_stream.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace stats_random_stream_test {
+
 using pebbledem::stats::RandomStream;
 
 TEST(RandomStream, SameSeedSameStreamDifferentStreamsDiffer) {
@@ -41,3 +45,6 @@ TEST(RandomStream, StateRoundTrips) {
   s.set_state(saved);
   EXPECT_EQ(s.next_u64(), expected);
 }
+
+}  // namespace stats_random_stream_test
+}  // namespace

@@ -10,6 +10,10 @@
 #include "stats/random_stream.h"
 #include "stats/weibull.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace stats_weibull_test {
+
 using namespace pebbledem::stats;
 
 namespace {
@@ -118,3 +122,6 @@ TEST(WeibullMle, RefusesSamplesWithoutAFit) {
   EXPECT_THROW(fit_weibull_mle(std::vector<double>{2.0, 2.0, 2.0}), std::invalid_argument);
   EXPECT_THROW(fit_weibull_mle(std::vector<double>{1.0, INFINITY}), std::invalid_argument);
 }
+
+}  // namespace stats_weibull_test
+}  // namespace

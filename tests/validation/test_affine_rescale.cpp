@@ -18,6 +18,10 @@
 #include "scenario/packing.h"
 #include "stats/random_stream.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace validation_affine_rescale_test {
+
 using namespace pebbledem;
 using namespace pebbledem::scenes;
 
@@ -109,3 +113,6 @@ TEST(AffineRescale, IsRefusedAlongAnAxisAWallFaces) {
   sim.step();
   EXPECT_THROW(sim.rescale_periodic_axis(2, 12 * kR, true), pebbledem::SimulationError);
 }
+
+}  // namespace validation_affine_rescale_test
+}  // namespace

@@ -22,6 +22,10 @@
 #include "dem_test_scenes.h"
 #include "stats/random_stream.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace validation_determinism_test {
+
 using namespace pebbledem;
 using namespace pebbledem::scenes;
 using dem::Vec3;
@@ -111,3 +115,6 @@ TEST(Determinism, ThreadCountDoesNotChangeResults) {
     if (rolling == 0.0) expect_bitwise_equal(one, run(3, rolling), "1 vs 3 threads");  // uneven blocks
   }
 }
+
+}  // namespace validation_determinism_test
+}  // namespace

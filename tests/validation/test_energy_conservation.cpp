@@ -20,6 +20,10 @@
 #include "dem_test_scenes.h"
 #include "stats/random_stream.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace validation_energy_conservation_test {
+
 using namespace pebbledem;
 using namespace pebbledem::scenes;
 using dem::Vec3;
@@ -94,3 +98,6 @@ TEST(EnergyConservation, PeriodicGasConservesEnergyOver100kSteps) {
   EXPECT_GT(sim.rebuild_count(), 20u);
   EXPECT_GT(contact_steps, 5000u);  // the gas really collides
 }
+
+}  // namespace validation_energy_conservation_test
+}  // namespace

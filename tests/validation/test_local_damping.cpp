@@ -15,6 +15,10 @@
 
 #include "dem_test_scenes.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace validation_local_damping_test {
+
 using namespace pebbledem;
 using namespace pebbledem::scenes;
 
@@ -75,3 +79,6 @@ TEST(LocalDamping, AHeadOnImpactReboundsAtTheSquareRootOfOneMinusAlphaOverOnePlu
     EXPECT_NEAR(rebound(alpha), expected, 2e-3 * expected) << "alpha = " << alpha;
   }
 }
+
+}  // namespace validation_local_damping_test
+}  // namespace

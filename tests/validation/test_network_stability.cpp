@@ -22,6 +22,10 @@
 #include "physics/damping.h"
 #include "physics/hertz.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace validation_network_stability_test {
+
 using namespace pebbledem;
 using namespace pebbledem::scenes;
 
@@ -99,3 +103,6 @@ TEST(NetworkStability, StepsAboveTheBoundBlowUpAndBelowDieAway) {
   EXPECT_LT(below, 1e-3);
   EXPECT_GT(above, 1e3);
 }
+
+}  // namespace validation_network_stability_test
+}  // namespace

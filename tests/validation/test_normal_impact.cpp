@@ -8,6 +8,10 @@
 #include "dem_test_scenes.h"
 #include "physics/hertz.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace validation_normal_impact_test {
+
 using namespace pebbledem;
 
 namespace {
@@ -94,3 +98,6 @@ TEST(NormalImpact, RestitutionMatchesInputForLithiumPebbles) {
     EXPECT_NEAR(wall.rebound_speed / 0.5, e, 0.02 * e) << "pebble on wall, e = " << e;
   }
 }
+
+}  // namespace validation_normal_impact_test
+}  // namespace

@@ -33,6 +33,10 @@
 #include "dem_test_scenes.h"
 #include "physics/hertz.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace validation_oblique_impact_test {
+
 using namespace pebbledem;
 using namespace pebbledem::scenes;  // vector helpers and operators
 using dem::Vec3;
@@ -319,3 +323,6 @@ TEST(ObliqueImpact, SphereSphereConservesAngularMomentumAndSpinsEqually) {
     }
   }
 }
+
+}  // namespace validation_oblique_impact_test
+}  // namespace

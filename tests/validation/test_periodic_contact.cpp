@@ -20,6 +20,10 @@
 
 #include "dem_test_scenes.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace validation_periodic_contact_test {
+
 using namespace pebbledem;
 using namespace pebbledem::scenes;
 using dem::Vec3;
@@ -177,3 +181,6 @@ TEST(PeriodicContact, AcrossACornerEqualsInteriorBitwise) {
   const ScopedThreads one_thread(1);
   expect_identical({true, true, true}, unit({0.55, 0.6, 0.58}), "corner (x, y, z periodic)");
 }
+
+}  // namespace validation_periodic_contact_test
+}  // namespace

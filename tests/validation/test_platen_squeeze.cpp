@@ -16,6 +16,10 @@
 #include "dem_test_scenes.h"
 #include "physics/hertz.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace validation_platen_squeeze_test {
+
 using namespace pebbledem;
 using namespace pebbledem::scenes;
 
@@ -58,3 +62,6 @@ TEST(PlatenSqueeze, ForceFollowsEquation2) {
               "%llu steps\n",
               worst, worst_balance, static_cast<unsigned long long>(sim.step_count()));
 }
+
+}  // namespace validation_platen_squeeze_test
+}  // namespace

@@ -25,6 +25,10 @@
 #include "dem_test_scenes.h"
 #include "stats/random_stream.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace validation_settled_bed_test {
+
 using namespace pebbledem;
 using namespace pebbledem::scenes;
 using dem::Vec3;
@@ -119,3 +123,6 @@ TEST(SettledBed, StaysSettledAndBalancesItsWeight) {
   EXPECT_LT(worst_shear, 0.01);
   EXPECT_GE(sim.rebuild_count() - rebuilds_before, 20u);
 }
+
+}  // namespace validation_settled_bed_test
+}  // namespace

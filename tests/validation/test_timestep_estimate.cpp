@@ -9,6 +9,10 @@
 #include "dem/timestep.h"
 #include "physics/hertz.h"
 
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace validation_timestep_estimate_test {
+
 using namespace pebbledem;
 
 namespace {
@@ -46,3 +50,6 @@ TEST(TimestepEstimate, StiffestContactGoverns) {
   EXPECT_NEAR(e.hertz_s, 1.328e-6, 0.002e-6);  // pebble on steel, 1 m/s
   EXPECT_DOUBLE_EQ(e.chosen_s, std::min(0.2 * e.rayleigh_s, 0.1 * e.hertz_s));
 }
+
+}  // namespace validation_timestep_estimate_test
+}  // namespace
