@@ -17,8 +17,8 @@ option(PEBBLEDEM_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; scripts
 # MPI domain decomposition (docs/scaling.md): `mpirun -np N pebbledem run ...`. Off: no MPI code is
 # compiled (src/parallel/ builds its serial stubs) and the binary runs serially as always.
 option(PEBBLEDEM_MPI "Build with MPI domain decomposition (needs libopenmpi-dev)" OFF)
-# Precompiled headers for the heavy header-only libraries (CLI11, nlohmann json, fmt, GoogleTest):
-# they were most of the compile time of a clean build, which CI pays three times (docs/reliability.md).
+# Precompiled headers for the heavy header-only libraries (CLI11, nlohmann json, fmt, GoogleTest)
+# in the command line and the tests: a clean build is paid three times in CI (docs/reliability.md).
 option(PEBBLEDEM_PCH "Precompile the common third-party headers" ON)
 # Unity builds of the command line and the test executables (each folder's files in one translation
 # unit): a third of the compile time of theirs. The library is left to CMAKE_UNITY_BUILD (on in the
@@ -70,10 +70,6 @@ add_library(pebbledem_lib STATIC ${PEBBLEDEM_LIB_SOURCES})
 target_include_directories(pebbledem_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(pebbledem_lib PRIVATE ${PEBBLEDEM_WARNINGS})
 target_compile_definitions(pebbledem_lib PUBLIC PEBBLEDEM_VERSION="${PROJECT_VERSION}")
-if(PEBBLEDEM_PCH)
-  target_precompile_headers(pebbledem_lib PRIVATE <fmt/format.h> <nlohmann/json.hpp> <vector> <string>
-                            <algorithm> <cmath> <filesystem>)
-endif()
 target_link_libraries(pebbledem_lib PUBLIC OpenMP::OpenMP_CXX Threads::Threads fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
 if(PEBBLEDEM_MPI)
   target_link_libraries(pebbledem_lib PUBLIC MPI::MPI_CXX)
