@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdlib>
 
+#include "common/vector_capacity.h"
 #include "dem/contact_results.h"
 #include "dem/simd.h"
 #include "dem/wall_forces.h"
@@ -305,7 +306,7 @@ double* KinematicsCopy::aligned(std::vector<double>& storage, std::size_t pebble
 
 void PairConstants::compute(const ParticleStore& s, const PairContacts& pairs) {
   const std::size_t count = pairs.size();
-  for (auto* v : {&E_star, &G_star, &sqrt_m_star}) v->resize(count);
+  for (auto* v : {&E_star, &G_star, &sqrt_m_star}) resize_with_headroom(*v, count);
   const MixOnTheFly mix{s.elastic_compliance.data(), s.shear_compliance.data(), s.mass.data()};
   const auto n = static_cast<std::ptrdiff_t>(count);
 #pragma omp parallel for schedule(static)

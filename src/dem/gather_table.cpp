@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstddef>
 
+#include "common/vector_capacity.h"
+
 namespace pebbledem::dem {
 
 void build_gather_table(const ParticleStore& s, PairContacts& pairs) {
@@ -28,7 +30,7 @@ void build_gather_table(const ParticleStore& s, PairContacts& pairs) {
   for (std::size_t k = 0; k < total; ++k)
     if (const std::uint32_t o = s.owner[pairs.second[k]]; o < n)
       keyed[fill[o]++] = (static_cast<std::uint64_t>(s.pebble_id(pairs.first[k])) << 32) | k;
-  pairs.gather_index.resize(keyed.size());
+  resize_with_headroom(pairs.gather_index, keyed.size());
   const auto count = static_cast<std::ptrdiff_t>(n);
 #pragma omp parallel for schedule(static, 1024)
   for (std::ptrdiff_t pp = 0; pp < count; ++pp) {

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "common/exact_sum.h"
+#include "common/vector_capacity.h"
 
 namespace pebbledem::dem {
 
@@ -25,13 +26,6 @@ struct Vec {
 inline Vec cross(const Vec& a, const Vec& b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 
 }  // namespace
-
-// Room for `count` values and an eighth more when a vector has less: the touching contacts grow
-// from check to check under load, and push_back's doubling would keep up to twice as many.
-template <class T>
-void reserve_with_headroom(std::vector<T>& v, std::size_t count) {
-  if (v.capacity() < count) v.reserve(count + count / 8);
-}
 
 // The touching contacts, linearised and packed (the lists' candidates that are apart left out):
 // the bodies' entries in the iterate (`z`, 6 values an entry; the first body's owner for pairs,
