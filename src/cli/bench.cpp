@@ -280,7 +280,7 @@ RunResult run_on_thread_ranks(const scenario::RunConfig& config, const dem::Part
   RunResult result;
   parallel::run_as_thread_ranks(ranks, [&] {
     RunResult r = run_once(config, packing, platen_start_z, 1, nullptr);
-    if (parallel::world_rank() == 0) result = std::move(r);
+    if (parallel::is_root_rank()) result = std::move(r);
     return 0;
   });
   return result;

@@ -72,8 +72,6 @@ CommonRunOptions pack_options;
 std::string pack_resume_dir;
 std::uint64_t pack_checkpoint_every_steps = 0;
 
-bool is_root_rank() { return parallel::world_rank() == 0; }
-
 // Checkpoints of a packing: every [output] checkpoint_interval_s of wall time (and every
 // --checkpoint-every-steps steps), and on SIGINT or SIGTERM, which then stops it. Split, every rank
 // saves its part and rank 0 writes the gathered state, which any number of ranks resumes.
@@ -91,7 +89,7 @@ struct PackCheckpoints {
     dem::SimulationState local;
     sim.save_state(local);
     dem::SimulationState whole = split ? parallel::gather_state(local) : std::move(local);
-    if (!is_root_rank()) return;
+    if (!parallel::is_root_rank()) return;
     io::Checkpoint c;
     c.config_hash = io::config_hash(*config);
     c.config_text = io::describe_config(*config);
@@ -115,7 +113,7 @@ struct PackCheckpoints {
         interrupted_by = sig;
         return true;
       }
-      const bool due = interval > 0 && is_root_rank() && omp_get_wtime() >= next_by_clock;
+      const bool due = interval > 0 && parallel::is_root_rank() && omp_get_wtime() >= next_by_clock;
       by_clock = split ? parallel::all_max(due ? 1.0 : 0.0) > 0 : due;
     }
     const bool by_steps = pack_checkpoint_every_steps > 0 && steps_since_save >= pack_checkpoint_every_steps;
@@ -157,7 +155,7 @@ int pack_command() {
       for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
         if (entry.path().filename().string().find(".tmp.") != std::string::npos) std::filesystem::remove(entry.path(), ec);
     });
-    if (is_root_rank())
+    if (parallel::is_root_rank())
       std::cout << fmt::format("resuming the packing in {} at step {} ({}, step {} of it)\n", dir.string(),
                                control.resume_state->steps,
                                control.resume.phase == 0 ? "compaction" : control.resume.phase == 1 ? "relaxation under the lid" : "settling",
@@ -179,7 +177,7 @@ int pack_command() {
     return checkpoints.after_step(sim, progress);
   };
 
-  scenario::ProgressReporter progress("pack", pack_options.quiet || !is_root_rank());
+  scenario::ProgressReporter progress("pack", pack_options.quiet || !parallel::is_root_rank());
   const scenario::PackSplit split_packing = split ? pack_split(config) : scenario::PackSplit{};
   const auto packed = [&] {
     const StopSignalScope signals;
@@ -188,12 +186,12 @@ int pack_command() {
   }();
   if (packed.stopped) {
     const int sig = checkpoints.interrupted_by;
-    if (is_root_rank())
+    if (parallel::is_root_rank())
       std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: pebbledem pack --resume {}\n",
                                sig == SIGINT ? "SIGINT" : "SIGTERM", packed.steps, path.string(), dir.string());
     return 128 + sig;
   }
-  if (!is_root_rank()) return packed.settled ? 0 : 4;
+  if (!parallel::is_root_rank()) return packed.settled ? 0 : 4;
   if (split) summary[ranks_summary_key()] = parallel::world_size(), summary["decomposition"] = *split_packing.description;
   write_packing_outputs(dir, packed, summary);
   std::error_code ec;

@@ -29,8 +29,6 @@ void write_packing_outputs(const std::filesystem::path& dir, const scenario::Pac
 
 namespace {
 
-bool root() { return parallel::world_rank() == 0; }
-
 // Everything a decomposed run needs besides the programme, on every rank; `files` on rank 0 only.
 struct ParallelRun {
   std::filesystem::path dir;
@@ -56,7 +54,7 @@ void split(ParallelRun& r, bool replicated) {
   sim.redistribute(r.exchange.get(), replicated);
   r.summary[ranks_summary_key()] = parallel::world_size();
   r.summary["decomposition"] = r.exchange->decomposition().describe();
-  if (root()) std::cout << fmt::format("split between {} {}: {}\n", parallel::world_size(), rank_kind(), r.exchange->decomposition().describe());
+  if (parallel::is_root_rank()) std::cout << fmt::format("split between {} {}: {}\n", parallel::world_size(), rank_kind(), r.exchange->decomposition().describe());
 }
 
 io::Checkpoint make_checkpoint(const ParallelRun& r, dem::SimulationState whole, const scenario::CompressionState& programme) {
@@ -84,12 +82,12 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
     if (good) local = *good;
     else run.simulation().save_state(local);
     dem::SimulationState whole = parallel::gather_state(local);
-    if (root()) io::write_checkpoint(path, make_checkpoint(r, std::move(whole), programme));
+    if (parallel::is_root_rank()) io::write_checkpoint(path, make_checkpoint(r, std::move(whole), programme));
     return whole;
   };
   run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {
     dem::SimulationState whole = save(&good, programme);
-    if (!root()) return;
+    if (!parallel::is_root_rank()) return;
     io::write_packing_csv(r.dir / "state_before_failure.csv", whole.particles);
     std::cerr << fmt::format("the last state that passed the guards (step {}) is in {} and state_before_failure.csv\n",
                              good.steps, path.string());
@@ -107,7 +105,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
         const int sig = static_cast<int>(r.exchange->max(static_cast<double>(signals.received())));
         if (sig) {
           save(nullptr, run.state());
-          if (root())
+          if (parallel::is_root_rank())
             std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: {}pebbledem run "
                                      "--resume {}{}\n",
                                      sig == SIGINT ? "SIGINT" : "SIGTERM", run.simulation().step_count(), path.string(),
@@ -115,7 +113,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
                                      parallel::in_thread_ranks() ? " --ranks N" : "");
           return 128 + sig;
         }
-        by_clock = interval > 0 && r.exchange->max(root() && omp_get_wtime() >= next_checkpoint ? 1.0 : 0.0) > 0;
+        by_clock = interval > 0 && r.exchange->max(parallel::is_root_rank() && omp_get_wtime() >= next_checkpoint ? 1.0 : 0.0) > 0;
       }
       const bool by_steps = r.checkpoint_every_steps > 0 && k % r.checkpoint_every_steps == 0;
       if ((by_steps || by_clock) && !run.finished()) {
@@ -137,7 +135,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
   const auto work_s = parallel::all_gather(times.forces_s + times.integration_s);
   const auto pebbles = parallel::all_gather(static_cast<double>(run.simulation().particles().size()));
   dem::SimulationState whole = parallel::gather_state(local);
-  if (!root()) return 0;
+  if (!parallel::is_root_rank()) return 0;
   r.summary["rank_peak_rss_bytes"] = peak_rss;
   r.summary["rank_work_seconds"] = work_s;
   r.summary["rank_pebbles_at_end"] = pebbles;
@@ -202,9 +200,9 @@ int parallel_fresh_run(const CommonRunOptions& options, const std::string& packi
     // All ranks pack together (the bed split as the run will be); rank 0 gets it back whole and
     // writes the packing's outputs.
     const auto split_packing = pack_split(config);
-    scenario::ProgressReporter pack_progress("pack", options.quiet || !root());
+    scenario::ProgressReporter pack_progress("pack", options.quiet || !parallel::is_root_rank());
     auto packed = scenario::pack_bed(config, pack_progress, &split_packing);
-    if (root()) {
+    if (parallel::is_root_rank()) {
       std::cout << describe_packing(packed) << "\n";
       r.summary["packing_decomposition"] = *split_packing.description;
       write_packing_outputs(options.out_dir, packed, r.summary);
@@ -218,7 +216,7 @@ int parallel_fresh_run(const CommonRunOptions& options, const std::string& packi
   const scenario::BedReduction reduce{parallel::all_max, parallel::all_sum};
   auto setup = scenario::make_compression(config, std::move(particles), &reduce);
   r.setup = &setup;
-  if (root()) std::cout << setup.timestep_description << "\n";
+  if (parallel::is_root_rank()) std::cout << setup.timestep_description << "\n";
   r.summary["timestep_s"] = setup.simulation.settings().timestep_s;
   r.summary["timestep"] = setup.timestep_description;
   setup.simulation.reset_springs();  // the springs the evaluation on this rank's part advanced
@@ -228,14 +226,14 @@ int parallel_fresh_run(const CommonRunOptions& options, const std::string& packi
   // alone): the serial run's first forces, bit for bit.
   setup.simulation.recompute_forces();
   const bool vtu = config.output.vtu_snapshots > 0;
-  if (root()) r.files = std::make_unique<io::CompressionFiles>(options.out_dir, vtu);
+  if (parallel::is_root_rank()) r.files = std::make_unique<io::CompressionFiles>(options.out_dir, vtu);
   r.observer = std::make_unique<parallel::ParallelCompressionFiles>(options.out_dir, vtu, r.files.get());
-  scenario::ProgressReporter progress("run", options.quiet || !root());
+  scenario::ProgressReporter progress("run", options.quiet || !parallel::is_root_rank());
   // The programme starts on the split bed (its first row and snapshot, the guards' first state):
   // every value it reads is reduced exactly over the ranks, as in the run.
   scenario::CompressionRun run(setup, config, *r.observer, progress);
   const int status = drive(run, r);
-  if (root() && status == 0) progress.finish(fmt::format("{} steps", run.state().iteration));
+  if (parallel::is_root_rank() && status == 0) progress.finish(fmt::format("{} steps", run.state().iteration));
   return status;
 }
 
@@ -266,7 +264,7 @@ int parallel_resumed_run(const CommonRunOptions& options, const std::string& pac
   r.summary["threads"] = r.threads;
 
   const auto& programme = checkpoint.compression;
-  if (root())
+  if (parallel::is_root_rank())
     std::cout << fmt::format("resuming {} at step {} (simulated time {:.6g} s, {}, {} rows written) on {} {}\n", dir.string(),
                              checkpoint.simulation.steps, checkpoint.simulation.time, programme.phase, programme.result.samples,
                              parallel::world_size(), rank_kind());
@@ -286,11 +284,11 @@ int parallel_resumed_run(const CommonRunOptions& options, const std::string& pac
     r.files = std::make_unique<io::CompressionFiles>(dir, vtu, programme.result.samples, programme.snapshot_times_s);
   });
   r.observer = std::make_unique<parallel::ParallelCompressionFiles>(dir, vtu, r.files.get());
-  scenario::ProgressReporter progress("run", options.quiet || !root());
+  scenario::ProgressReporter progress("run", options.quiet || !parallel::is_root_rank());
   scenario::CompressionRun run(setup, config, *r.observer, progress, std::move(checkpoint.compression));
   split(r, !distributed);
   const int status = drive(run, r);
-  if (root() && status == 0) progress.finish(fmt::format("{} steps", run.state().iteration));
+  if (parallel::is_root_rank() && status == 0) progress.finish(fmt::format("{} steps", run.state().iteration));
   return status;
 }
 

@@ -19,7 +19,7 @@ scenario::SplitBedRunner split_study_bed_runner(bool quiet) {
     scenario::StudyBedCycle cycle;
     parallel::run_as_thread_ranks(ranks, [&] {
       omp_set_num_threads(1);
-      const bool root = parallel::world_rank() == 0;
+      const bool root = parallel::is_root_rank();
       // Every rank starts from the whole bed, as the serial run does, and keeps its own part.
       // The first forces are then evaluated again on the split bed from released springs, as the
       // serial run's were from the packing's (parallel_fresh_run does the same): the contacts'

@@ -36,6 +36,8 @@ std::string mpi_launch_problem();
 // Rank and size in MPI_COMM_WORLD: 0 and 1 when MPI is not running.
 int world_rank();
 int world_size();
+// Whether this is rank 0 (the rank that prints and writes the outputs).
+inline bool is_root_rank() { return world_rank() == 0; }
 // Waits for every rank (no-op without MPI).
 void barrier();
 // Every rank's value, in rank order, on every rank.
