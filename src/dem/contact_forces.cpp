@@ -182,11 +182,13 @@ void stage_scalar(const double* __restrict kin, const std::uint32_t* __restrict 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // 8 pebbles' groups of four (rows) to four vectors of 8 (columns).
-__attribute__((target("avx512f"))) inline void transpose_rows(const double* kin, const std::uint32_t* idx, int group,
-                                                               double* o0, double* o1, double* o2, double* o3) {
-  const double* g = kin + 4 * group;
+// `rows` are the 8 pebbles' copies (kin + 12 p), computed once for the three groups: the stores
+// below go through the intrinsics' may-alias vector types, so the compiler would otherwise reload
+// every index and redo its address for each group (72 scalar instructions a side per 8 pairs).
+__attribute__((target("avx512f"))) inline void transpose_rows(const double* const* rows, int group, double* o0, double* o1,
+                                                               double* o2, double* o3) {
   const double* r[8];
-  for (int l = 0; l < 8; ++l) r[l] = g + 12 * static_cast<std::size_t>(idx[l]);
+  for (int l = 0; l < 8; ++l) r[l] = rows[l] + 4 * group;
   // a0 b0 c0 d0 a4 b4 c4 d4, and so on
   const __m512d t0 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(r[0])), _mm256_load_pd(r[4]), 1);
   const __m512d t1 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(r[1])), _mm256_load_pd(r[5]), 1);
@@ -210,10 +212,12 @@ __attribute__((target("avx512f"))) void stage_avx512(const double* kin, const st
     const std::size_t q = k - begin;
     for (int side = 0; side < 2; ++side) {
       const std::uint32_t* idx = (side ? second : first) + k;
+      const double* rows[8];
+      for (int l = 0; l < 8; ++l) rows[l] = kin + 12 * static_cast<std::size_t>(idx[l]);
       double* o = out + 10 * side * kStage + q;
-      transpose_rows(kin, idx, 0, o, o + kStage, o + 2 * kStage, o + 3 * kStage);
-      transpose_rows(kin, idx, 1, o + 4 * kStage, o + 5 * kStage, o + 6 * kStage, nullptr);
-      transpose_rows(kin, idx, 2, o + 7 * kStage, o + 8 * kStage, o + 9 * kStage, nullptr);
+      transpose_rows(rows, 0, o, o + kStage, o + 2 * kStage, o + 3 * kStage);
+      transpose_rows(rows, 1, o + 4 * kStage, o + 5 * kStage, o + 6 * kStage, nullptr);
+      transpose_rows(rows, 2, o + 7 * kStage, o + 8 * kStage, o + 9 * kStage, nullptr);
     }
   }
   stage_scalar(kin, first, second, k, end, begin, out);

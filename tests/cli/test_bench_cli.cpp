@@ -5,6 +5,8 @@
 // pair across its face, or summed a pebble's forces in another order, would change the checksum.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
@@ -36,6 +38,33 @@ TEST(BenchCli, ThreadsAndThreadRanksEndInTheSameState) {
   EXPECT_EQ(j["runs"][0]["checksum"], j["runs"][2]["checksum"]);
   EXPECT_EQ(j["runs"][0]["checksum"], j["runs"][1]["checksum"]);
   EXPECT_TRUE(j["bitwise_identical_across_threads"].get<bool>());
+  fs::remove_all(dir);
+}
+
+// The kernel's inputs are staged by AVX-512 transposes where the CPU has them and by scalar copies
+// otherwise (PEBBLEDEM_NO_AVX512=1 forces the scalar ones): both must stage the same values, so the
+// runs end in the same state, bit for bit. Tolerance: none. A transpose that put one pebble's value
+// in another's lane, or a group in the wrong column, would change the checksum. (On a CPU without
+// AVX-512 both runs take the scalar path and the test only checks determinism.)
+TEST(BenchCli, VectorAndScalarStagingEndInTheSameState) {
+  const fs::path dir = fs::temp_directory_path() / "pebbledem_bench_cli_staging";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "bed.toml") << "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.25\nhalf_width_y_mm = 1.0\n"
+                                     "[load]\nplaten_velocity_m_s = 0.5\n";
+  const fs::path packing = fs::path(PEBBLEDEM_SOURCE_DIR) / "tests" / "reliability" / "data" / "bed300_packing.csv";
+  std::string checksum[2];
+  for (int scalar = 0; scalar < 2; ++scalar) {
+    if (scalar) ::setenv("PEBBLEDEM_NO_AVX512", "1", 1);
+    const fs::path json = dir / ("bench" + std::to_string(scalar) + ".json");
+    const auto r = run_pebbledem(dir, "bench '" + (dir / "bed.toml").string() + "' --packing '" + packing.string() + "' --cache '" +
+                                          (dir / "cache").string() + "' --preload-Pa 0 --threads 1 --steps 400 --warmup 10 "
+                                          "--repeats 1 --quiet --json '" + json.string() + "'");
+    ::unsetenv("PEBBLEDEM_NO_AVX512");
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    checksum[scalar] = nlohmann::json::parse(slurp(json))["runs"][0]["checksum"].get<std::string>();
+  }
+  EXPECT_EQ(checksum[0], checksum[1]);
   fs::remove_all(dir);
 }
 
