@@ -427,6 +427,7 @@ PEBBLEDEM_ALWAYS_INLINE void gather_one(std::size_t p, ParticleStore& s, const P
     if (pair_rolling) tx -= pairs.roll_x[k], ty -= pairs.roll_y[k], tz -= pairs.roll_z[k];
   }
   for (std::size_t k = first_start[p]; k < first_start[p + 1]; ++k) {
+    PEBBLEDEM_NOT_VECTORISED(k);
     fx += pfx[k], fy += pfy[k], fz += pfz[k];
     const double arm = r - 0.5 * pov[k];
     tx -= arm * pax[k], ty -= arm * pay[k], tz -= arm * paz[k];

@@ -17,3 +17,11 @@
 #else
 #define PEBBLEDEM_ALWAYS_INLINE inline
 #endif
+// Hides a loop counter from the vectoriser. For short loops whose order of additions must stay
+// fixed (the per-pebble sums), GCC's 2-wide vector version keeps the order by splitting each
+// vector back into lanes, through the stack, and costs more than the scalar loop it replaces.
+#if defined(__GNUC__)
+#define PEBBLEDEM_NOT_VECTORISED(counter) __asm__("" : "+r"(counter))
+#else
+#define PEBBLEDEM_NOT_VECTORISED(counter) (void)0
+#endif
