@@ -10,6 +10,7 @@
 #include <fstream>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <unistd.h>
 
 #include "common/error.h"
@@ -33,14 +34,19 @@ inline std::string_view as_text(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};
 }
 
-// A private scratch folder for readers that take a path (one per fuzzing process).
+// A private scratch folder for readers that take a path (one per fuzzing process), removed when
+// the process exits normally (a crash leaves it, with the input that caused it).
+struct ScratchFolder {
+  std::filesystem::path dir = std::filesystem::temp_directory_path() / ("pebbledem_fuzz_" + std::to_string(::getpid()));
+  ScratchFolder() { std::filesystem::create_directories(dir); }
+  ~ScratchFolder() {
+    std::error_code ignored;
+    std::filesystem::remove_all(dir, ignored);
+  }
+};
 inline const std::filesystem::path& scratch() {
-  static const std::filesystem::path dir = [] {
-    auto d = std::filesystem::temp_directory_path() / ("pebbledem_fuzz_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static const ScratchFolder folder;
+  return folder.dir;
 }
 
 inline std::filesystem::path write_scratch(const std::string& name, std::string_view content) {

@@ -180,7 +180,9 @@ void stage_scalar(const double* __restrict kin, const std::uint32_t* __restrict 
 #ifdef PEBBLEDEM_STAGE_AVX512
 // GCC 12's AVX-512 headers trip -Wmaybe-uninitialized on their own undefined vectors.
 #pragma GCC diagnostic push
+#if !defined(__clang__)  // clang has no such warning (and warns about the unknown name)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 // 8 pebbles' groups of four (rows) to four vectors of 8 (columns).
 // `rows` are the 8 pebbles' copies (kin + 12 p), computed once for the three groups: the stores
 // below go through the intrinsics' may-alias vector types, so the compiler would otherwise reload

@@ -16,6 +16,8 @@
 #include <thread>
 #include <vector>
 
+#include "../scratch_registry.h"
+
 namespace pebbledem::reliability {
 
 namespace fs = std::filesystem;
@@ -90,6 +92,7 @@ inline fs::path scratch_dir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("pebbledem_reliability_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
+  test_support::ScratchRegistry::remove_at_exit(dir);  // also when the test fails half-way
   return dir;
 }
 
