@@ -33,6 +33,7 @@ double kinetic_energy(const dem::Simulation& sim) {
 }
 
 BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame) {
+  sim.require_settled("analysis::sample_bed");
   const auto& s = sim.particles();
   const auto& pairs = sim.pair_contacts();
   const auto& walls = sim.walls();
@@ -159,11 +160,13 @@ std::vector<ContactRecord> contact_records(const dem::Simulation& sim, Take&& ta
 }  // namespace
 
 std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim) {
+  sim.require_settled("analysis::touching_contacts");
   const auto& s = sim.particles();
   return contact_records(sim, [&](std::size_t i, std::size_t j) { return pair_counted_here(s, i, j); });
 }
 
 std::vector<ContactRecord> contacts_of_owned_pebbles(const dem::Simulation& sim) {
+  sim.require_settled("analysis::contacts_of_owned_pebbles");
   const auto& s = sim.particles();
   return contact_records(sim, [&](std::size_t i, std::size_t j) { return s.is_local(i) || s.is_local(j); });
 }

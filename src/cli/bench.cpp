@@ -223,9 +223,11 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
   };
   if (trace) *trace << "step,time_s,platen_z_m,travel_m,platen_stress_Pa,bottom_stress_Pa\n";
   write_trace(0);
+  // The look-ahead (dem::Simulation::step) wherever the next step follows unread, as in a run.
+  using StepEnd = dem::Simulation::StepEnd;
   std::uint64_t k = 0;
   for (; k < bench_options.warmup; ++k) {
-    sim.step();
+    sim.step(bench_options.steps > 0 || k + 1 < bench_options.warmup ? StepEnd::next_drifted : StepEnd::settled);
     if (trace && (k + 1) % bench_options.trace_every == 0) write_trace(k + 1);
   }
   const dem::PhaseTimes before = sim.phase_times();
@@ -235,8 +237,9 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
   const double start = omp_get_wtime();
   const double cpu_start = process_cpu_s();
   for (std::uint64_t m = 0; m < bench_options.steps; ++m, ++k) {
-    sim.step();
-    if ((m + 1) % bench_options.sample_every == 0) {
+    const bool sample_after = (m + 1) % bench_options.sample_every == 0;
+    sim.step(sample_after || m + 1 == bench_options.steps ? StepEnd::settled : StepEnd::next_drifted);
+    if (sample_after) {
       // The output phase of a run: one stress-strain row (Love-Weber stress, contact statistics).
       const double t0 = omp_get_wtime();
       const auto sample = analysis::sample_bed(sim, frame);

@@ -57,9 +57,15 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
   double next_checkpoint = omp_get_wtime() + interval;
   {  // SIGINT and SIGTERM checkpoint and stop the run while it steps
     const StopSignalScope signals;
+    // The look-ahead (dem::Simulation::step) but before the steps a checkpoint may follow.
+    const auto may_save_after = [&](std::uint64_t k) {
+      return (in.checkpoint_every_steps > 0 && k % in.checkpoint_every_steps == 0) || (interval > 0 && k % kClockEvery == 0);
+    };
     while (!run.finished()) {
-      run.step();
+      const std::uint64_t next = run.state().iteration + 1;
+      run.step(may_save_after(next) ? dem::Simulation::StepEnd::settled : dem::Simulation::StepEnd::next_drifted);
       if (const int sig = signals.received()) {
+        if (run.simulation().drifted_ahead()) run.step();  // one step more, settled, to save
         save(nullptr, run.state());
         std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: pebbledem run --resume {}\n",
                                  sig == SIGINT ? "SIGINT" : "SIGTERM", run.simulation().step_count(), path.string(),

@@ -97,8 +97,14 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
   double next_checkpoint = omp_get_wtime() + interval;
   {  // SIGINT and SIGTERM checkpoint and stop the run while it steps
     const StopSignalScope signals;
+    // The look-ahead (dem::Simulation::step) but before the steps a checkpoint may follow (the
+    // ranks agree on the signals and the clock every kAgreeEvery steps).
+    const auto may_save_after = [&](std::uint64_t k) {
+      return (r.checkpoint_every_steps > 0 && k % r.checkpoint_every_steps == 0) || k % kAgreeEvery == 0;
+    };
     while (!run.finished()) {
-      run.step();
+      const std::uint64_t next = run.state().iteration + 1;
+      run.step(may_save_after(next) ? dem::Simulation::StepEnd::settled : dem::Simulation::StepEnd::next_drifted);
       const std::uint64_t k = run.state().iteration;
       bool by_clock = false;
       if (k % kAgreeEvery == 0) {

@@ -96,7 +96,10 @@ int scale_command() {
     std::cerr << fmt::format("scale: {} pebbles ({} x {} tiles), {} ranks x {} threads{}{}, {} steps x {} after {} warm-up\n", pebbles,
                              nx, ny, ranks, threads, exchange ? ": " : "", exchange ? exchange->decomposition().describe() : "",
                              scale_options.steps, scale_options.repeats, scale_options.warmup);
-  for (std::uint64_t k = 0; k < scale_options.warmup; ++k) sim.step();
+  // The look-ahead (dem::Simulation::step) wherever the next step follows unread, as in a run.
+  using StepEnd = dem::Simulation::StepEnd;
+  for (std::uint64_t k = 0; k < scale_options.warmup; ++k)
+    sim.step(k + 1 < scale_options.warmup ? StepEnd::next_drifted : StepEnd::settled);
 
   std::vector<double> wall, rates, halo, reduce, cpu, compute, mpi_cpu;
   for (int r = 0; r < scale_options.repeats; ++r) {
@@ -107,7 +110,8 @@ int scale_command() {
     const double phases0 = t.forces_s + t.integration_s;
     const double reduce0 = exchange ? exchange->statistics().reduction_seconds : 0.0;
     const double start = omp_get_wtime(), cpu_start = rank_cpu_s();
-    for (std::uint64_t k = 0; k < scale_options.steps; ++k) sim.step();
+    for (std::uint64_t k = 0; k < scale_options.steps; ++k)
+      sim.step(k + 1 < scale_options.steps ? StepEnd::next_drifted : StepEnd::settled);
     const double mine = omp_get_wtime() - start;
     cpu.push_back(rank_cpu_s() - cpu_start);
     mpi_cpu.push_back(exchange ? exchange->statistics().mpi_cpu_seconds - mpi_cpu0 : 0.0);

@@ -10,6 +10,7 @@
 
 #include "common/vector_capacity.h"
 #include "dem/contact_results.h"
+#include "dem/integrator.h"
 #include "dem/simd.h"
 #include "dem/wall_forces.h"
 
@@ -393,6 +394,9 @@ namespace {
 constexpr std::size_t kGatheredBytesPerPair = 7 * sizeof(double);  // force, overlap, arm: what gather_one reads
 constexpr std::size_t kPrefetchAboveBytes = std::size_t{8} << 20;
 constexpr std::size_t kPrefetchAhead = 6;  // pebbles
+// Pebbles summed before the look-ahead's kicks and drift take them (NextDrift): 18 arrays of 64
+// doubles, 9 KB, stay in L1 between the two.
+constexpr std::size_t kDriftBlock = 64;
 
 PEBBLEDEM_ALWAYS_INLINE void prefetch_gathered(const PairContacts& pairs, std::size_t p) {
   for (std::uint32_t e = pairs.gather_start[p]; e < pairs.gather_start[p + 1]; ++e) {
@@ -480,7 +484,7 @@ void gather_forces(ParticleStore& s, const PairContacts& pairs, const WallContac
 
 bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<ImageOffset>* refresh_offsets,
                      const std::vector<PlaneWall>& walls, const ForceSettings& settings, double dt, PairContacts& c,
-                     PairConstants& constants, WallContacts& wc, double kick_dt, ForcePhaseTimes& times) {
+                     PairConstants& constants, WallContacts& wc, double kick_dt, ForcePhaseTimes& times, NextDrift* next) {
   const ContactLaw law{settings.friction, settings.damping_factor, settings.limit_force};
   const std::size_t count = c.size(), wall_count = wc.size();
   constexpr std::size_t kBlock = 2048;  // pairs per kernel call
@@ -538,10 +542,26 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
     // Each pebble's sum in its fixed gather order, and the second half kick with it.
     double local_check = 0;
     const std::size_t ahead = count * kGatheredBytesPerPair > kPrefetchAboveBytes ? kPrefetchAhead : 0;
-    for (std::size_t p = p0; p < p1; ++p) {
-      if (ahead && p + ahead < p1) prefetch_gathered(c, p + ahead);
-      gather_one(p, s, c, first_start, wc, settings, pair_rolling, gather_wall_rolling, 0.5 * kick_dt);
-      local_check += (s.fx[p] + s.fy[p] + s.fz[p]) + (s.vx[p] + s.vy[p] + s.vz[p]);
+    if (next) {
+      // With the look-ahead: the kicks and the drift a block at a time, vectorised, right after
+      // the block's sums (its pebbles' 18 arrays in L1, where a pass of its own streamed them).
+      double max_d2 = 0;
+      for (std::size_t b = p0; b < p1; b += kDriftBlock) {
+        const std::size_t e = std::min(p1, b + kDriftBlock);
+        for (std::size_t p = b; p < e; ++p) {
+          if (ahead && p + ahead < p1) prefetch_gathered(c, p + ahead);
+          gather_one(p, s, c, first_start, wc, settings, pair_rolling, gather_wall_rolling, 0.0);
+        }
+        max_d2 = kick_then_kick_drift(b, e, s, 0.5 * kick_dt, next->dt, next->x0, next->y0, next->z0, max_d2, local_check);
+      }
+#pragma omp critical(pebbledem_next_drift)
+      next->max_displacement2 = std::max(next->max_displacement2, max_d2);  // exact: any order
+    } else {
+      for (std::size_t p = p0; p < p1; ++p) {
+        if (ahead && p + ahead < p1) prefetch_gathered(c, p + ahead);
+        gather_one(p, s, c, first_start, wc, settings, pair_rolling, gather_wall_rolling, 0.5 * kick_dt);
+        local_check += (s.fx[p] + s.fy[p] + s.fz[p]) + (s.vx[p] + s.vy[p] + s.vz[p]);
+      }
     }
 #pragma omp atomic
     check += local_check;

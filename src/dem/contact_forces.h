@@ -80,8 +80,17 @@ void gather_forces(ParticleStore& store, const PairContacts& pairs, const WallCo
 struct ForcePhaseTimes {
   double ghosts_s = 0, contacts_s = 0, sums_s = 0;
 };
+// The next step's first half kick and drift, done by the sums of this evaluation (after its second
+// half kick, kick_dt > 0) a block of pebbles at a time, while their values are in cache: the
+// look-ahead of Simulation::step. The same bits as kick_drift at the start of the next step.
+struct NextDrift {
+  double dt = 0;                                       // the next step's
+  const double *x0 = nullptr, *y0 = nullptr, *z0 = nullptr;  // positions at the last list build
+  double max_displacement2 = 0;                        // out: the largest |x - x0|^2 after the drift
+};
 bool evaluate_forces(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>* refresh_offsets,
                      const std::vector<PlaneWall>& walls, const ForceSettings& settings, double dt, PairContacts& pairs,
-                     PairConstants& constants, WallContacts& wall_contacts, double kick_dt, ForcePhaseTimes& times);
+                     PairConstants& constants, WallContacts& wall_contacts, double kick_dt, ForcePhaseTimes& times,
+                     NextDrift* next = nullptr);
 
 }  // namespace pebbledem::dem

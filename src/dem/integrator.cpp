@@ -74,7 +74,57 @@ void kick_range(std::size_t begin, std::size_t end, ParticleStore& s, double dt)
   }
 }
 
+PEBBLEDEM_SIMD_CLONES
+double kick_then_kick_drift_range(std::size_t begin, std::size_t end, ParticleStore& s, double kick_half_dt, double dt,
+                                  const double* __restrict x0, const double* __restrict y0, const double* __restrict z0,
+                                  double max_d2, double& check_out) {
+  const double half = 0.5 * dt;
+  double* __restrict x = s.x.data();
+  double* __restrict y = s.y.data();
+  double* __restrict z = s.z.data();
+  double* __restrict vx = s.vx.data();
+  double* __restrict vy = s.vy.data();
+  double* __restrict vz = s.vz.data();
+  double* __restrict wx = s.wx.data();
+  double* __restrict wy = s.wy.data();
+  double* __restrict wz = s.wz.data();
+  const double* __restrict fx = s.fx.data();
+  const double* __restrict fy = s.fy.data();
+  const double* __restrict fz = s.fz.data();
+  const double* __restrict tx = s.tx.data();
+  const double* __restrict ty = s.ty.data();
+  const double* __restrict tz = s.tz.data();
+  const double* __restrict inv_mass = s.inv_mass.data();
+  const double* __restrict inv_inertia = s.inv_inertia.data();
+  double check = 0;
+#pragma omp simd reduction(max : max_d2) reduction(+ : check)
+  for (std::size_t p = begin; p < end; ++p) {
+    const double im = inv_mass[p], ii = inv_inertia[p];
+    // This step's second half kick (kick_range) ...
+    const double vx1 = vx[p] + kick_half_dt * fx[p] * im, vy1 = vy[p] + kick_half_dt * fy[p] * im;
+    const double vz1 = vz[p] + kick_half_dt * fz[p] * im;
+    const double wx1 = wx[p] + kick_half_dt * tx[p] * ii, wy1 = wy[p] + kick_half_dt * ty[p] * ii;
+    const double wz1 = wz[p] + kick_half_dt * tz[p] * ii;
+    check += (fx[p] + fy[p] + fz[p]) + (vx1 + vy1 + vz1);
+    // ... and the next one's first half kick and drift (kick_drift_range).
+    const double ux = vx1 + half * fx[p] * im, uy = vy1 + half * fy[p] * im, uz = vz1 + half * fz[p] * im;
+    vx[p] = ux, vy[p] = uy, vz[p] = uz;
+    wx[p] = wx1 + half * tx[p] * ii, wy[p] = wy1 + half * ty[p] * ii, wz[p] = wz1 + half * tz[p] * ii;
+    const double px = x[p] + dt * ux, py = y[p] + dt * uy, pz = z[p] + dt * uz;
+    x[p] = px, y[p] = py, z[p] = pz;
+    const double dx = px - x0[p], dy = py - y0[p], dz = pz - z0[p];
+    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+  }
+  check_out += check;
+  return max_d2;
+}
+
 }  // namespace
+
+double kick_then_kick_drift(std::size_t begin, std::size_t end, ParticleStore& store, double kick_half_dt, double dt,
+                            const double* x0, const double* y0, const double* z0, double max_d2, double& check) {
+  return kick_then_kick_drift_range(begin, end, store, kick_half_dt, dt, x0, y0, z0, max_d2, check);
+}
 
 double kick_drift(ParticleStore& s, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
                   const std::vector<double>& z0, double max_d2) {

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 #include "common/error.h"
 #include "dem/integrator.h"
@@ -132,7 +135,7 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   times_.neighbor_s += omp_get_wtime() - start;
 }
 
-void Simulation::compute_forces(double kick_dt) {
+void Simulation::compute_forces(double kick_dt, NextDrift* next) {
   bool refreshed = false;
   if (max_pending_) {
     // The halo refresh goes out while the ranks agree on the largest displacement (step()); a
@@ -159,8 +162,10 @@ void Simulation::compute_forces(double kick_dt) {
     times_.neighbor_s += omp_get_wtime() - start;
   }
   ForcePhaseTimes t;
+  // The reference of the displacements, as the rebuild above may just have reset it.
+  if (next) next->x0 = x0_.data(), next->y0 = y0_.data(), next->z0 = z0_.data();
   const bool finite = evaluate_forces(particles_, domain_, rebuild ? nullptr : &ghost_offsets_, walls_, settings_.forces,
-                                      settings_.timestep_s, pairs_, pair_constants_, wall_contacts_, kick_dt, t);
+                                      settings_.timestep_s, pairs_, pair_constants_, wall_contacts_, kick_dt, t, next);
   times_.neighbor_s += t.ghosts_s;
   times_.forces_s += t.contacts_s + t.sums_s;  // the sums carry the fused second half kick
   // The wall loads again, exactly and over all ranks: they steer the loading programme. A split
@@ -181,6 +186,7 @@ void Simulation::reset_springs() {
 }
 
 void Simulation::redistribute(SubdomainExchange* exchange, bool replicated) {
+  require_settled("Simulation::redistribute");
   exchange_ = exchange;
   // A rebuild the state still owes (pebbles were removed just before it was saved) stays owed.
   const bool owed = force_rebuild_ && x0_.size() != particles_.size();
@@ -188,22 +194,47 @@ void Simulation::redistribute(SubdomainExchange* exchange, bool replicated) {
   force_rebuild_ = owed;
 }
 
-void Simulation::step() {
+void Simulation::require_settled(const char* what) const {
+  if (drifted_ahead_)
+    throw std::logic_error(std::string(what) + " after a step that drifted ahead (Simulation::StepEnd::next_drifted): the "
+                           "pebbles are half a step on; only step() may follow");
+}
+
+void Simulation::step(StepEnd end) {
+  static const bool look_ahead_off = [] {
+    const char* v = std::getenv("PEBBLEDEM_NO_LOOK_AHEAD");
+    return v && *v && std::string(v) != "0";
+  }();
   const double dt = settings_.timestep_s;
   const double start = omp_get_wtime();
-  max_displacement2_ = kick_drift(particles_, dt, x0_, y0_, z0_, max_displacement2_);
+  if (drifted_ahead_) {
+    // The last step's sums did this step's kick and drift, with its step length.
+    if (dt != drifted_dt_) throw std::logic_error("the time step changed after a step that drifted ahead with the old one");
+    max_displacement2_ = std::max(max_displacement2_, drifted_max_displacement2_);
+    drifted_ahead_ = false;
+  } else {
+    max_displacement2_ = kick_drift(particles_, dt, x0_, y0_, z0_, max_displacement2_);
+  }
   // All ranks rebuild together: the largest displacement over all of them, agreed on in
   // compute_forces behind the halo refresh.
   if (exchange_) exchange_->begin_max(max_displacement2_), max_pending_ = true;
   for (auto& w : walls_) w.offset += w.velocity * dt;
   times_.integration_s += omp_get_wtime() - start;
 
-  compute_forces(dt);  // forces, then the second half kick with them
+  if (end == StepEnd::next_drifted && !look_ahead_off) {
+    NextDrift next;
+    next.dt = dt;
+    compute_forces(dt, &next);  // forces, the second half kick, the next step's kick and drift
+    drifted_ahead_ = true, drifted_dt_ = dt, drifted_max_displacement2_ = next.max_displacement2;
+  } else {
+    compute_forces(dt);  // forces, then the second half kick with them
+  }
   time_ += dt;
   ++steps_;
 }
 
 void Simulation::remove_particles(const std::vector<bool>& remove) {
+  require_settled("Simulation::remove_particles");
   // Keep the contact history of the survivors: snapshot it (by ids) while the lists still match
   // the store, then compact the store and rebuild at the next step.
   pending_history_ = take_history_snapshot(particles_, pairs_, wall_contacts_);
@@ -218,6 +249,7 @@ void Simulation::remove_particles(const std::vector<bool>& remove) {
 }
 
 void Simulation::rescale_periodic_axis(int axis, double new_length, bool affine_reference) {
+  require_settled("Simulation::rescale_periodic_axis");
   // The sub-domain boundaries of a split run are fixed in the box's frame (and a split periodic
   // axis ends its sub-domains at the faces): an axis the ranks divide keeps its length. Along an
   // undivided one the rescale is local to each rank (the packing's compaction on several ranks).

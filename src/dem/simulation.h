@@ -44,8 +44,22 @@ class Simulation {
   explicit Simulation(SimulationState state);
   void save_state(SimulationState& into) const;
 
-  // One velocity-Verlet step of length settings().timestep_s.
-  void step();
+  // One velocity-Verlet step of length settings().timestep_s. With StepEnd::next_drifted (the
+  // look-ahead) the step also does the next step's first half kick and drift, fused with its sums
+  // a block of pebbles at a time while they are in cache (bed A.1 ~1.1x faster), and the next
+  // step() skips them: the same bits as two plain steps. Between the two the pebbles are half a
+  // step ahead, so nothing may read or change them: the caller promises to call step() next with
+  // the same time step, and whatever needs the settled state (save_state, remove_particles,
+  // rescale_periodic_axis, recompute_forces, redistribute, analysis::sample_bed and the contact
+  // lists of analysis/) throws std::logic_error meanwhile. Wall loads and walls may be read and
+  // the walls' velocities changed. PEBBLEDEM_NO_LOOK_AHEAD=1 in the environment makes every step
+  // settled (for tests that compare the two).
+  enum class StepEnd { settled, next_drifted };
+  void step(StepEnd end = StepEnd::settled);
+  // Whether the last step drifted ahead (see step()).
+  bool drifted_ahead() const { return drifted_ahead_; }
+  // Throws std::logic_error naming `what` if the last step drifted ahead.
+  void require_settled(const char* what) const;
 
   // Affine rescale of a periodic axis to `new_length` about its centre: positions move with the
   // box (as LAMMPS fix deform remap x). Used by the compaction of the packing.
@@ -90,7 +104,7 @@ class Simulation {
   // Recomputes the forces now (rebuilding the lists if needed), so that the next step's first half
   // kick uses them: after walls or pebbles were moved by hand. Advances the tangential springs by
   // one step's slip, as the force evaluation at construction does.
-  void recompute_forces() { compute_forces(0.0); }
+  void recompute_forces() { require_settled("Simulation::recompute_forces"), compute_forces(0.0); }
   // Sets every tangential spring back to zero, as before the first force evaluation. A distributed
   // start needs it: construction evaluated the forces on one rank's part of the bed (advancing the
   // springs of the pairs inside it), and the evaluation after the split advances them once more.
@@ -114,7 +128,7 @@ class Simulation {
   void rebuild_neighbors(bool keep_reference = false, bool replicated = false);
   // Forces of the current positions; with kick_dt > 0 also the second half kick of a step of
   // that length (fused with the sums of the forces).
-  void compute_forces(double kick_dt = 0.0);
+  void compute_forces(double kick_dt = 0.0, NextDrift* next = nullptr);
   bool needs_rebuild() const;
 
   ParticleStore particles_;
@@ -146,6 +160,9 @@ class Simulation {
   SubdomainExchange* exchange_ = nullptr;  // not state: a decomposed run attaches it
   bool max_pending_ = false;               // a reduction of the displacement in flight (step -> compute_forces)
   bool all_finite_ = true;
+  // The look-ahead (step()): not state, a checkpoint is never taken between the two steps.
+  bool drifted_ahead_ = false;
+  double drifted_dt_ = 0, drifted_max_displacement2_ = 0;
 };
 
 }  // namespace pebbledem::dem

@@ -64,6 +64,7 @@ bool make_list_free(SimulationState& s) {
 // Copy-assignment member by member, so that a state kept in memory (the numerical guards' last
 // good state) reuses its vectors' capacity instead of allocating at every save.
 void Simulation::save_state(SimulationState& s) const {
+  require_settled("Simulation::save_state");
   s.particles = particles_;
   s.domain = domain_;
   s.walls = walls_;

@@ -138,7 +138,7 @@ void serialize(A& a, scenario::CompressionState& s) {
   serialize(a, s.last_row_stress_Pa), serialize(a, s.last_row_z_m), serialize(a, s.before_seating);
   serialize(a, s.crushed_by_id), serialize(a, s.crushed_count), serialize(a, s.snapshot_times_s);
   serialize(a, s.wall_work_J), serialize(a, s.initial_energy_J), serialize(a, s.wall_time_s), serialize(a, s.finished);
-  serialize(a, s.base_timestep_s);
+  serialize(a, s.base_timestep_s), serialize(a, s.events_due);
   serialize(a, s.result);
 }
 
@@ -199,6 +199,8 @@ std::string validate_programme(const Checkpoint& c) {
   if (!(f.area_m2 > 0) || !std::isfinite(f.area_m2) || !std::isfinite(f.side_length_m)) return "the frame's area is not positive";
   if (!valid_phase(s.phase)) return "unknown phase '" + s.phase.substr(0, 16) + "'";
   if (s.sample_every == 0) return "a row interval of 0 steps";
+  using Run = scenario::CompressionRun;
+  if (s.events_due & ~(Run::kRowDue | Run::kPeakDue | Run::kUnloadedDue | Run::kHoldEndDue)) return "unknown events due";
   if (s.crushed_count > s.initial_pebbles) return "more pebbles crushed than there were";
   std::size_t max_id = 0;
   for (auto id : sim.particles.id) max_id = std::max<std::size_t>(max_id, id);

@@ -239,12 +239,23 @@ void CompressionRun::check_guards() {
   throw SimulationError(problem);
 }
 
-void CompressionRun::step() {
+bool CompressionRun::reads_pebbles_after(std::uint64_t k) const {
+  const CompressionState& st = state_;
+  const LoadConfig& load = config_.load;
+  const bool network = config_.time.stability_check_steps > 0 && load.mode != LoadMode::none &&
+                       k % config_.time.stability_check_steps == 0;  // also changes the time step
+  const bool crushing = config_.strength.during_loading != CrushResponse::none && st.phase == "loading" && k % kCrushCheckEvery == 0;
+  const bool snapshot = st.snapshot_every && k % st.snapshot_every == 0;
+  return st.events_due != 0 || network || crushing || snapshot || k % guard_every == 0 || k % st.sample_every == 0 ||
+         k >= st.max_steps;
+}
+
+void CompressionRun::step(dem::Simulation::StepEnd next) {
   if (state_.finished) return;
   CompressionState& st = state_;
   const LoadConfig& load = config_.load;
   const std::uint64_t k = ++st.iteration;
-  sim_.step();
+  sim_.step(reads_pebbles_after(k) ? dem::Simulation::StepEnd::settled : next);
   // The whole bed's pebbles this step, not this rank's part of a split run: those at the start
   // (summed over the ranks) less the crushed ones removed (every rank knows their count).
   const bool removing = config_.strength.during_loading == CrushResponse::remove;
@@ -260,17 +271,15 @@ void CompressionRun::step() {
     check_network_stability();
   if (config_.strength.during_loading != CrushResponse::none && st.phase == "loading" && k % kCrushCheckEvery == 0)
     handle_crushing();
+  // (A failure after a look-ahead step finds the pebbles half a step on: non-finite all the same.)
   if (k % guard_every == 0 || !forces_and_velocities_finite(sim_)) check_guards();
 
   dem::PlaneWall* platen = frame_.platen >= 0 ? &sim_.walls()[frame_.platen] : nullptr;
   const double stress = platen ? platen_stress(sim_, frame_) : 0.0;
-  // Rows come at even steps of stress or of platen travel, whichever comes first, so that the
-  // curve is resolved however stiff the bed turns out to be (capped by a step interval).
-  bool sample_now = k % st.sample_every == 0;
-  if (platen && load.mode != LoadMode::none) {
-    const double travel = std::fabs(platen_z(*platen) - st.last_row_z_m);
-    if (std::fabs(stress - st.last_row_stress_Pa) >= stress_quantum_ || travel >= travel_quantum_) sample_now = true;
-  }
+  // What the stress called for at the end of the last step (this one is settled for it).
+  const std::uint8_t due = st.events_due;
+  st.events_due = 0;
+  bool sample_now = k % st.sample_every == 0 || (due & kRowDue);
   if (platen && load.mode != LoadMode::none) {
     const double h = platen_z(*platen) - st.bottom_m;
     if (st.height_at_seating_m <= 0 && stress >= load.seating_stress_Pa) {
@@ -294,7 +303,7 @@ void CompressionRun::step() {
         st.result.residual_strain = (st.height_at_seating_m - h) / st.height_at_seating_m;
         st.result.residual_recorded = true;
       }
-      if (st.phase == "loading" && stress >= load.max_stress_Pa) {
+      if (due & kPeakDue) {
         CompressionSample peak = make_sample();
         auto& r = st.result;
         r.reached_peak = true;
@@ -311,8 +320,7 @@ void CompressionRun::step() {
         sample_now = false;
         st.phase = "unloading";
         platen->velocity = -load.platen_velocity_m_s;
-      } else if (st.phase == "unloading" &&
-                 (stress <= 1e-4 * load.max_stress_Pa || sim_.wall_loads()[frame_.platen].contacts == 0)) {
+      } else if (due & kUnloadedDue) {
         const CompressionSample last = make_sample();
         st.result.strain_at_unloaded = last.strain;
         if (!st.result.residual_recorded) st.result.residual_strain = last.strain, st.result.residual_recorded = true;
@@ -320,18 +328,31 @@ void CompressionRun::step() {
         emit(last);
         sample_now = false;
         st.finished = true;
+      } else if (st.phase == "loading" && stress >= load.max_stress_Pa) {
+        st.events_due |= kPeakDue;
+      } else if (st.phase == "unloading" &&
+                 (stress <= 1e-4 * load.max_stress_Pa || sim_.wall_loads()[frame_.platen].contacts == 0)) {
+        st.events_due |= kUnloadedDue;
       }
     } else if (load.mode == LoadMode::servo) {
       platen->velocity = std::clamp(servo_gain_ * (load.servo_stress_Pa - stress), -load.platen_velocity_m_s, load.platen_velocity_m_s);
       if (st.hold_started_s < 0 && stress >= 0.99 * load.servo_stress_Pa) st.hold_started_s = sim_.time(), st.phase = "holding";
-      if (st.hold_started_s >= 0 && sim_.time() - st.hold_started_s >= load.hold_time_s) {
+      if (due & kHoldEndDue) {
         emit(make_sample());
         sample_now = false;
         st.finished = true;
+      } else if (st.hold_started_s >= 0 && sim_.time() - st.hold_started_s >= load.hold_time_s) {
+        st.events_due |= kHoldEndDue;
       }
     }
   }
   if (sample_now) emit(make_sample());
+  // Rows come at even steps of stress or of platen travel, whichever comes first, so that the
+  // curve is resolved however stiff the bed turns out to be (capped by a step interval).
+  if (platen && load.mode != LoadMode::none && !st.finished) {
+    const double travel = std::fabs(platen_z(*platen) - st.last_row_z_m);
+    if (std::fabs(stress - st.last_row_stress_Pa) >= stress_quantum_ || travel >= travel_quantum_) st.events_due |= kRowDue;
+  }
   if (st.snapshot_every && k % st.snapshot_every == 0) {
     st.snapshot_times_s.push_back(sim_.time());
     observer_.on_snapshot(sim_, st.result.snapshots++);
@@ -418,7 +439,7 @@ CompressionResult CompressionRun::finish() {
 CompressionResult run_compression(CompressionSetup& setup, const RunConfig& config, CompressionObserver& observer,
                                   ProgressReporter& progress) {
   CompressionRun run(setup, config, observer, progress);
-  while (!run.finished()) run.step();
+  while (!run.finished()) run.step(dem::Simulation::StepEnd::next_drifted);  // nothing here reads between steps
   return run.finish();
 }
 

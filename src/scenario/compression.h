@@ -114,6 +114,9 @@ struct CompressionState {
   double wall_time_s = 0;             // spent in earlier sessions of a resumed run
   bool finished = false;
   double base_timestep_s = 0;         // the a-priori step the network check never exceeds
+  // What the stress called for at the end of the last step, carried out at the end of this one
+  // (CompressionRun::step): a bitwise or of CompressionRun's kRowDue, kPeakDue, kUnloadedDue, kHoldEndDue.
+  std::uint8_t events_due = 0;
   CompressionResult result;           // as far as it goes
 };
 
@@ -130,8 +133,16 @@ class CompressionRun {
                  CompressionState state);
 
   bool finished() const { return state_.finished; }
-  void step();
+  // One step of the programme. With StepEnd::next_drifted the caller promises to call step()
+  // again without reading or saving anything in between (it may read state()), and the
+  // programme lets the simulation look ahead (dem::Simulation::step) wherever it reads nothing
+  // either: not after a step that has rows, guards, checks or snapshots due, nor before finishing.
+  // A row, the peak, the end of the unloading or of a hold, which the stress decides at the end of
+  // a step, are taken at the end of the next (always settled) one, with or without the look-ahead,
+  // so that the outputs do not depend on it (a step later: 1e-8 s, a strain of ~1e-9).
+  void step(dem::Simulation::StepEnd next = dem::Simulation::StepEnd::settled);
   CompressionResult finish();
+  static constexpr std::uint8_t kRowDue = 1, kPeakDue = 2, kUnloadedDue = 4, kHoldEndDue = 8;
 
   const CompressionState& state() const { return state_; }
   // What the progress line shows at platen stress `stress` [Pa]: the whole bed's particle-steps
@@ -156,6 +167,8 @@ class CompressionRun {
   void check_guards();
   void report_progress(double stress);
   void check_network_stability();
+  // Whether step k's end reads the pebbles (rows, guards, checks, snapshots, the end): it must be settled.
+  bool reads_pebbles_after(std::uint64_t k) const;
 
   dem::Simulation& sim_;
   const analysis::OedometerFrame& frame_;

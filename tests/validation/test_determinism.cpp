@@ -17,8 +17,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <stdexcept>
 #include <vector>
 
+#include "dem/simulation_state.h"
 #include "dem_test_scenes.h"
 #include "stats/random_stream.h"
 
@@ -38,9 +40,11 @@ struct State {
   std::vector<double> values;  // per id: x, y, z, v, w, f, t; then wall loads; then contact sums
   std::uint64_t rebuilds = 0;
   std::size_t max_touching = 0;  // touching pairs, the most at once (sampled every 10 steps)
+  std::uint64_t drifted = 0;     // steps that drifted ahead
 };
 
-State run(int threads, double rolling_friction) {
+// look_ahead: every step but the last drifts ahead (dem::Simulation::StepEnd::next_drifted).
+State run(int threads, double rolling_friction, bool look_ahead = false) {
   const ScopedThreads scoped(threads);
   // A dense jittered lattice, 8 x 8 x 8 at 2.05 R spacing (packing fraction 0.45), radii
   // 0.9-1.0 R and moduli 80-120 MPa per pebble, random velocities and spins: collisions start
@@ -71,8 +75,9 @@ State run(int threads, double rolling_friction) {
   sim.settings().sort_every_rebuilds = 4;
   State out;
   for (int k = 1; k <= 3000; ++k) {
-    sim.step();
-    if (k % 10 == 0) {
+    sim.step(look_ahead && k < 3000 ? dem::Simulation::StepEnd::next_drifted : dem::Simulation::StepEnd::settled);
+    out.drifted += sim.drifted_ahead();
+    if (k % 10 == 0) {  // the contacts of the step just taken: readable after a look-ahead too
       std::size_t touching = 0;
       for (double fn : sim.pair_contacts().normal_force) touching += fn != 0.0;
       out.max_touching = std::max(out.max_touching, touching);
@@ -114,6 +119,48 @@ TEST(Determinism, ThreadCountDoesNotChangeResults) {
     expect_bitwise_equal(one, two, "1 vs 2 threads");
     if (rolling == 0.0) expect_bitwise_equal(one, run(3, rolling), "1 vs 3 threads");  // uneven blocks
   }
+}
+
+// The look-ahead (the next step's first half kick and drift done with this step's sums, a block of
+// pebbles at a time) is the same arithmetic in the same order: the same bits as plain steps, on
+// 1 and 2 threads, through the rebuilds and re-sorts of this scene (a stale rebuild reference,
+// a wrong step length or a kick from the wrong forces would differ at once).
+TEST(Determinism, LookAheadDoesNotChangeResults) {
+  for (double rolling : {0.0, 0.05}) {
+    const State plain = run(1, rolling);
+    const State ahead = run(1, rolling, true), ahead_two = run(2, rolling, true);
+    EXPECT_EQ(plain.drifted, 0u);
+    EXPECT_EQ(ahead.drifted, 2999u);  // all but the last (PEBBLEDEM_NO_LOOK_AHEAD unset)
+    EXPECT_EQ(ahead.rebuilds, plain.rebuilds);
+    expect_bitwise_equal(plain, ahead, "plain vs look-ahead steps");
+    expect_bitwise_equal(plain, ahead_two, "plain steps vs look-ahead on 2 threads");
+  }
+}
+
+// Between a look-ahead step and the next the pebbles are half a step on: whatever would read or
+// change them as a settled state refuses, and so does a step of another length.
+TEST(Determinism, LookAheadRefusesWhatNeedsTheSettledState) {
+  dem::ParticleStore p;
+  p.add({2e-3, 2e-3, 0.6e-3}, kR, 2400, 1e8, 0.24);
+  dem::Domain domain;
+  domain.lo = {0, 0, 0}, domain.hi = {4e-3, 4e-3, 4e-3}, domain.periodic = {true, true, false};
+  std::vector<dem::PlaneWall> walls{{"bottom", {0, 0, 1}, 0.0, 0.0, 220e9, 0.27, 0.2, true}};
+  SceneOptions o;
+  o.gravity_z = -9.81, o.timestep_s = 1e-6;
+  auto sim = make_scene(std::move(p), std::move(walls), o, domain);
+  sim.step(dem::Simulation::StepEnd::next_drifted);
+  ASSERT_TRUE(sim.drifted_ahead());
+  dem::SimulationState state;
+  EXPECT_THROW(sim.save_state(state), std::logic_error);
+  EXPECT_THROW(sim.recompute_forces(), std::logic_error);
+  EXPECT_THROW(sim.remove_particles({false}), std::logic_error);
+  EXPECT_THROW(sim.rescale_periodic_axis(0, 4.2e-3), std::logic_error);
+  sim.settings().timestep_s = 0.5e-6;
+  EXPECT_THROW(sim.step(), std::logic_error);
+  sim.settings().timestep_s = 1e-6;
+  sim.step();
+  EXPECT_FALSE(sim.drifted_ahead());
+  EXPECT_NO_THROW(sim.save_state(state));
 }
 
 }  // namespace validation_determinism_test
