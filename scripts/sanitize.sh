@@ -20,5 +20,5 @@ cmake -S . -B build-asan-rel -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_
 cmake --build build-asan-rel -j "$jobs"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-slow_under_asan='^cli\.BedCli\.|^scenario\.(LoadedNetworkStability|CrushingDuringLoading|SmallBed)\.|^ranks\.MpiCli\.(Packing|SplittingBothPeriodicAxes)'
+slow_under_asan='^cli\.BedCli\.|^scenario\.(LoadedNetworkStability|CrushingDuringLoading|SmallBed|LookAhead)\.|^ranks\.MpiCli\.(Packing|SplittingBothPeriodicAxes)'
 ctest --test-dir build-asan-rel --output-on-failure -j "$(nproc)" -E "$slow_under_asan" --timeout 600 "$@"

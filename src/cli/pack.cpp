@@ -100,6 +100,11 @@ struct PackCheckpoints {
     io::write_checkpoint(path, c);
   }
 
+  // Whether after_step may save after the step that ends at step count `step`.
+  bool may_act_after(std::uint64_t step) const {
+    return step % kAgreeEvery == 0 || (pack_checkpoint_every_steps > 0 && steps_since_save + 1 >= pack_checkpoint_every_steps);
+  }
+
   bool after_step(const dem::Simulation& sim, const scenario::PackingProgress& progress) {
     ++steps_since_save;
     const std::uint64_t step = sim.step_count();
@@ -176,6 +181,7 @@ int pack_command() {
   control.after_step = [&](const dem::Simulation& sim, const scenario::PackingProgress& progress) {
     return checkpoints.after_step(sim, progress);
   };
+  control.may_act_after = [&](std::uint64_t step) { return checkpoints.may_act_after(step); };
 
   scenario::ProgressReporter progress("pack", pack_options.quiet || !parallel::is_root_rank());
   const scenario::PackSplit split_packing = split ? pack_split(config) : scenario::PackSplit{};

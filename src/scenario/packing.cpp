@@ -214,6 +214,13 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
     state.wall_time_s_before = control->resume.wall_time_s_before + (omp_get_wtime() - start_wall);
     return control->after_step(sim, state);
   };
+  // How a relaxation step ends: settled where the packing reads the pebbles after it (`reads`:
+  // the kinetic energy, the end of a phase) or the caller may checkpoint; else with the look-ahead.
+  const auto step_end = [&](bool reads) {
+    const bool caller_acts = control && control->after_step &&
+                             (!control->may_act_after || control->may_act_after(sim.step_count() + 1));
+    return reads || caller_acts ? dem::Simulation::StepEnd::settled : dem::Simulation::StepEnd::next_drifted;
+  };
   const auto stopped = [&]() {
     result.stopped = true;
     result.steps = sim.step_count();
@@ -251,8 +258,8 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
   if (state.phase == PackingProgress::relaxation_under_lid) {
     // Let the frictionless bed come to rest under the lid before releasing it.
     while (state.k < max_relax_steps) {
-      control_lid();
-      sim.step();
+      control_lid();  // the walls and their loads only: a look-ahead step may come before
+      sim.step(step_end(state.k % 100 == 0 || state.k + 1 >= max_relax_steps));
       const std::uint64_t k = state.k++;
       if (k % 100 == 0) {
         const double ke = analysis::kinetic_energy(sim);
@@ -280,7 +287,7 @@ PackResult pack_bed(const RunConfig& config, ProgressReporter& progress, const P
   // for the bed to feel gravity).
   const std::uint64_t min_steps = static_cast<std::uint64_t>(std::ceil(2e-4 / dt));
   while (state.k < max_relax_steps) {
-    sim.step();
+    sim.step(step_end(state.k % 100 == 0 || state.k + 1 >= max_relax_steps));
     const std::uint64_t k = state.k++;
     if (k % 100 == 0) {
       const double ke = analysis::kinetic_energy(sim);

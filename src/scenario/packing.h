@@ -65,6 +65,10 @@ struct PackControl {
   // Called after every step but a phase's last, on every rank; returning true stops the packing
   // there (PackResult::stopped).
   std::function<bool(const dem::Simulation&, const PackingProgress&)> after_step;
+  // Whether after_step may save or stop after the step that takes the simulation's step count to
+  // `step_count`: those steps end settled, the others may look ahead (dem::Simulation::step).
+  // Unset, with after_step set: no step looks ahead.
+  std::function<bool(std::uint64_t step_count)> may_act_after;
 };
 
 // A packing split between MPI ranks (the CLI's `mpirun -np N pebbledem pack`; scenario stays free of

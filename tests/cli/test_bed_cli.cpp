@@ -2,6 +2,8 @@
 // qualitative result of the paper (set B strains more than set A at 6 MPa), and bad input.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
@@ -71,6 +73,28 @@ TEST_F(BedCli, RunPacksCompressesAndWritesEveryOutput) {
   const auto refused = run_pebbledem(dir, "run " + path("bed.toml") + " --out " + path("out") + " --quiet", 1);
   EXPECT_EQ(refused.status, 2);
   EXPECT_NE(refused.err.find("not empty"), std::string::npos) << refused.err;
+}
+
+// The look-ahead (docs/architecture.md) in the packing's relaxations and in the loading cycle:
+// `pebbledem run` packs and compresses the same bed with it and without (PEBBLEDEM_NO_LOOK_AHEAD=1),
+// on 1 thread and on 2 thread ranks, and every output (the packing, the stress-strain rows, the
+// contacts at peak, the final pebbles) has the same bytes. Tolerance: none. A kinetic-energy
+// check or a row read half a step on, or a drift with the wrong forces, changes them.
+TEST_F(BedCli, LookAheadLeavesEveryOutputUnchanged) {
+  write("bed.toml", kSmallBed);
+  const char* files[] = {"packing.csv", "stress_strain.csv", "contacts_at_peak.csv", "particles.csv"};
+  for (const char* ranks : {"", " --ranks 2"}) {
+    for (int off = 0; off < 2; ++off) {
+      if (off) ::setenv("PEBBLEDEM_NO_LOOK_AHEAD", "1", 1);
+      const std::string out = std::string(off ? "plain" : "ahead") + (*ranks ? "_ranks" : "");
+      const auto r = run_pebbledem(dir, "run " + path("bed.toml") + " --out " + path(out) + " --quiet" + ranks, 1);
+      ::unsetenv("PEBBLEDEM_NO_LOOK_AHEAD");
+      ASSERT_EQ(r.status, 0) << r.err;
+    }
+    const std::string suffix = *ranks ? "_ranks" : "";
+    for (const char* file : files)
+      EXPECT_TRUE(slurp(dir / ("ahead" + suffix) / file) == slurp(dir / ("plain" + suffix) / file)) << file << " differs" << ranks;
+  }
 }
 
 TEST_F(BedCli, BadConfigIsOneLineNamingKey) {
