@@ -24,7 +24,7 @@ run() {  # ranks tile steps repeats tag [grid X,Y,Z]
   local json="$out/$5.json"
   echo "-- $5: load before $(cut -d' ' -f1-3 /proc/loadavg)"
   mpirun_ "$1" "$build/pebbledem" scale --packing "$packing" --platen-z-m "$platen_z" --tile "$2" --steps "$3" --repeats "$4" \
-      --warmup 5 ${6:+--grid "$6"} --json "$json" 2>/dev/null
+      --warmup 5 --work-cpu ${6:+--grid "$6"} --json "$json" 2>/dev/null
 }
 for r in $(seq 1 "$rounds"); do
   run 1 1,1 400 3 8k_1rank_$r

@@ -13,6 +13,9 @@
 # ratios, since this machine's speed drifts between rounds).
 #
 #   bench/two_cores.sh [BUILD_DIR] [ROUNDS] [TILE] [STEPS]    (needs the bench cache: pebbledem bench once)
+# CONFIG=TOML is the bed the cache was made from (default examples/paper/A1.toml, as `pebbledem
+# bench` uses; until session 14 the script ran the built-in defaults, whose skin is 0.2 R against
+# the paper configs' 0.05 R: a longer pair list and a serial rate about 10 % lower).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -30,8 +33,9 @@ ways=(serial openmp ranks pair)
 if "$build/pebbledem" --version >/dev/null && command -v mpirun >/dev/null && grep -q 'PEBBLEDEM_MPI:BOOL=ON' "$build/CMakeCache.txt" 2>/dev/null; then
   ways+=(mpi)
 fi
-scale=("$build/pebbledem" scale --packing "$packing" --platen-z-m "$platen_z" --tile "$tile" --steps "$steps" --repeats 1 --warmup 10)
-echo "== $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; tile $tile, $steps steps, $rounds rounds; OMP_WAIT_POLICY=$OMP_WAIT_POLICY; load $(cut -d' ' -f1-3 /proc/loadavg)"
+config=${CONFIG:-$here/examples/paper/A1.toml}
+scale=("$build/pebbledem" scale "$config" --packing "$packing" --platen-z-m "$platen_z" --tile "$tile" --steps "$steps" --repeats 1 --warmup 10)
+echo "== $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; $(basename "$config"), tile $tile, $steps steps, $rounds rounds; OMP_WAIT_POLICY=$OMP_WAIT_POLICY; load $(cut -d' ' -f1-3 /proc/loadavg)"
 for r in $(seq 1 "$rounds"); do
   n=${#ways[@]}
   for k in $(seq 0 $((n - 1))); do

@@ -44,6 +44,7 @@ struct ScaleOptions {
   int repeats = 3;
   int threads = 0;
   int ranks = 0;  // > 1: thread ranks (parallel/communicator.h) instead of mpirun's
+  bool work_cpu = false;  // the ranks' CPU time outside their messages (HaloExchange::account_cpu)
 };
 ScaleOptions scale_options;
 
@@ -91,6 +92,7 @@ int scale_command() {
                                              &config.parallel.grid_z) != 3)
       throw InputError("--grid: expected X,Y,Z sub-domains per axis (0 = chosen), e.g. 1,2,1");
     exchange = split_whole_bed(sim, config.parallel);
+    exchange->account_cpu(scale_options.work_cpu);
   }
   if (root)
     std::cerr << fmt::format("scale: {} pebbles ({} x {} tiles), {} ranks x {} threads{}{}, {} steps x {} after {} warm-up\n", pebbles,
@@ -184,6 +186,8 @@ int scale_command() {
   j["rank_peak_rss_bytes"] = rss;
   j["rank_cpu_seconds_per_step"] = cpu_step;
   j["particle_steps_per_cpu_s"] = static_cast<double>(pebbles) / cpu_total;
+  // Without --work-cpu (or serially) the messages' CPU time is not taken: the work is all the CPU time.
+  j["work_cpu_measured"] = scale_options.work_cpu || !exchange;
   j["rank_work_cpu_seconds_per_step"] = work_step;
   j["ns_work_cpu_per_particle_step"] = 1e9 * work_total / static_cast<double>(pebbles);
   j["ns_cpu_per_particle_step"] = 1e9 * cpu_total / static_cast<double>(pebbles);
@@ -222,6 +226,9 @@ const CommandRegistration scale_registration{
        command.add_option("--ranks", scale_options.ranks, "Split the bed between N thread ranks of this process instead of mpirun's ranks")
            ->check(CLI::Range(1, 1024));
        command.add_option("--json", scale_options.json_path, "Also write the figures as JSON");
+       command.add_flag("--work-cpu", scale_options.work_cpu,
+                        "Also take each rank's CPU time inside its messages and reductions, for the JSON's work CPU figures (two "
+                        "system calls a message: a few percent of a step)");
        command.add_option("--write-packing", scale_options.write_packing,
                           "Write the (tiled) bed as a packing CSV and stop (a bed for `run --packing`)");
        return scale_command;

@@ -38,11 +38,16 @@ constexpr std::size_t kHistogramBins = 4096;
 
 // CPU time of the calling thread spent in a scope (the time a collective call burns while it waits for
 // another rank: on a shared machine, what the split costs besides the wall time).
+// Only when `on` (HaloExchange::account_cpu): each read of the clock is a system call.
 struct CpuSpent {
-  double& into;
-  double start = thread_cpu_s();
-  explicit CpuSpent(double& total) : into(total) {}
-  ~CpuSpent() { into += thread_cpu_s() - start; }
+  double* into;
+  double start;
+  CpuSpent(double& total, bool on) : into(on ? &total : nullptr), start(on ? thread_cpu_s() : 0.0) {}
+  ~CpuSpent() {
+    if (into) *into += thread_cpu_s() - start;
+  }
+  CpuSpent(const CpuSpent&) = delete;
+  CpuSpent& operator=(const CpuSpent&) = delete;
 };
 
 const std::vector<double>& coordinate(const dem::ParticleStore& s, int axis) { return axis == 0 ? s.x : axis == 1 ? s.y : s.z; }
@@ -71,6 +76,7 @@ struct HaloExchange::Impl {
   double halo_width = 0;
   LoadBalance balance;
   double work_at_last_check = 0;  // the rank's cumulative work seconds (migrate's argument) at the last look
+  bool account_cpu = false;       // CpuSpent in every call (account_cpu())
   std::size_t id_bound = 0;
   // One link per split axis, in axis order: what was sent to each face neighbour at the last halo
   // build (store entries, re-sent at every refresh) and where the copies received from it sit.
@@ -123,6 +129,7 @@ int HaloExchange::ranks() const { return impl_->size; }
 bool HaloExchange::splits_axis(int axis) const { return impl_->d.grid[static_cast<std::size_t>(axis)] > 1; }
 const Decomposition& HaloExchange::decomposition() const { return impl_->d; }
 const ExchangeStatistics& HaloExchange::statistics() const { return impl_->stats; }
+void HaloExchange::account_cpu(bool on) { impl_->account_cpu = on; }
 
 // Boundaries at pebble-count quantiles of each split axis: from this rank's pebbles when every rank
 // holds the whole bed, else from the histograms summed over ranks.
@@ -168,7 +175,7 @@ void HaloExchange::Impl::maybe_rebalance(const dem::ParticleStore& s, double wor
 
 void HaloExchange::migrate(dem::ParticleStore& s, dem::HistorySnapshot& history, const dem::RebuildReference* reference,
                            bool replicated, double work_seconds) {
-  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
   Impl& m = *impl_;
   const double start = now_s();
   std::vector<double>* x0 = reference ? reference->x0 : nullptr;
@@ -261,7 +268,7 @@ void HaloExchange::migrate(dem::ParticleStore& s, dem::HistorySnapshot& history,
 }
 
 void HaloExchange::build_halo(dem::ParticleStore& s, double cutoff, std::vector<dem::ImageOffset>& offsets) {
-  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
   Impl& m = *impl_;
   const double start = now_s();
   m.links.clear();
@@ -310,7 +317,7 @@ void HaloExchange::build_halo(dem::ParticleStore& s, double cutoff, std::vector<
 }
 
 void HaloExchange::refresh_halo(dem::ParticleStore& s) {
-  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
   Impl& m = *impl_;
   const double start = now_s();
   for (const auto& link : m.links) {
@@ -343,7 +350,7 @@ void HaloExchange::refresh_halo(dem::ParticleStore& s) {
 }
 
 void HaloExchange::exchange_field(std::vector<double>& values, int components) {
-  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
   Impl& m = *impl_;
   const auto c = static_cast<std::size_t>(components);
   for (const auto& link : m.links) {
@@ -363,7 +370,7 @@ void HaloExchange::exchange_field(std::vector<double>& values, int components) {
 }
 
 double HaloExchange::max(double value) {
-  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
   const double start = now_s();
   impl_->comm->all_reduce(std::span<double>(&value, 1), Communicator::Op::max);
   impl_->stats.reduction_seconds += now_s() - start;
@@ -371,12 +378,12 @@ double HaloExchange::max(double value) {
 }
 
 void HaloExchange::begin_max(double value) {
-  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
   impl_->comm->begin_max(value);
 }
 
 double HaloExchange::end_max() {
-  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
   const double start = now_s();
   const double value = impl_->comm->end_max();
   impl_->stats.reduction_seconds += now_s() - start;
@@ -384,21 +391,21 @@ double HaloExchange::end_max() {
 }
 
 bool HaloExchange::any(bool value) {
-  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
   std::int64_t v = value ? 1 : 0;
   impl_->comm->all_reduce(std::span<std::int64_t>(&v, 1), Communicator::Op::max);
   return v != 0;
 }
 
 std::uint64_t HaloExchange::sum(std::uint64_t value) {
-  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
   auto v = static_cast<std::int64_t>(value);
   impl_->comm->all_reduce(std::span<std::int64_t>(&v, 1), Communicator::Op::sum);
   return static_cast<std::uint64_t>(v);
 }
 
 void HaloExchange::sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) {
-  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
   const double start = now_s();
   all_sum(sums, counts);  // parallel/mpi_session: the words of each accumulator added as integers
   const double took = now_s() - start;
@@ -407,7 +414,7 @@ void HaloExchange::sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts
 }
 
 std::string HaloExchange::first_message(const std::string& local) {
-  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds);
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
   Impl& m = *impl_;
   std::int64_t winner = local.empty() ? m.size : m.rank;
   m.comm->all_reduce(std::span<std::int64_t>(&winner, 1), Communicator::Op::min);

@@ -29,7 +29,10 @@ struct ExchangeStatistics {
   double refresh_bytes = 0;              // bytes sent per refresh at the last build (this rank)
   double halo_seconds = 0;               // wall time in builds and refreshes of the halo
   double reduction_seconds = 0;          // wall time in reductions
-  double mpi_cpu_seconds = 0;            // CPU time of the calling thread in all of the above
+  // CPU time of the calling thread in all of the above, with HaloExchange::account_cpu(true)
+  // only: two reads of the thread's CPU clock a call, each a system call (5 % of a step of bed A.1
+  // on 2 thread ranks on our VM, where system calls are dear), so off unless a benchmark asks.
+  double mpi_cpu_seconds = 0;
   // The quickest halo refresh and exact-sum reduction seen: their cost when no rank waits for
   // another (on a loaded machine the means above are mostly waiting).
   double fastest_refresh_seconds = 1e300;
@@ -75,6 +78,8 @@ class HaloExchange final : public dem::SubdomainExchange {
 
   const Decomposition& decomposition() const;
   const ExchangeStatistics& statistics() const;
+  // Whether the messages and reductions count their CPU time (ExchangeStatistics::mpi_cpu_seconds).
+  void account_cpu(bool on);
 
  private:
   struct Impl;
