@@ -68,5 +68,36 @@ TEST(BenchCli, VectorAndScalarStagingEndInTheSameState) {
   fs::remove_all(dir);
 }
 
+// `pebbledem scale` (the scale-out benchmark of bench/two_cores.sh and bench/mpi_scaling.sh) on the
+// shipped 300-pebble packing: serially and on 2 thread ranks, with the look-ahead on every step but
+// the last, the final state has the same checksum (tolerance: none), and the ranks' CPU time in
+// their messages is taken only with --work-cpu (two system calls a message otherwise paid every
+// step): without it the work CPU figure is all the CPU time, with it less.
+TEST(BenchCli, ScaleOnThreadRanksEndsInTheSerialStateAndTimesMessagesOnlyWhenAsked) {
+  const fs::path dir = fs::temp_directory_path() / "pebbledem_scale_cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "bed.toml") << "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.25\nhalf_width_y_mm = 1.0\n"
+                                     "[load]\nplaten_velocity_m_s = 0.5\n";
+  const fs::path packing = fs::path(PEBBLEDEM_SOURCE_DIR) / "tests" / "reliability" / "data" / "bed300_packing.csv";
+  const auto scale = [&](const std::string& extra, const std::string& name) {
+    const fs::path json = dir / (name + ".json");
+    const auto r = run_pebbledem(dir, "scale '" + (dir / "bed.toml").string() + "' --packing '" + packing.string() +
+                                          "' --steps 300 --warmup 10 --repeats 1 --json '" + json.string() + "' " + extra, 1);
+    EXPECT_EQ(r.status, 0) << r.out << r.err;
+    return nlohmann::json::parse(slurp(json));
+  };
+  const auto serial = scale("", "serial"), ranks = scale("--ranks 2", "ranks"), timed = scale("--ranks 2 --work-cpu", "timed");
+  EXPECT_EQ(ranks["ranks"], 2);
+  EXPECT_EQ(serial["checksum"], ranks["checksum"]);
+  EXPECT_EQ(serial["checksum"], timed["checksum"]);
+  EXPECT_FALSE(ranks["work_cpu_measured"].get<bool>());
+  EXPECT_EQ(ranks["rank_work_cpu_seconds_per_step"], ranks["rank_cpu_seconds_per_step"]);
+  ASSERT_TRUE(timed["work_cpu_measured"].get<bool>());
+  for (int r = 0; r < 2; ++r)
+    EXPECT_LT(timed["rank_work_cpu_seconds_per_step"][r].get<double>(), timed["rank_cpu_seconds_per_step"][r].get<double>()) << r;
+  fs::remove_all(dir);
+}
+
 }  // namespace cli_bench_cli_test
 }  // namespace
