@@ -57,10 +57,11 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
   double next_checkpoint = omp_get_wtime() + interval;
   {  // SIGINT and SIGTERM checkpoint and stop the run while it steps
     const StopSignalScope signals;
-    // The look-ahead (dem::Simulation::step) but before the steps a checkpoint may follow.
-    const auto may_save_after = [&](std::uint64_t k) {
-      return (in.checkpoint_every_steps > 0 && k % in.checkpoint_every_steps == 0) || (interval > 0 && k % kClockEvery == 0);
-    };
+    // After step k: a checkpoint by the step count, a look at the clock. The look-ahead
+    // (dem::Simulation::step) but before the steps either may follow.
+    const auto due_by_steps = [&](std::uint64_t k) { return in.checkpoint_every_steps > 0 && k % in.checkpoint_every_steps == 0; };
+    const auto clock_read = [&](std::uint64_t k) { return interval > 0 && k % kClockEvery == 0; };
+    const auto may_save_after = [&](std::uint64_t k) { return due_by_steps(k) || clock_read(k); };
     while (!run.finished()) {
       const std::uint64_t next = run.state().iteration + 1;
       run.step(may_save_after(next) ? dem::Simulation::StepEnd::settled : dem::Simulation::StepEnd::next_drifted);
@@ -73,9 +74,8 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
         return 128 + sig;
       }
       const std::uint64_t k = run.state().iteration;
-      const bool by_steps = in.checkpoint_every_steps > 0 && k % in.checkpoint_every_steps == 0;
-      const bool by_clock = interval > 0 && k % kClockEvery == 0 && omp_get_wtime() >= next_checkpoint;
-      if ((by_steps || by_clock) && !run.finished()) {
+      const bool by_clock = clock_read(k) && omp_get_wtime() >= next_checkpoint;
+      if ((due_by_steps(k) || by_clock) && !run.finished()) {
         save(nullptr, run.state());
         next_checkpoint = omp_get_wtime() + interval;
       }

@@ -100,16 +100,21 @@ struct PackCheckpoints {
     io::write_checkpoint(path, c);
   }
 
-  // Whether after_step may save after the step that ends at step count `step`.
-  bool may_act_after(std::uint64_t step) const {
-    return step % kAgreeEvery == 0 || (pack_checkpoint_every_steps > 0 && steps_since_save + 1 >= pack_checkpoint_every_steps);
+  // What after_step looks at, after the step that ends at step count `step` with `since_save`
+  // steps since the last checkpoint: a checkpoint by steps; the signals and the clock, every
+  // kAgreeEvery steps (the ranks agree on them).
+  static bool due_by_steps(std::uint64_t since_save) {
+    return pack_checkpoint_every_steps > 0 && since_save >= pack_checkpoint_every_steps;
   }
+  static bool agreeing(std::uint64_t step) { return step % kAgreeEvery == 0; }
+  // Whether after_step may save after the step that ends at step count `step`.
+  bool may_act_after(std::uint64_t step) const { return agreeing(step) || due_by_steps(steps_since_save + 1); }
 
   bool after_step(const dem::Simulation& sim, const scenario::PackingProgress& progress) {
     ++steps_since_save;
     const std::uint64_t step = sim.step_count();
     bool by_clock = false;
-    if (step % kAgreeEvery == 0) {
+    if (agreeing(step)) {
       const double interval = config->output.checkpoint_interval_s;
       int sig = signals->received();
       if (split) sig = static_cast<int>(parallel::all_max(sig));
@@ -121,8 +126,7 @@ struct PackCheckpoints {
       const bool due = interval > 0 && parallel::is_root_rank() && omp_get_wtime() >= next_by_clock;
       by_clock = split ? parallel::all_max(due ? 1.0 : 0.0) > 0 : due;
     }
-    const bool by_steps = pack_checkpoint_every_steps > 0 && steps_since_save >= pack_checkpoint_every_steps;
-    if (by_clock || by_steps) {
+    if (by_clock || due_by_steps(steps_since_save)) {
       save(sim, progress);
       next_by_clock = omp_get_wtime() + config->output.checkpoint_interval_s;
       steps_since_save = 0;

@@ -97,17 +97,18 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
   double next_checkpoint = omp_get_wtime() + interval;
   {  // SIGINT and SIGTERM checkpoint and stop the run while it steps
     const StopSignalScope signals;
-    // The look-ahead (dem::Simulation::step) but before the steps a checkpoint may follow (the
-    // ranks agree on the signals and the clock every kAgreeEvery steps).
-    const auto may_save_after = [&](std::uint64_t k) {
-      return (r.checkpoint_every_steps > 0 && k % r.checkpoint_every_steps == 0) || k % kAgreeEvery == 0;
-    };
+    // After step k: a checkpoint by the step count; the ranks agree on the signals and the clock
+    // every kAgreeEvery steps. The look-ahead (dem::Simulation::step) but before the steps either
+    // may follow.
+    const auto due_by_steps = [&](std::uint64_t k) { return r.checkpoint_every_steps > 0 && k % r.checkpoint_every_steps == 0; };
+    const auto agreeing = [](std::uint64_t k) { return k % kAgreeEvery == 0; };
+    const auto may_save_after = [&](std::uint64_t k) { return due_by_steps(k) || agreeing(k); };
     while (!run.finished()) {
       const std::uint64_t next = run.state().iteration + 1;
       run.step(may_save_after(next) ? dem::Simulation::StepEnd::settled : dem::Simulation::StepEnd::next_drifted);
       const std::uint64_t k = run.state().iteration;
       bool by_clock = false;
-      if (k % kAgreeEvery == 0) {
+      if (agreeing(k)) {
         const int sig = static_cast<int>(r.exchange->max(static_cast<double>(signals.received())));
         if (sig) {
           save(nullptr, run.state());
@@ -121,8 +122,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
         }
         by_clock = interval > 0 && r.exchange->max(parallel::is_root_rank() && omp_get_wtime() >= next_checkpoint ? 1.0 : 0.0) > 0;
       }
-      const bool by_steps = r.checkpoint_every_steps > 0 && k % r.checkpoint_every_steps == 0;
-      if ((by_steps || by_clock) && !run.finished()) {
+      if ((due_by_steps(k) || by_clock) && !run.finished()) {
         save(nullptr, run.state());
         next_checkpoint = omp_get_wtime() + interval;
       }

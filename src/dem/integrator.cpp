@@ -9,8 +9,9 @@
 
 namespace pebbledem::dem {
 
-// Both loops run over plain arrays through restrict pointers, so that they vectorise (the store's
-// vectors could alias as far as the compiler knows). The maximum is exact, so its order does not
+// Each loop runs over plain arrays through restrict pointers of its own, so that it vectorises (the
+// store's vectors could alias as far as the compiler knows; GCC does not carry restrict through a
+// struct of pointers, hence the repeated lists). The maximum is exact, so its order does not
 // matter; the updates are the same expressions per pebble in vector and scalar code.
 namespace {
 

@@ -239,15 +239,20 @@ void CompressionRun::check_guards() {
   throw SimulationError(problem);
 }
 
+bool CompressionRun::network_check_due(std::uint64_t k) const {
+  return config_.time.stability_check_steps > 0 && config_.load.mode != LoadMode::none && k % config_.time.stability_check_steps == 0;
+}
+
+bool CompressionRun::crush_check_due(std::uint64_t k) const {
+  return config_.strength.during_loading != CrushResponse::none && state_.phase == "loading" && k % kCrushCheckEvery == 0;
+}
+
 bool CompressionRun::reads_pebbles_after(std::uint64_t k) const {
   const CompressionState& st = state_;
-  const LoadConfig& load = config_.load;
-  const bool network = config_.time.stability_check_steps > 0 && load.mode != LoadMode::none &&
-                       k % config_.time.stability_check_steps == 0;  // also changes the time step
-  const bool crushing = config_.strength.during_loading != CrushResponse::none && st.phase == "loading" && k % kCrushCheckEvery == 0;
   const bool snapshot = st.snapshot_every && k % st.snapshot_every == 0;
-  return st.events_due != 0 || network || crushing || snapshot || k % guard_every == 0 || k % st.sample_every == 0 ||
-         k >= st.max_steps;
+  // (The network check also changes the time step, which a look-ahead step must not see.)
+  return st.events_due != 0 || network_check_due(k) || crush_check_due(k) || snapshot || k % guard_every == 0 ||
+         k % st.sample_every == 0 || k >= st.max_steps;
 }
 
 void CompressionRun::step(dem::Simulation::StepEnd next) {
@@ -267,10 +272,8 @@ void CompressionRun::step(dem::Simulation::StepEnd next) {
   // other ranks keep the old modulus until the rebuild that crushing asks for: a check after it
   // saw a pair across a sub-domain face with two moduli, and a split run's step left the serial
   // one's in the 6th digit).
-  if (config_.time.stability_check_steps > 0 && load.mode != LoadMode::none && k % config_.time.stability_check_steps == 0)
-    check_network_stability();
-  if (config_.strength.during_loading != CrushResponse::none && st.phase == "loading" && k % kCrushCheckEvery == 0)
-    handle_crushing();
+  if (network_check_due(k)) check_network_stability();
+  if (crush_check_due(k)) handle_crushing();
   // (A failure after a look-ahead step finds the pebbles half a step on: non-finite all the same.)
   if (k % guard_every == 0 || !forces_and_velocities_finite(sim_)) check_guards();
 

@@ -167,6 +167,9 @@ class CompressionRun {
   void check_guards();
   void report_progress(double stress);
   void check_network_stability();
+  // Whether the contact-network check and the crushing run at the end of step k.
+  bool network_check_due(std::uint64_t k) const;
+  bool crush_check_due(std::uint64_t k) const;
   // Whether step k's end reads the pebbles (rows, guards, checks, snapshots, the end): it must be settled.
   bool reads_pebbles_after(std::uint64_t k) const;
 

@@ -19,13 +19,20 @@ namespace fs = std::filesystem;
 using pebbledem::cli_test::run_pebbledem;
 using pebbledem::cli_test::slurp;
 
-TEST(BenchCli, ThreadsAndThreadRanksEndInTheSameState) {
-  const fs::path dir = fs::temp_directory_path() / "pebbledem_bench_cli";
+// A fresh scratch folder with the config of the shipped 300-pebble packing in it (bed.toml).
+void write_small_bed(const fs::path& dir) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "bed.toml") << "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.25\nhalf_width_y_mm = 1.0\n"
                                      "[load]\nplaten_velocity_m_s = 0.5\n";
-  const fs::path packing = fs::path(PEBBLEDEM_SOURCE_DIR) / "tests" / "reliability" / "data" / "bed300_packing.csv";
+}
+
+fs::path shipped_packing() { return fs::path(PEBBLEDEM_SOURCE_DIR) / "tests" / "reliability" / "data" / "bed300_packing.csv"; }
+
+TEST(BenchCli, ThreadsAndThreadRanksEndInTheSameState) {
+  const fs::path dir = fs::temp_directory_path() / "pebbledem_bench_cli";
+  write_small_bed(dir);
+  const fs::path packing = shipped_packing();
   const auto r = run_pebbledem(dir, "bench '" + (dir / "bed.toml").string() + "' --packing '" + packing.string() + "' --cache '" +
                                         (dir / "cache").string() + "' --preload-Pa 0 --threads 1,2 --ranks 2 --steps 400 --warmup 10 "
                                         "--repeats 1 --quiet --json '" + (dir / "bench.json").string() + "'");
@@ -48,11 +55,8 @@ TEST(BenchCli, ThreadsAndThreadRanksEndInTheSameState) {
 // AVX-512 both runs take the scalar path and the test only checks determinism.)
 TEST(BenchCli, VectorAndScalarStagingEndInTheSameState) {
   const fs::path dir = fs::temp_directory_path() / "pebbledem_bench_cli_staging";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  std::ofstream(dir / "bed.toml") << "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.25\nhalf_width_y_mm = 1.0\n"
-                                     "[load]\nplaten_velocity_m_s = 0.5\n";
-  const fs::path packing = fs::path(PEBBLEDEM_SOURCE_DIR) / "tests" / "reliability" / "data" / "bed300_packing.csv";
+  write_small_bed(dir);
+  const fs::path packing = shipped_packing();
   std::string checksum[2];
   for (int scalar = 0; scalar < 2; ++scalar) {
     if (scalar) ::setenv("PEBBLEDEM_NO_AVX512", "1", 1);
@@ -75,11 +79,8 @@ TEST(BenchCli, VectorAndScalarStagingEndInTheSameState) {
 // step): without it the work CPU figure is all the CPU time, with it less.
 TEST(BenchCli, ScaleOnThreadRanksEndsInTheSerialStateAndTimesMessagesOnlyWhenAsked) {
   const fs::path dir = fs::temp_directory_path() / "pebbledem_scale_cli";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  std::ofstream(dir / "bed.toml") << "[bed]\nn_pebbles = 300\nhalf_width_x_mm = 1.25\nhalf_width_y_mm = 1.0\n"
-                                     "[load]\nplaten_velocity_m_s = 0.5\n";
-  const fs::path packing = fs::path(PEBBLEDEM_SOURCE_DIR) / "tests" / "reliability" / "data" / "bed300_packing.csv";
+  write_small_bed(dir);
+  const fs::path packing = shipped_packing();
   const auto scale = [&](const std::string& extra, const std::string& name) {
     const fs::path json = dir / (name + ".json");
     const auto r = run_pebbledem(dir, "scale '" + (dir / "bed.toml").string() + "' --packing '" + packing.string() +
