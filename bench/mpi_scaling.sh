@@ -38,6 +38,9 @@ echo "-- load at the end $(cut -d' ' -f1-3 /proc/loadavg)"
 python3 - "$out" <<'PY'
 import glob, json, statistics, sys
 out = sys.argv[1]
+def fastest(j, kind):  # null where the run held no such meeting
+    seen = [v for v in j.get(f"rank_fastest_{kind}_seconds", []) if v is not None]
+    return f"{min(seen) * 1e6:.0f} us" if seen else "none"
 for case in ["8k_1rank", "8k_2ranks", "256k_1rank", "256k_2ranks", "1M_2ranks", "1M_2ranks_x_split"]:
     runs = [json.load(open(f)) for f in sorted(glob.glob(f"{out}/{case}*.json")) if case.endswith("split") or "split" not in f]
     if not runs: continue
@@ -50,8 +53,8 @@ for case in ["8k_1rank", "8k_2ranks", "256k_1rank", "256k_2ranks", "1M_2ranks", 
     j = runs[0]
     print(f"{case:>12}: {j['pebbles']:>8} pebbles, {len(runs)} runs: {rate / 1e6:6.2f} M particle-steps/s (median), "
           f"step {step * 1e3:7.3f} ms = arithmetic {compute:5.1f} ns/particle-step/rank + halo {halo * 1e3:6.3f} ms + "
-          f"reductions {red * 1e3:6.3f} ms (fastest refresh {min(j['rank_fastest_refresh_seconds']) * 1e6:.0f} us, "
-          f"fastest sum {min(j['rank_fastest_sum_seconds']) * 1e6:.0f} us); halo {max(j['rank_halo_copies']):.0f} copies, "
+          f"reductions {red * 1e3:6.3f} ms (fastest refresh {fastest(j, 'refresh')}, fastest sum {fastest(j, 'sum')}, "
+          f"fastest step end {fastest(j, 'step_end')}); halo {max(j['rank_halo_copies']):.0f} copies, "
           f"{max(j['rank_halo_bytes_sent_per_step']) / 1e3:.1f} kB/step/rank; CPU outside MPI {work:.1f} ns/particle-step (all ranks); "
           f"peak RSS {j['peak_rss_bytes_per_pebble']:.0f} B/pebble")
 PY

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include <fmt/format.h>
@@ -136,8 +137,15 @@ int scale_command() {
   const auto halo_s = per_rank(halo_step), reduce_s = per_rank(reduce_step);
   const auto compute_s = per_rank(median(compute) / static_cast<double>(scale_options.steps));
   const auto rss = per_rank(peak_rss_bytes());
-  const auto fastest_refresh = per_rank(exchange ? exchange->statistics().fastest_refresh_seconds : 0.0);
-  const auto fastest_sum = per_rank(exchange ? exchange->statistics().fastest_sum_seconds : 0.0);
+  // The quickest of each kind of meeting, null for a kind the run never held (the steps that
+  // drift ahead end in one meeting, HaloExchange::sum_max_and_refresh, and refresh nothing apart).
+  const auto fastest = [&](double parallel::ExchangeStatistics::*seconds) {
+    const double v = exchange ? exchange->statistics().*seconds : 0.0;
+    return per_rank(v < 1e299 ? v : std::numeric_limits<double>::quiet_NaN());
+  };
+  const auto fastest_refresh = fastest(&parallel::ExchangeStatistics::fastest_refresh_seconds);
+  const auto fastest_sum = fastest(&parallel::ExchangeStatistics::fastest_sum_seconds);
+  const auto fastest_step_end = fastest(&parallel::ExchangeStatistics::fastest_step_end_seconds);
   // CPU time of every rank (all its threads) per step: what the split costs in work, whatever
   // share of the cores a loaded machine leaves each rank.
   const auto cpu_step = per_rank(median(cpu) / static_cast<double>(scale_options.steps));
@@ -176,6 +184,7 @@ int scale_command() {
   j["rank_halo_seconds_per_step"] = halo_s;
   j["rank_fastest_refresh_seconds"] = fastest_refresh;
   j["rank_fastest_sum_seconds"] = fastest_sum;
+  j["rank_fastest_step_end_seconds"] = fastest_step_end;
   j["rank_compute_seconds_per_step"] = compute_s;
   // Arithmetic per particle-step of each rank (its own pebbles): the extra work of the split
   // (pairs across a face computed on both sides, halo copies binned) against one rank's.

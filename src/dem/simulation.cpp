@@ -136,7 +136,10 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
 }
 
 void Simulation::compute_forces(double kick_dt, NextDrift* next) {
-  bool refreshed = false;
+  // A step that drifted ahead in a split run refreshed this step's halo and agreed on the
+  // displacement at its end.
+  bool refreshed = halo_refreshed_ahead_;
+  halo_refreshed_ahead_ = false;
   if (max_pending_) {
     // The halo refresh goes out while the ranks agree on the largest displacement (step()); a
     // rebuild, if they decide on one, makes the refresh moot. A forced one (pebbles removed, which
@@ -171,6 +174,17 @@ void Simulation::compute_forces(double kick_dt, NextDrift* next) {
   // The wall loads again, exactly and over all ranks: they steer the loading programme. A split
   // run also agrees on whether every force and velocity is finite in the same message (the
   // programme's guards ask every step; `finite` came with the sums of the force evaluation).
+  if (next && exchange_) {
+    // The pebbles are already where the next step needs them: the same meeting of the ranks that
+    // sums the loads also agrees on the largest displacement and refreshes the halo for it (one
+    // meeting for three, SubdomainExchange::sum_max_and_refresh). The next step skips its own.
+    local_wall_load_sums(walls_, wall_contacts_, finite, wall_sums_, wall_counts_);
+    next->max_displacement2 =
+        exchange_->sum_max_and_refresh(wall_sums_, wall_counts_, std::max(max_displacement2_, next->max_displacement2), particles_);
+    all_finite_ = wall_loads_from_sums(wall_sums_, wall_counts_, wall_loads_);
+    halo_refreshed_ahead_ = true;
+    return;
+  }
   all_finite_ = sum_wall_loads_exactly(walls_, wall_contacts_, exchange_, wall_loads_, finite);
 }
 
@@ -216,8 +230,8 @@ void Simulation::step(StepEnd end) {
     max_displacement2_ = kick_drift(particles_, dt, x0_, y0_, z0_, max_displacement2_);
   }
   // All ranks rebuild together: the largest displacement over all of them, agreed on in
-  // compute_forces behind the halo refresh.
-  if (exchange_) exchange_->begin_max(max_displacement2_), max_pending_ = true;
+  // compute_forces behind the halo refresh (or, after a step that drifted ahead, at its end).
+  if (exchange_ && !halo_refreshed_ahead_) exchange_->begin_max(max_displacement2_), max_pending_ = true;
   for (auto& w : walls_) w.offset += w.velocity * dt;
   times_.integration_s += omp_get_wtime() - start;
 

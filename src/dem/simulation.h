@@ -163,6 +163,11 @@ class Simulation {
   // The look-ahead (step()): not state, a checkpoint is never taken between the two steps.
   bool drifted_ahead_ = false;
   double drifted_dt_ = 0, drifted_max_displacement2_ = 0;
+  // Of a split run's look-ahead: the halo is already refreshed for the next step, and the wall
+  // sums' buffers of that step end (kept: no allocation in the time loop).
+  bool halo_refreshed_ahead_ = false;
+  std::vector<ExactSum> wall_sums_;
+  std::vector<std::uint64_t> wall_counts_;
 };
 
 }  // namespace pebbledem::dem

@@ -15,13 +15,10 @@ double along_normal(const WallContacts& c, std::size_t k, const Vec3& n) {
 
 }  // namespace
 
-bool sum_wall_loads_exactly(const std::vector<PlaneWall>& walls, const WallContacts& c, SubdomainExchange* exchange,
-                            std::vector<WallLoad>& loads, bool locally_finite) {
+void local_wall_load_sums(const std::vector<PlaneWall>& walls, const WallContacts& c, bool locally_finite, std::vector<ExactSum>& sums,
+                          std::vector<std::uint64_t>& counts) {
   const std::size_t n_walls = walls.size();
-  // Reused between steps (no allocation in the time loop).
-  thread_local std::vector<ExactSum> sums;
-  thread_local std::vector<std::uint64_t> counts;
-  thread_local std::vector<std::vector<double>> terms;  // per wall
+  thread_local std::vector<std::vector<double>> terms;  // per wall, reused between steps
   sums.assign(n_walls, ExactSum{});
   counts.assign(n_walls + 1, 0);
   counts[n_walls] = locally_finite ? 0 : 1;  // ranks with a non-finite force or velocity
@@ -36,10 +33,23 @@ bool sum_wall_loads_exactly(const std::vector<PlaneWall>& walls, const WallConta
   // Each wall's terms binned by exponent (ExactSum::add_terms): the same exact sum as one add()
   // a term, in about a third of the time (perf gave add() 1.6 % of a bed A.1 cycle).
   for (std::size_t w = 0; w < n_walls; ++w) sums[w].add_terms(terms[w].data(), terms[w].size());
-  if (exchange) exchange->sum(sums, counts);
+}
+
+bool wall_loads_from_sums(const std::vector<ExactSum>& sums, const std::vector<std::uint64_t>& counts, std::vector<WallLoad>& loads) {
+  const std::size_t n_walls = sums.size();
   loads.assign(n_walls, WallLoad{});
   for (std::size_t w = 0; w < n_walls; ++w) loads[w].normal = sums[w].value(), loads[w].contacts = counts[w];
   return counts[n_walls] == 0;
+}
+
+bool sum_wall_loads_exactly(const std::vector<PlaneWall>& walls, const WallContacts& c, SubdomainExchange* exchange,
+                            std::vector<WallLoad>& loads, bool locally_finite) {
+  // Reused between steps (no allocation in the time loop).
+  thread_local std::vector<ExactSum> sums;
+  thread_local std::vector<std::uint64_t> counts;
+  local_wall_load_sums(walls, c, locally_finite, sums, counts);
+  if (exchange) exchange->sum(sums, counts);
+  return wall_loads_from_sums(sums, counts, loads);
 }
 
 std::vector<Vec3> sum_wall_shear_exactly(const std::vector<PlaneWall>& walls, const WallContacts& c, SubdomainExchange* exchange) {

@@ -18,6 +18,14 @@ namespace pebbledem::dem {
 bool sum_wall_loads_exactly(const std::vector<PlaneWall>& walls, const WallContacts& contacts, SubdomainExchange* exchange,
                             std::vector<WallLoad>& loads, bool locally_finite = true);
 
+// sum_wall_loads_exactly in two halves, for a caller that reduces over the ranks itself (with the
+// other messages of a step's end, Simulation::compute_forces): this rank's sums and counts, one
+// each a wall, then a last count that is 1 where `locally_finite` fails; and the loads from the
+// (reduced) sums, returning whether that last count is 0.
+void local_wall_load_sums(const std::vector<PlaneWall>& walls, const WallContacts& contacts, bool locally_finite,
+                          std::vector<ExactSum>& sums, std::vector<std::uint64_t>& counts);
+bool wall_loads_from_sums(const std::vector<ExactSum>& sums, const std::vector<std::uint64_t>& counts, std::vector<WallLoad>& loads);
+
 // The tangential load on each wall (what the bed exerts in the wall's plane) [N], summed exactly
 // over its contacts, over all ranks when `exchange` is given (collective: every rank calls it).
 std::vector<Vec3> sum_wall_shear_exactly(const std::vector<PlaneWall>& walls, const WallContacts& contacts,

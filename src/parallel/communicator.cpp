@@ -14,6 +14,17 @@ namespace pebbledem::parallel {
 // MPI_COMM_WORLD's communicator while MPI runs, else null (communicator_mpi.cpp).
 Communicator* mpi_world();
 
+double Communicator::sum_max_and_swap(std::span<std::int64_t> words, double value, const int neighbour[2],
+                                      const std::vector<double> out[2], const std::size_t known_in[2], Receiver& receiver) {
+  all_reduce(words, Op::sum);
+  all_reduce(std::span<double>(&value, 1), Op::max);
+  thread_local std::vector<double> in[2];  // reused: this runs every step
+  swap_with_neighbours(neighbour, out, in, known_in);
+  for (int d = 0; d < 2; ++d)
+    if (neighbour[d] >= 0) receiver.receive(d, in[d]);
+  return value;
+}
+
 namespace {
 
 template <class T>
@@ -174,8 +185,37 @@ class ThreadCommunicator final : public Communicator {
     }
     team_.barrier();
   }
+  // One barrier pair for all three: each rank posts its words, its value and its messages, then
+  // reads the others' in place (the words summed in rank order into a buffer kept between calls,
+  // the messages handed to the receiver straight from the neighbour's buffer, no copy between).
+  double sum_max_and_swap(std::span<std::int64_t> words, double value, const int neighbour[2], const std::vector<double> out[2],
+                          const std::size_t*, Receiver& receiver) override {
+    const StepEndPost mine{words.data(), value, out};
+    team_.posted(rank_) = &mine;
+    team_.barrier();
+    const auto* first = static_cast<const StepEndPost*>(team_.posted(0));
+    integers_.assign(first->words, first->words + words.size());
+    double largest = first->value;
+    for (int r = 1; r < size(); ++r) {
+      const auto* theirs = static_cast<const StepEndPost*>(team_.posted(r));
+      for (std::size_t i = 0; i < words.size(); ++i) integers_[i] += theirs->words[i];
+      largest = std::max(largest, theirs->value);
+    }
+    // What arrives from the low neighbour is what it sent towards its high side, and the reverse.
+    for (int d = 0; d < 2; ++d)
+      if (neighbour[d] >= 0) receiver.receive(d, static_cast<const StepEndPost*>(team_.posted(neighbour[d]))->out[1 - d]);
+    team_.barrier();
+    std::copy(integers_.begin(), integers_.end(), words.begin());
+    return largest;
+  }
 
  private:
+  struct StepEndPost {
+    const std::int64_t* words;
+    double value;
+    const std::vector<double>* out;
+  };
+
   // Into a buffer kept between calls: a step reduces every few microseconds (the wall loads, the
   // rebuild criterion), and allocation there is what the engine's time loop avoids elsewhere.
   template <class T>

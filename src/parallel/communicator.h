@@ -48,6 +48,24 @@ class Communicator {
   // for the same axes in the same order. `known_in`, when given, is the sizes expected (a refresh).
   virtual void swap_with_neighbours(const int neighbour[2], const std::vector<double> out[2], std::vector<double> in[2],
                                     const std::size_t* known_in = nullptr) = 0;
+
+  // Where sum_max_and_swap hands what arrives from each side. Called on the calling rank, once a
+  // side, and never throws: a rank that stops between the meetings' barriers would free the
+  // buffers that its neighbour still reads.
+  struct Receiver {
+    virtual void receive(int side, std::span<const double> values) noexcept = 0;
+
+   protected:
+    ~Receiver() = default;
+  };
+  // The end of a step, in one meeting of the ranks where the ranks share memory: `words` summed
+  // elementwise over all ranks in place (integers: the same total in any order), the largest
+  // `value` over all ranks (returned), and swap_with_neighbours, whose arrivals go to `receiver`.
+  // What the three calls cost apart is three meetings, two barriers each, every one of them
+  // waiting out the slower rank (docs/performance.md, "Thread ranks"). This default makes the
+  // three calls (MPI).
+  virtual double sum_max_and_swap(std::span<std::int64_t> words, double value, const int neighbour[2],
+                                  const std::vector<double> out[2], const std::size_t known_in[2], Receiver& receiver);
 };
 
 // The calling thread's communicator: its team's while it runs as a thread rank, else

@@ -92,6 +92,13 @@ struct HaloExchange::Impl {
   bool cuts_just_placed = false;        // by the constructor: the first migrate does not rebalance
   ExchangeStatistics stats;
 
+  // The refresh of links[from] onwards, in order (copies received along one axis go on along
+  // the next); pack_refresh and unpack_refresh are its halves for one link.
+  void refresh_links(dem::ParticleStore& s, std::size_t from);
+  void pack_refresh(const Link& link, const dem::ParticleStore& s);
+  // Whether `values` had the size that the last build implies.
+  static bool unpack_refresh(const Link& link, int side, std::span<const double> values, dem::ParticleStore& s);
+
   // weight: what each of this rank's pebbles adds to the histograms (1 for counts).
   void place_cuts(const dem::ParticleStore& s, bool replicated, double weight = 1.0);
   void maybe_rebalance(const dem::ParticleStore& s, double work_seconds);
@@ -316,37 +323,84 @@ void HaloExchange::build_halo(dem::ParticleStore& s, double cutoff, std::vector<
   m.stats.halo_seconds += now_s() - start;
 }
 
+void HaloExchange::Impl::pack_refresh(const Link& link, const dem::ParticleStore& s) {
+  for (int side = 0; side < 2; ++side) {
+    out[side].resize(link.send[side].size() * kRefreshRecord);
+    double* o = out[side].data();
+    for (std::uint32_t e : link.send[side]) {
+      o[0] = s.x[e], o[1] = s.y[e], o[2] = s.z[e], o[3] = s.vx[e], o[4] = s.vy[e], o[5] = s.vz[e];
+      o[6] = s.wx[e], o[7] = s.wy[e], o[8] = s.wz[e];
+      o += kRefreshRecord;
+    }
+  }
+}
+
+bool HaloExchange::Impl::unpack_refresh(const Link& link, int side, std::span<const double> values, dem::ParticleStore& s) {
+  const auto from = static_cast<std::size_t>(side);
+  if (values.size() != link.recv_count[from] * kRefreshRecord) return false;
+  const double* r = values.data();
+  for (std::size_t k = 0, e = link.recv_begin[from]; k < link.recv_count[from]; ++k, ++e, r += kRefreshRecord) {
+    s.x[e] = r[0], s.y[e] = r[1], s.z[e] = r[2], s.vx[e] = r[3], s.vy[e] = r[4], s.vz[e] = r[5];
+    s.wx[e] = r[6], s.wy[e] = r[7], s.wz[e] = r[8];
+  }
+  return true;
+}
+
+void HaloExchange::Impl::refresh_links(dem::ParticleStore& s, std::size_t from) {
+  for (std::size_t l = from; l < links.size(); ++l) {
+    const Link& link = links[l];
+    pack_refresh(link, s);
+    const std::size_t expected[2] = {link.recv_count[0] * kRefreshRecord, link.recv_count[1] * kRefreshRecord};
+    comm->swap_with_neighbours(link.neighbour, out, in, expected);
+    for (int side = 0; side < 2; ++side)
+      if (!unpack_refresh(link, side, in[side], s))
+        throw SimulationError("halo refresh: a neighbour sent a different number of pebbles than at the last rebuild");
+  }
+}
+
 void HaloExchange::refresh_halo(dem::ParticleStore& s) {
   const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
   Impl& m = *impl_;
   const double start = now_s();
-  for (const auto& link : m.links) {
-    for (int d = 0; d < 2; ++d) {
-      auto& out = m.out[d];
-      out.resize(link.send[d].size() * kRefreshRecord);
-      double* o = out.data();
-      for (std::uint32_t e : link.send[d]) {
-        o[0] = s.x[e], o[1] = s.y[e], o[2] = s.z[e], o[3] = s.vx[e], o[4] = s.vy[e], o[5] = s.vz[e];
-        o[6] = s.wx[e], o[7] = s.wy[e], o[8] = s.wz[e];
-        o += kRefreshRecord;
-      }
-    }
-    const std::size_t expected[2] = {link.recv_count[0] * kRefreshRecord, link.recv_count[1] * kRefreshRecord};
-    m.comm->swap_with_neighbours(link.neighbour, m.out, m.in, expected);
-    for (int d = 0; d < 2; ++d) {
-      if (m.in[d].size() != link.recv_count[d] * kRefreshRecord)
-        throw SimulationError("halo refresh: a neighbour sent a different number of pebbles than at the last rebuild");
-      const double* r = m.in[d].data();
-      for (std::size_t k = 0, e = link.recv_begin[d]; k < link.recv_count[d]; ++k, ++e, r += kRefreshRecord) {
-        s.x[e] = r[0], s.y[e] = r[1], s.z[e] = r[2], s.vx[e] = r[3], s.vy[e] = r[4], s.vz[e] = r[5];
-        s.wx[e] = r[6], s.wy[e] = r[7], s.wz[e] = r[8];
-      }
-    }
-  }
+  m.refresh_links(s, 0);
   ++m.stats.refreshes;
   const double took = now_s() - start;
   m.stats.halo_seconds += took;
   m.stats.fastest_refresh_seconds = std::min(m.stats.fastest_refresh_seconds, took);
+}
+
+double HaloExchange::sum_max_and_refresh(std::span<ExactSum> sums, std::span<std::uint64_t> counts, double value,
+                                         dem::ParticleStore& s) {
+  const CpuSpent cpu(impl_->stats.mpi_cpu_seconds, impl_->account_cpu);
+  Impl& m = *impl_;
+  const double start = now_s();
+  // The first link's refresh goes with the reductions; the links after it need what arrives
+  // along it (edges and corners), so they follow.
+  static constexpr int kNoNeighbour[2] = {-1, -1};
+  const Impl::Link* first = m.links.empty() ? nullptr : &m.links.front();
+  if (first) m.pack_refresh(*first, s);
+  else m.out[0].clear(), m.out[1].clear();
+  struct Unpack final : Communicator::Receiver {
+    const Impl::Link* link;
+    dem::ParticleStore* store;
+    bool sizes_agree = true;
+    void receive(int side, std::span<const double> values) noexcept override {
+      sizes_agree = Impl::unpack_refresh(*link, side, values, *store) && sizes_agree;
+    }
+  } unpack;
+  unpack.link = first, unpack.store = &s;
+  const std::size_t expected[2] = {first ? first->recv_count[0] * kRefreshRecord : 0, first ? first->recv_count[1] * kRefreshRecord : 0};
+  const double largest =
+      all_sum_max_and_swap(*m.comm, sums, counts, value, first ? first->neighbour : kNoNeighbour, m.out, expected, unpack);
+  if (!unpack.sizes_agree) throw SimulationError("halo refresh: a neighbour sent a different number of pebbles than at the last rebuild");
+  m.refresh_links(s, 1);
+  ++m.stats.refreshes;
+  const double took = now_s() - start;
+  m.stats.reduction_seconds += took;
+  ++m.stats.step_ends;
+  m.stats.step_end_seconds += took;
+  m.stats.fastest_step_end_seconds = std::min(m.stats.fastest_step_end_seconds, took);
+  return largest;
 }
 
 void HaloExchange::exchange_field(std::vector<double>& values, int components) {

@@ -37,6 +37,11 @@ struct ExchangeStatistics {
   // another (on a loaded machine the means above are mostly waiting).
   double fastest_refresh_seconds = 1e300;
   double fastest_sum_seconds = 1e300;
+  // The steps that drifted ahead end in one meeting (sum_max_and_refresh): its wall time, in
+  // reduction_seconds too (it is mostly the wait for the slower rank), and its quickest.
+  std::uint64_t step_ends = 0;
+  double step_end_seconds = 0;
+  double fastest_step_end_seconds = 1e300;
 };
 
 // The halo width of a split of `sim`'s bed: the neighbour cutoff plus the skin, 2 max radius +
@@ -74,6 +79,8 @@ class HaloExchange final : public dem::SubdomainExchange {
   bool any(bool value) override;
   std::uint64_t sum(std::uint64_t value) override;
   void sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) override;
+  double sum_max_and_refresh(std::span<ExactSum> sums, std::span<std::uint64_t> counts, double value,
+                             dem::ParticleStore& store) override;
   std::string first_message(const std::string& local) override;
 
   const Decomposition& decomposition() const;

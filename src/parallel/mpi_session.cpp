@@ -51,9 +51,12 @@ double all_max(double value) {
   return value;
 }
 
-void all_sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) {
-  Communicator& comm = world();
-  if (comm.size() < 2) return;
+namespace {
+
+// all_sum over `comm`, whose words (each accumulator's digits and count of overflow terms, then
+// the counters) are summed by `sum_words`, a collective that may carry other messages too.
+template <class SumWords>
+void sum_exactly(Communicator& comm, std::span<ExactSum> sums, std::span<std::uint64_t> counts, SumWords sum_words) {
   constexpr auto W = static_cast<std::size_t>(ExactSum::kWords);
   thread_local std::vector<std::int64_t> words;
   thread_local std::vector<double> overflow;
@@ -64,7 +67,7 @@ void all_sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) {
     overflow[k] = sums[k].overflow();
   }
   for (std::size_t k = 0; k < counts.size(); ++k) words[sums.size() * W + k] = static_cast<std::int64_t>(counts[k]);
-  comm.all_reduce(std::span<std::int64_t>(words), Communicator::Op::sum);
+  sum_words(std::span<std::int64_t>(words));
   // Terms out of the exact range (a run blowing up) are rare: their plain sums only when there are some.
   bool any_overflow = false;
   for (std::size_t k = 0; k < sums.size(); ++k) any_overflow = any_overflow || words[k * W + W - 1] != 0;
@@ -72,6 +75,24 @@ void all_sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) {
   for (std::size_t k = 0; k < sums.size(); ++k)
     sums[k].from_words(std::span<const std::int64_t, ExactSum::kWords>(words.data() + k * W, W), overflow[k]);
   for (std::size_t k = 0; k < counts.size(); ++k) counts[k] = static_cast<std::uint64_t>(words[sums.size() * W + k]);
+}
+
+}  // namespace
+
+void all_sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) {
+  Communicator& comm = world();
+  if (comm.size() < 2) return;
+  sum_exactly(comm, sums, counts, [&](std::span<std::int64_t> words) { comm.all_reduce(words, Communicator::Op::sum); });
+}
+
+double all_sum_max_and_swap(Communicator& comm, std::span<ExactSum> sums, std::span<std::uint64_t> counts, double value,
+                            const int neighbour[2], const std::vector<double> out[2], const std::size_t known_in[2],
+                            Communicator::Receiver& receiver) {
+  double largest = value;
+  sum_exactly(comm, sums, counts, [&](std::span<std::int64_t> words) {
+    largest = comm.sum_max_and_swap(words, value, neighbour, out, known_in, receiver);
+  });
+  return largest;
 }
 
 std::vector<double> all_gather(double value) { return world().all_gather(value); }

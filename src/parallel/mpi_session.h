@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/exact_sum.h"
+#include "parallel/communicator.h"
 
 namespace pebbledem::parallel {
 
@@ -49,6 +50,11 @@ double all_max(double value);
 // Exact accumulators and counters summed elementwise over all ranks in place (the words of each
 // ExactSum are added as integers: the result does not depend on the rank count or order).
 void all_sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts);
+// all_sum, the largest `value` over all ranks (returned) and a swap with the neighbours along one
+// axis, over `comm`, in one meeting where the ranks are threads (Communicator::sum_max_and_swap).
+double all_sum_max_and_swap(Communicator& comm, std::span<ExactSum> sums, std::span<std::uint64_t> counts, double value,
+                            const int neighbour[2], const std::vector<double> out[2], const std::size_t known_in[2],
+                            Communicator::Receiver& receiver);
 // Runs `action` on rank 0 only; an exception it throws is thrown on every rank (an InputError as
 // an InputError, anything else as a std::runtime_error with the same message), so that all ranks
 // stop together after an error that only rank 0 could see (a results folder that exists).

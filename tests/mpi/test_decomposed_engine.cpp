@@ -104,12 +104,16 @@ struct Comparison {
 };
 
 // Steps both and compares the wall loads (every rank has both) at every step.
-Comparison step_both(dem::Simulation& serial, dem::Simulation& split_sim, int steps) {
+// With `split_end` next_drifted the split run looks ahead at every step but the last: its steps
+// then end in one meeting of the ranks that also refreshes the next step's halo
+// (SubdomainExchange::sum_max_and_refresh), where plain steps refresh at their start.
+Comparison step_both(dem::Simulation& serial, dem::Simulation& split_sim, int steps,
+                     dem::Simulation::StepEnd split_end = dem::Simulation::StepEnd::settled) {
   Comparison c;
   for (int k = 0; k < steps; ++k) {
     const auto rebuilds = split_sim.rebuild_count();
     serial.step();
-    split_sim.step();
+    split_sim.step(k + 1 < steps ? split_end : dem::Simulation::StepEnd::settled);
     if (!same_loads(serial, split_sim)) ++c.steps_with_other_loads;
     if (split_sim.rebuild_count() != rebuilds) c.halo_first_pairs_seen = std::max(c.halo_first_pairs_seen, halo_first_pairs(split_sim));
   }
@@ -274,7 +278,11 @@ RANKS_TEST(DecomposedRun, GatheredStateResumesSeriallyBitForBit) {
 // as above. A copy shifted across the wrap instead of raw (pairs in the other frame), a pebble
 // sent twice to the same neighbour (caught: this fails when the de-duplication is removed) or an
 // image not made would change bits at once. The halves are too narrow to leave an empty gap, so
-// the cell grid's fold does not happen here: tests/dem/test_neighbor_search.cpp checks it.
+// the cell grid's fold does not happen here: tests/dem/test_neighbor_search.cpp checks it. The
+// split run looks ahead (Simulation::StepEnd::next_drifted) against a serial run that does not, so
+// each step's end is one meeting of the ranks that also refreshes the next step's halo, along
+// both split axes on 4 ranks (the second axis after the first): a refresh skipped, sent before
+// the drift or along the axes out of order would change bits.
 RANKS_TEST(DecomposedRun, SplittingThePeriodicAxisGivesTheSerialBits) {
   auto serial = mpitest::stirred_bed(4.0);
   auto decomposed = mpitest::stirred_bed(4.0);
@@ -282,7 +290,7 @@ RANKS_TEST(DecomposedRun, SplittingThePeriodicAxisGivesTheSerialBits) {
   request.grid = ranks() == 4 ? std::array<int, 3>{2, 2, 1} : std::array<int, 3>{1, ranks(), 1};
   const auto exchange = split(decomposed.simulation, 1.1, request);
   ASSERT_EQ(exchange->decomposition().grid, request.grid);
-  const auto c = step_both(serial.simulation, decomposed.simulation, 1000);
+  const auto c = step_both(serial.simulation, decomposed.simulation, 1000, dem::Simulation::StepEnd::next_drifted);
   EXPECT_EQ(c.steps_with_other_loads, 0u) << "wall loads differ from the serial run";
   expect_same_bed(serial.simulation, decomposed.simulation, serial.frame);
   unsigned long long migrated = exchange->statistics().migrated_pebbles;
@@ -295,6 +303,8 @@ RANKS_TEST(DecomposedRun, SplittingThePeriodicAxisGivesTheSerialBits) {
                 static_cast<unsigned long long>(exchange->statistics().halo_copies), c.halo_first_pairs_seen);
   EXPECT_GT(migrated, 0u);
   EXPECT_GT(c.halo_first_pairs_seen, 0) << "no pair across the wrap in the frame of the other rank's pebble";
+  // Every step but the last looked ahead and ended in the one meeting.
+  EXPECT_EQ(exchange->statistics().step_ends, 999u);
 }
 
 // The time balance (docs/validation.md, case M11): a rank that reports twice the work of the

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -94,6 +95,66 @@ TEST(ThreadRanks, AllToAllAndNeighbourSwapDeliverEachMessageToItsRank) {
     });
     EXPECT_EQ(ok, n) << n << " ranks";
   }
+}
+
+// What a step's end receives, side by side.
+struct Received final : Communicator::Receiver {
+  std::vector<double> from[2];
+  int calls[2] = {0, 0};
+  void receive(int side, std::span<const double> values) noexcept override {
+    from[side].assign(values.begin(), values.end());
+    ++calls[side];
+  }
+};
+
+// The thread ranks' one meeting for a step's end (the words summed, the largest value, the swap
+// handed to a receiver straight from the neighbour's buffer) against the values each must be and
+// against the three calls it stands for (the base class's sum_max_and_swap, as MPI's runs), on a
+// line and on a ring (wrapped: with 2 ranks both sides are the same neighbour).
+TEST(ThreadRanks, AStepEndMeetingGivesWhatTheSumTheMaxAndTheSwapGiveApart) {
+  for (bool ring : {false, true})
+    for (int n : {2, 3, 5}) {
+      const int ok = ranks_passing(n, [ring](int r, int size, Communicator& c) {
+        const int low = r > 0 ? r - 1 : ring ? size - 1 : -1, high = r + 1 < size ? r + 1 : ring ? 0 : -1;
+        const int neighbour[2] = {low, high};
+        const std::vector<double> out[2] = {{static_cast<double>(r), 0.0, 7.0}, {static_cast<double>(r), 1.0}};
+        const std::size_t known[2] = {low >= 0 ? 2u : 0u, high >= 0 ? 3u : 0u};
+        std::vector<std::int64_t> words = {r, -3 * r, std::int64_t{1} << 40};
+        std::vector<std::int64_t> words_apart = words;
+        Received fused, apart;
+        const double largest = c.sum_max_and_swap(words, 10.0 - r * r, neighbour, out, known, fused);
+        const double largest_apart = c.Communicator::sum_max_and_swap(words_apart, 10.0 - r * r, neighbour, out, known, apart);
+        const std::int64_t ranks_sum = size * (size - 1) / 2;
+        bool good = words == std::vector<std::int64_t>{ranks_sum, -3 * ranks_sum, size * (std::int64_t{1} << 40)};
+        good = good && words_apart == words && largest == 10.0 && largest_apart == largest;
+        for (int d = 0; d < 2; ++d) {
+          // From the low neighbour what it sent towards its high side, and the reverse; nothing without one.
+          const std::vector<double> expected = neighbour[d] < 0 ? std::vector<double>{}
+                                               : d == 0       ? std::vector<double>{static_cast<double>(low), 1.0}
+                                                              : std::vector<double>{static_cast<double>(high), 0.0, 7.0};
+          good = good && fused.from[d] == expected && apart.from[d] == expected;
+          good = good && fused.calls[d] == (neighbour[d] < 0 ? 0 : 1) && apart.calls[d] == fused.calls[d];
+        }
+        return good;
+      });
+      EXPECT_EQ(ok, n) << n << " ranks, " << (ring ? "ring" : "line");
+    }
+}
+
+// Outside any ranks, the one-rank communicator's step end: its own words and value, and its own
+// messages back from a neighbour that is itself (a periodic axis on one rank).
+TEST(ThreadRanks, AOneRankStepEndReturnsItsOwnValuesAndMessages) {
+  Communicator& c = parallel::world();
+  ASSERT_EQ(c.size(), 1);
+  const int neighbour[2] = {0, 0};
+  const std::vector<double> out[2] = {{1.0}, {2.0, 3.0}};
+  const std::size_t known[2] = {2, 1};
+  std::vector<std::int64_t> words = {5, -6};
+  Received got;
+  EXPECT_EQ(c.sum_max_and_swap(words, -4.5, neighbour, out, known, got), -4.5);
+  EXPECT_EQ(words, (std::vector<std::int64_t>{5, -6}));
+  EXPECT_EQ(got.from[0], (std::vector<double>{2.0, 3.0}));
+  EXPECT_EQ(got.from[1], (std::vector<double>{1.0}));
 }
 
 // A rank that fails must not leave the others waiting: they stop at their next collective call and
