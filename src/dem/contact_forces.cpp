@@ -65,6 +65,12 @@ struct SoAInput {
 // Staged block: kStage pairs, 20 arrays of kStage values (10 for the first pebble, 10 for the
 // second, in the order of Kin).
 constexpr std::size_t kStage = 128;
+// The staging's slowest loads are the seconds' copies: near in the sort but not in order, so no
+// hardware prefetcher sees them coming. Once the copy outgrows L2 (1 MB here: 8,000 pebbles fill
+// 0.77 MB, 64,000 fill 6.1 MB) they wait on L3 or memory, and a prefetch this many pairs ahead
+// hides that; inside L2 it would only cost instructions.
+constexpr std::size_t kPrefetchStage = 64;  // pairs
+constexpr std::size_t kPrefetchStageAboveBytes = std::size_t{2} << 20;
 struct StagedInput {
   const double* __restrict in;  // 20 * kStage
   std::size_t base;             // pair index of the block's first pair
@@ -208,11 +214,19 @@ __attribute__((target("avx512f"))) inline void transpose_rows(const double* cons
   if (o3) _mm512_store_pd(o3, _mm512_permutex2var_pd(u1, hi, u3));
 }
 
+// With prefetch_limit > 0: the copies of the seconds kPrefetchStage pairs ahead (up to that pair)
+// are fetched while these are staged (see kPrefetchStageAboveBytes).
 __attribute__((target("avx512f"))) void stage_avx512(const double* kin, const std::uint32_t* first, const std::uint32_t* second,
-                                                      std::size_t begin, std::size_t end, double* out) {
+                                                      std::size_t begin, std::size_t end, double* out,
+                                                      std::size_t prefetch_limit) {
   std::size_t k = begin;
   for (; k + 8 <= end; k += 8) {
     const std::size_t q = k - begin;
+    if (k + kPrefetchStage + 8 <= prefetch_limit)
+      for (int l = 0; l < 8; ++l) {
+        const double* row = kin + 12 * static_cast<std::size_t>(second[k + kPrefetchStage + static_cast<std::size_t>(l)]);
+        __builtin_prefetch(row), __builtin_prefetch(row + 11);  // 96 bytes: two lines at most
+      }
     for (int side = 0; side < 2; ++side) {
       const std::uint32_t* idx = (side ? second : first) + k;
       const double* rows[8];
@@ -285,13 +299,13 @@ void fill_kinematics(const ParticleStore& s, std::size_t begin, std::size_t end,
 
 // The engine's kernel on pairs [begin, end): blocks of kStage pairs staged, then computed.
 void pair_kernel(std::size_t begin, std::size_t end, const double* kin, const ContactLaw law, double dt, PairContacts& c,
-                 const PairConstants& m) {
+                 const PairConstants& m, std::size_t prefetch_limit) {
   alignas(64) double staged[20 * kStage];
   for (std::size_t b = begin; b < end; b += kStage) {
     const std::size_t e = std::min(end, b + kStage);
 #ifdef PEBBLEDEM_STAGE_AVX512
     if (use_avx512())
-      stage_avx512(kin, c.first.data(), c.second.data(), b, e, staged);
+      stage_avx512(kin, c.first.data(), c.second.data(), b, e, staged, prefetch_limit);
     else
 #endif
       stage_scalar(kin, c.first.data(), c.second.data(), b, e, b, staged);
@@ -354,7 +368,7 @@ void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, 
     const std::size_t m = s.extended_size();
     fill_kinematics(s, m * t / nt, m * (t + 1) / nt, kin);
 #pragma omp barrier
-    pair_kernel(count * t / nt, count * (t + 1) / nt, kin, law, dt, c, constants);
+    pair_kernel(count * t / nt, count * (t + 1) / nt, kin, law, dt, c, constants, 0);
   }
   if (settings.rolling_friction > 0.0 && !c.roll_x.empty()) {
 #pragma omp parallel for schedule(static)
@@ -520,9 +534,10 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
 #pragma omp barrier
     {
       const std::size_t pairs_end = t + 1 == nt ? count : first_start[p1];
+      const std::size_t prefetch_limit = m * 12 * sizeof(double) > kPrefetchStageAboveBytes ? pairs_end : 0;
       for (std::size_t begin = first_start[p0]; begin < pairs_end; begin += kBlock) {
         const std::size_t end = std::min(pairs_end, begin + kBlock);
-        pair_kernel(begin, end, kin, law, dt, c, constants);
+        pair_kernel(begin, end, kin, law, dt, c, constants, prefetch_limit);
         rolling_torques(begin, end, s, settings, c);
       }
     }
