@@ -4,6 +4,7 @@
 #
 #   bench/vs_liggghts.sh [--build DIR] [--steps N] [--repeats R] [--preload-Pa X] [--out DIR]
 #                        [--threads T] [--trace-every K] [--config TOML] [--liggghts-skin M]
+#                        [--tile NX,NY]
 #
 # 1. `pebbledem bench` runs the bed (the cached packing of the config, compressed once to the
 #    preload stress; see docs/performance.md) for N steps with the platen moving down, on T
@@ -14,6 +15,10 @@
 #    `mpirun -np T`), and reads its loop time and platen force.
 # 3. It prints both throughputs (particle-steps per second), the ratio, and both platen stresses
 #    at the same strain (same step: the platen moves at the same speed from the same position).
+#
+# --tile NX,NY runs both on the bed repeated NX x NY times in x and y (`pebbledem bench --tile`:
+# 64,000 pebbles at 2,4), the deck's atoms tiled the same way: how each code's rate holds up once
+# the bed outgrows the caches (docs/performance.md, "Scaling with size").
 #
 # The decks are written here from scratch; no LIGGGHTS file is copied. LIGGGHTS takes E per atom
 # type, so the fair comparison is the constant-E bed A.1 (the config's default): type 1 pebbles,
@@ -31,6 +36,7 @@ threads=1
 trace_every=200
 out=$here/results/vs_liggghts
 lig_skin=
+tile=1,1
 config=$here/examples/paper/A1.toml  # the study's bed A.1 (defaults, 0.05 R skin); --config '' for the defaults
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -42,7 +48,8 @@ while [[ $# -gt 0 ]]; do
     --trace-every) trace_every=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
     --config) config=$2; shift 2 ;;
-    --liggghts-skin) lig_skin=$2; shift 2 ;;  # LIGGGHTS' own neighbour skin [m] (default: ours)
+    --liggghts-skin) lig_skin=$2; shift 2 ;;
+    --tile) tile=$2; shift 2 ;;  # LIGGGHTS' own neighbour skin [m] (default: ours)
     -h|--help) sed -n 2,25p "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
@@ -65,7 +72,7 @@ echo "== machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load:
 
 # --- 1. pebbledem, first run (its trace and start state feed the deck) ---
 bench_args=(--threads "$threads" --repeats 1 --steps "$steps" --warmup 0 --preload-Pa "$preload"
-            --trace-every "$trace_every" --sample-every 1000000000)
+            --trace-every "$trace_every" --sample-every 1000000000 --tile "$tile")
 [[ -n $config ]] && bench_args=("$config" "${bench_args[@]}")
 (cd "$here" && "$build/pebbledem" bench "${bench_args[@]}" --trace "$out/pebbledem_trace.csv" --json "$out/pebbledem.1.json") \
   | tee "$out/pebbledem.txt"
@@ -79,6 +86,13 @@ b = json.load(open(f"{out}/pebbledem.1.json"))
 src = b["start_state"]
 if not os.path.isabs(src): src = os.path.join(here, src)
 rows = list(csv.DictReader(open(src)))
+# A tiled bench ran the start state repeated nx x ny times (cli/run_support.cpp, tile_packing):
+# tile k = a ny + b shifted by ((2a + 1 - nx) hx0, (2b + 1 - ny) hy0), hx0 and hy0 the untiled
+# half widths; the json's half widths are the tiled ones.
+nx, ny = b.get("tile", [1, 1])
+hx0, hy0 = b["half_width_x_m"] / nx, b["half_width_y_m"] / ny
+rows = [dict(r, x_m=repr(float(r["x_m"]) + (2 * a + 1 - nx) * hx0), y_m=repr(float(r["y_m"]) + (2 * c + 1 - ny) * hy0))
+        for a in range(nx) for c in range(ny) for r in rows]
 E = {float(r["E_Pa"]) for r in rows}
 nu = {float(r["poisson_ratio"]) for r in rows}
 if len(E) != 1 or len(nu) != 1:
