@@ -40,7 +40,7 @@ import glob, json, statistics, sys
 out = sys.argv[1]
 def fastest(j, kind):  # null where the run held no such meeting
     seen = [v for v in j.get(f"rank_fastest_{kind}_seconds", []) if v is not None]
-    return f"{min(seen) * 1e6:.0f} us" if seen else "none"
+    return f"{min(seen) * 1e6:.1f} us" if seen else "none"
 for case in ["8k_1rank", "8k_2ranks", "256k_1rank", "256k_2ranks", "1M_2ranks", "1M_2ranks_x_split"]:
     runs = [json.load(open(f)) for f in sorted(glob.glob(f"{out}/{case}*.json")) if case.endswith("split") or "split" not in f]
     if not runs: continue
