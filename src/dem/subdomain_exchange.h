@@ -69,14 +69,10 @@ class SubdomainExchange {
   virtual void sum(std::span<ExactSum> sums, std::span<std::uint64_t> counts) = 0;
   // The end of a step that drifted ahead (Simulation::StepEnd::next_drifted), whose pebbles are
   // already where the next step's forces need them: sum(sums, counts), the largest `value` over
-  // all ranks (returned) and the next step's refresh_halo(store), at once. This default makes the
-  // three calls; HaloExchange makes them one meeting of the ranks.
-  virtual double sum_max_and_refresh(std::span<ExactSum> sums, std::span<std::uint64_t> counts, double value, ParticleStore& store) {
-    sum(sums, counts);
-    const double largest = max(value);
-    refresh_halo(store);
-    return largest;
-  }
+  // all ranks (returned) and the next step's refresh_halo(store), in one meeting of the ranks
+  // where they share memory.
+  virtual double sum_max_and_refresh(std::span<ExactSum> sums, std::span<std::uint64_t> counts, double value,
+                                     ParticleStore& store) = 0;
   // The lowest rank's message that is not empty (empty when all are): one verdict everywhere.
   virtual std::string first_message(const std::string& local) = 0;
 };

@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -35,6 +36,8 @@ double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock:
 constexpr std::size_t kHaloRecord = 14;     // id, x y z, v, w, radius, two compliances, mass
 constexpr std::size_t kRefreshRecord = 9;   // x y z, v, w
 constexpr std::size_t kHistogramBins = 4096;
+constexpr const char* kRefreshSizeMismatch =
+    "halo refresh: a neighbour sent a different number of pebbles than at the last rebuild";
 
 // CPU time of the calling thread spent in a scope (the time a collective call burns while it waits for
 // another rank: on a shared machine, what the split costs besides the wall time).
@@ -96,6 +99,10 @@ struct HaloExchange::Impl {
   // the next); pack_refresh and unpack_refresh are its halves for one link.
   void refresh_links(dem::ParticleStore& s, std::size_t from);
   void pack_refresh(const Link& link, const dem::ParticleStore& s);
+  // The sizes the link's neighbours send at a refresh (fixed at the last build).
+  static std::array<std::size_t, 2> refresh_sizes(const Link& link) {
+    return {link.recv_count[0] * kRefreshRecord, link.recv_count[1] * kRefreshRecord};
+  }
   // Whether `values` had the size that the last build implies.
   static bool unpack_refresh(const Link& link, int side, std::span<const double> values, dem::ParticleStore& s);
 
@@ -350,11 +357,9 @@ void HaloExchange::Impl::refresh_links(dem::ParticleStore& s, std::size_t from) 
   for (std::size_t l = from; l < links.size(); ++l) {
     const Link& link = links[l];
     pack_refresh(link, s);
-    const std::size_t expected[2] = {link.recv_count[0] * kRefreshRecord, link.recv_count[1] * kRefreshRecord};
-    comm->swap_with_neighbours(link.neighbour, out, in, expected);
+    comm->swap_with_neighbours(link.neighbour, out, in, refresh_sizes(link).data());
     for (int side = 0; side < 2; ++side)
-      if (!unpack_refresh(link, side, in[side], s))
-        throw SimulationError("halo refresh: a neighbour sent a different number of pebbles than at the last rebuild");
+      if (!unpack_refresh(link, side, in[side], s)) throw SimulationError(kRefreshSizeMismatch);
   }
 }
 
@@ -375,24 +380,22 @@ double HaloExchange::sum_max_and_refresh(std::span<ExactSum> sums, std::span<std
   Impl& m = *impl_;
   const double start = now_s();
   // The first link's refresh goes with the reductions; the links after it need what arrives
-  // along it (edges and corners), so they follow.
-  static constexpr int kNoNeighbour[2] = {-1, -1};
-  const Impl::Link* first = m.links.empty() ? nullptr : &m.links.front();
-  if (first) m.pack_refresh(*first, s);
-  else m.out[0].clear(), m.out[1].clear();
+  // along it (edges and corners), so they follow. Without a link (nothing split), a link with no
+  // neighbours: nothing sent or received.
+  static const Impl::Link kNoLink;
+  const Impl::Link& first = m.links.empty() ? kNoLink : m.links.front();
+  m.pack_refresh(first, s);
   struct Unpack final : Communicator::Receiver {
-    const Impl::Link* link;
-    dem::ParticleStore* store;
+    const Impl::Link& link;
+    dem::ParticleStore& store;
     bool sizes_agree = true;
+    Unpack(const Impl::Link& l, dem::ParticleStore& st) : link(l), store(st) {}
     void receive(int side, std::span<const double> values) noexcept override {
-      sizes_agree = Impl::unpack_refresh(*link, side, values, *store) && sizes_agree;
+      sizes_agree = Impl::unpack_refresh(link, side, values, store) && sizes_agree;
     }
-  } unpack;
-  unpack.link = first, unpack.store = &s;
-  const std::size_t expected[2] = {first ? first->recv_count[0] * kRefreshRecord : 0, first ? first->recv_count[1] * kRefreshRecord : 0};
-  const double largest =
-      all_sum_max_and_swap(*m.comm, sums, counts, value, first ? first->neighbour : kNoNeighbour, m.out, expected, unpack);
-  if (!unpack.sizes_agree) throw SimulationError("halo refresh: a neighbour sent a different number of pebbles than at the last rebuild");
+  } unpack(first, s);
+  const double largest = all_sum_max_and_swap(*m.comm, sums, counts, value, first.neighbour, m.out, Impl::refresh_sizes(first).data(), unpack);
+  if (!unpack.sizes_agree) throw SimulationError(kRefreshSizeMismatch);
   m.refresh_links(s, 1);
   ++m.stats.refreshes;
   const double took = now_s() - start;
