@@ -423,11 +423,12 @@ PEBBLEDEM_ALWAYS_INLINE void prefetch_gathered(const PairContacts& pairs, std::s
 
 // Pebble p's force and torque: gravity, its pair terms in increasing partner id (first the pairs
 // whose second it owns, through its gather list: their firsts have lower ids; then its own run as
-// first; dem/gather_table.h), its wall contacts; then, when half > 0, the second half kick of
-// velocity Verlet (as dem::kick).
+// first; dem/gather_table.h), its wall contacts; written to `to` at `slot` (the store's F and T
+// at p, or the look-ahead's block); then, when half > 0, the second half kick of velocity Verlet
+// (as dem::kick).
 PEBBLEDEM_ALWAYS_INLINE void gather_one(std::size_t p, ParticleStore& s, const PairContacts& pairs, const std::uint32_t* first_start,
                                         const WallContacts& walls, const ForceSettings& settings, bool pair_rolling,
-                                        bool wall_rolling, double half) {
+                                        bool wall_rolling, double half, const PebbleLoads& to, std::size_t slot) {
   const double r = s.radius[p];
   const double* __restrict pfx = pairs.force_x.data();
   const double* __restrict pfy = pairs.force_y.data();
@@ -466,8 +467,8 @@ PEBBLEDEM_ALWAYS_INLINE void gather_one(std::size_t p, ParticleStore& s, const P
     fx = damped(fx, s.vx[p]), fy = damped(fy, s.vy[p]), fz = damped(fz, s.vz[p]);
     tx = damped(tx, s.wx[p]), ty = damped(ty, s.wy[p]), tz = damped(tz, s.wz[p]);
   }
-  s.fx[p] = fx, s.fy[p] = fy, s.fz[p] = fz;
-  s.tx[p] = tx, s.ty[p] = ty, s.tz[p] = tz;
+  to.fx[slot] = fx, to.fy[slot] = fy, to.fz[slot] = fz;
+  to.tx[slot] = tx, to.ty[slot] = ty, to.tz[slot] = tz;
   if (half > 0.0) {
     const double im = s.inv_mass[p], ii = s.inv_inertia[p];
     s.vx[p] += half * fx * im, s.vy[p] += half * fy * im, s.vz[p] += half * fz * im;
@@ -491,9 +492,12 @@ void gather_forces(ParticleStore& s, const PairContacts& pairs, const WallContac
   std::vector<std::uint32_t> first_start;
   first_runs(pairs, s.size(), first_start);
   const auto n = static_cast<std::ptrdiff_t>(s.size());
+  const PebbleLoads to = PebbleLoads::of(s);
 #pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t p = 0; p < n; ++p)
-    gather_one(static_cast<std::size_t>(p), s, pairs, first_start.data(), walls, settings, pair_rolling, wall_rolling, 0.0);
+  for (std::ptrdiff_t p = 0; p < n; ++p) {
+    const auto q = static_cast<std::size_t>(p);
+    gather_one(q, s, pairs, first_start.data(), walls, settings, pair_rolling, wall_rolling, 0.0, to, q);
+  }
 }
 
 bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<ImageOffset>* refresh_offsets,
@@ -560,21 +564,28 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
     if (next) {
       // With the look-ahead: the kicks and the drift a block at a time, vectorised, right after
       // the block's sums (its pebbles' 18 arrays in L1, where a pass of its own streamed them).
+      // The block's forces and torques stay in the block: nothing reads the store's before the
+      // next evaluation rewrites them (Simulation::step: only step() may follow a look-ahead),
+      // so they are not stored (6 arrays a pebble the sums need not stream out).
+      alignas(64) double block[6 * kDriftBlock];
+      const PebbleLoads to{block, block + kDriftBlock, block + 2 * kDriftBlock, block + 3 * kDriftBlock,
+                           block + 4 * kDriftBlock, block + 5 * kDriftBlock};
       double max_d2 = 0;
       for (std::size_t b = p0; b < p1; b += kDriftBlock) {
         const std::size_t e = std::min(p1, b + kDriftBlock);
         for (std::size_t p = b; p < e; ++p) {
           if (ahead && p + ahead < p1) prefetch_gathered(c, p + ahead);
-          gather_one(p, s, c, first_start, wc, settings, pair_rolling, gather_wall_rolling, 0.0);
+          gather_one(p, s, c, first_start, wc, settings, pair_rolling, gather_wall_rolling, 0.0, to, p - b);
         }
-        max_d2 = kick_then_kick_drift(b, e, s, 0.5 * kick_dt, next->dt, next->x0, next->y0, next->z0, max_d2, local_check);
+        max_d2 = kick_then_kick_drift(b, e, s, to, 0.5 * kick_dt, next->dt, next->x0, next->y0, next->z0, max_d2, local_check);
       }
 #pragma omp critical(pebbledem_next_drift)
       next->max_displacement2 = std::max(next->max_displacement2, max_d2);  // exact: any order
     } else {
+      const PebbleLoads to = PebbleLoads::of(s);
       for (std::size_t p = p0; p < p1; ++p) {
         if (ahead && p + ahead < p1) prefetch_gathered(c, p + ahead);
-        gather_one(p, s, c, first_start, wc, settings, pair_rolling, gather_wall_rolling, 0.5 * kick_dt);
+        gather_one(p, s, c, first_start, wc, settings, pair_rolling, gather_wall_rolling, 0.5 * kick_dt, to, p);
         local_check += (s.fx[p] + s.fy[p] + s.fz[p]) + (s.vx[p] + s.vy[p] + s.vz[p]);
       }
     }

@@ -75,31 +75,37 @@ void kick_range(std::size_t begin, std::size_t end, ParticleStore& s, double dt)
   }
 }
 
+// Every array from `begin` on (the loads' block starts there), so that p counts from 0.
 PEBBLEDEM_SIMD_CLONES
-double kick_then_kick_drift_range(std::size_t begin, std::size_t end, ParticleStore& s, double kick_half_dt, double dt,
-                                  const double* __restrict x0, const double* __restrict y0, const double* __restrict z0,
-                                  double max_d2, double& check_out) {
+double kick_then_kick_drift_range(std::size_t begin, std::size_t end, ParticleStore& s, const PebbleLoads& loads,
+                                  double kick_half_dt, double dt, const double* __restrict x0_all,
+                                  const double* __restrict y0_all, const double* __restrict z0_all, double max_d2,
+                                  double& check_out) {
   const double half = 0.5 * dt;
-  double* __restrict x = s.x.data();
-  double* __restrict y = s.y.data();
-  double* __restrict z = s.z.data();
-  double* __restrict vx = s.vx.data();
-  double* __restrict vy = s.vy.data();
-  double* __restrict vz = s.vz.data();
-  double* __restrict wx = s.wx.data();
-  double* __restrict wy = s.wy.data();
-  double* __restrict wz = s.wz.data();
-  const double* __restrict fx = s.fx.data();
-  const double* __restrict fy = s.fy.data();
-  const double* __restrict fz = s.fz.data();
-  const double* __restrict tx = s.tx.data();
-  const double* __restrict ty = s.ty.data();
-  const double* __restrict tz = s.tz.data();
-  const double* __restrict inv_mass = s.inv_mass.data();
-  const double* __restrict inv_inertia = s.inv_inertia.data();
+  double* __restrict x = s.x.data() + begin;
+  double* __restrict y = s.y.data() + begin;
+  double* __restrict z = s.z.data() + begin;
+  double* __restrict vx = s.vx.data() + begin;
+  double* __restrict vy = s.vy.data() + begin;
+  double* __restrict vz = s.vz.data() + begin;
+  double* __restrict wx = s.wx.data() + begin;
+  double* __restrict wy = s.wy.data() + begin;
+  double* __restrict wz = s.wz.data() + begin;
+  const double* __restrict fx = loads.fx;
+  const double* __restrict fy = loads.fy;
+  const double* __restrict fz = loads.fz;
+  const double* __restrict tx = loads.tx;
+  const double* __restrict ty = loads.ty;
+  const double* __restrict tz = loads.tz;
+  const double* __restrict inv_mass = s.inv_mass.data() + begin;
+  const double* __restrict inv_inertia = s.inv_inertia.data() + begin;
+  const double* __restrict x0 = x0_all + begin;
+  const double* __restrict y0 = y0_all + begin;
+  const double* __restrict z0 = z0_all + begin;
+  const std::size_t n = end - begin;
   double check = 0;
 #pragma omp simd reduction(max : max_d2) reduction(+ : check)
-  for (std::size_t p = begin; p < end; ++p) {
+  for (std::size_t p = 0; p < n; ++p) {
     const double im = inv_mass[p], ii = inv_inertia[p];
     // This step's second half kick (kick_range) ...
     const double vx1 = vx[p] + kick_half_dt * fx[p] * im, vy1 = vy[p] + kick_half_dt * fy[p] * im;
@@ -122,9 +128,10 @@ double kick_then_kick_drift_range(std::size_t begin, std::size_t end, ParticleSt
 
 }  // namespace
 
-double kick_then_kick_drift(std::size_t begin, std::size_t end, ParticleStore& store, double kick_half_dt, double dt,
-                            const double* x0, const double* y0, const double* z0, double max_d2, double& check) {
-  return kick_then_kick_drift_range(begin, end, store, kick_half_dt, dt, x0, y0, z0, max_d2, check);
+double kick_then_kick_drift(std::size_t begin, std::size_t end, ParticleStore& store, const PebbleLoads& loads,
+                            double kick_half_dt, double dt, const double* x0, const double* y0, const double* z0, double max_d2,
+                            double& check) {
+  return kick_then_kick_drift_range(begin, end, store, loads, kick_half_dt, dt, x0, y0, z0, max_d2, check);
 }
 
 double kick_drift(ParticleStore& s, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
