@@ -184,38 +184,48 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
     // (whose spare capacity the pair list would keep).
     const std::size_t expected = last_total_ / static_cast<std::size_t>(nt) + last_total_ / (16 * static_cast<std::size_t>(nt)) + 64;
     out_first.reserve(expected), out_second.reserve(expected);
+    // A pebble's candidates are its cell's and its 26 neighbours'; along x, three neighbouring
+    // cells are consecutive in the grid and so in cell_items_: one range per (dz, dy), 9 in all,
+    // scanned in the order of the cells and of their items. Each candidate is written to `kept`
+    // and kept or not by advancing the count (no branch on the test: about one candidate in ten
+    // is kept, at random, which a branch would mispredict).
+    std::vector<std::uint32_t> kept;
     for (std::size_t p = begin; p < end; ++p) {
       const std::uint32_t c = cell_of_[p];
       const int cx = static_cast<int>(c % static_cast<std::uint32_t>(cells_[0]));
       const int cy = static_cast<int>((c / static_cast<std::uint32_t>(cells_[0])) % static_cast<std::uint32_t>(cells_[1]));
       const int cz = static_cast<int>(c / static_cast<std::uint32_t>(cells_[0] * cells_[1]));
+      const int x_lo = std::max(cx - 1, 0), x_hi = std::min(cx + 1, cells_[0] - 1);
+      const std::uint32_t id_p = s.id[p];
+      const double xp = s.x[p], yp = s.y[p], zp = s.z[p], rp = s.radius[p];
+      std::size_t count = 0;
       for (int dz = -1; dz <= 1; ++dz) {
         const int z = cz + dz;
         if (z < 0 || z >= cells_[2]) continue;
         for (int dy = -1; dy <= 1; ++dy) {
           const int y = cy + dy;
           if (y < 0 || y >= cells_[1]) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int x = cx + dx;
-            if (x < 0 || x >= cells_[0]) continue;
-            const std::size_t cell = (static_cast<std::size_t>(z) * cells_[1] + y) * cells_[0] + x;
-            for (std::uint32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) {
-              const std::uint32_t q = cell_items_[e];
-              // Each physical pair once, from its lower-id pebble, raw (`first`), to the other or
-              // the image of it near (`second`): the frame of a pair across a periodic face and
-              // the side of every pair are then fixed by ids, not by memory order or by the split
-              // between ranks (pairs whose lower-id pebble is a halo copy: append_halo_first_pairs).
-              if ((q < n ? s.id[q] : s.ghost_id[q - n]) <= s.id[p]) continue;
-              const double ddx = s.x[p] - s.x[q], ddy = s.y[p] - s.y[q], ddz = s.z[p] - s.z[q];
-              const double reach = s.radius[p] + s.radius[q] + skin;
-              if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) {
-                out_first.push_back(static_cast<std::uint32_t>(p));
-                out_second.push_back(q);
-              }
-            }
+          const std::size_t row = (static_cast<std::size_t>(z) * cells_[1] + y) * cells_[0];
+          const std::uint32_t e0 = cell_start_[row + x_lo], e1 = cell_start_[row + x_hi + 1];
+          if (kept.size() < count + (e1 - e0)) kept.resize(2 * (count + (e1 - e0)));
+          std::uint32_t* out = kept.data();
+          for (std::uint32_t e = e0; e < e1; ++e) {
+            const std::uint32_t q = cell_items_[e];
+            // Each physical pair once, from its lower-id pebble, raw (`first`), to the other or
+            // the image of it near (`second`): the frame of a pair across a periodic face and
+            // the side of every pair are then fixed by ids, not by memory order or by the split
+            // between ranks (pairs whose lower-id pebble is a halo copy: append_halo_first_pairs).
+            const std::uint32_t id_q = q < n ? s.id[q] : s.ghost_id[q - n];
+            const double ddx = xp - s.x[q], ddy = yp - s.y[q], ddz = zp - s.z[q];
+            const double reach = rp + s.radius[q] + skin;
+            const bool keep = (id_q > id_p) & (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach);
+            out[count] = q;
+            count += keep;
           }
         }
       }
+      out_second.insert(out_second.end(), kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(count));
+      out_first.insert(out_first.end(), count, static_cast<std::uint32_t>(p));
     }
   }
   // Concatenate in thread order into thread 0's lists and hand those to the pair list (a swap, no
