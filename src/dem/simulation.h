@@ -48,8 +48,9 @@ class Simulation {
   // look-ahead) the step also does the next step's first half kick and drift, fused with its sums
   // a block of pebbles at a time while they are in cache (bed A.1 ~1.1x faster), and the next
   // step() skips them: the same bits as two plain steps. Between the two the pebbles are half a
-  // step ahead, so nothing may read or change them: the caller promises to call step() next with
-  // the same time step, and whatever needs the settled state (save_state, remove_particles,
+  // step ahead, and the store's forces and torques are stale (such a step keeps its own in the
+  // sums' block: dem/contact_forces.cpp), so nothing may read or change them: the caller promises
+  // to call step() next with the same time step, and whatever needs the settled state (save_state, remove_particles,
   // rescale_periodic_axis, recompute_forces, redistribute, analysis::sample_bed and the contact
   // lists of analysis/) throws std::logic_error meanwhile. Wall loads and walls may be read and
   // the walls' velocities changed. PEBBLEDEM_NO_LOOK_AHEAD=1 in the environment makes every step
