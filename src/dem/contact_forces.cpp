@@ -409,8 +409,12 @@ constexpr std::size_t kGatheredBytesPerPair = 7 * sizeof(double);  // force, ove
 constexpr std::size_t kPrefetchAboveBytes = std::size_t{8} << 20;
 constexpr std::size_t kPrefetchAhead = 6;  // pebbles
 // Pebbles summed before the look-ahead's kicks and drift take them (NextDrift): 18 arrays of 64
-// doubles, 9 KB, stay in L1 between the two.
+// doubles, 9 KB, stay in L1 between the two. Out of cache (where the gathered results are
+// prefetched) a block of 256: the sums' streams and the drift's then take turns every 32 lines
+// of each array instead of every 8, which DRAM feeds better (bed A.1 on 1 x 64 tiles, 512,000
+// pebbles: 1.048; 8,000 pebbles would lose 2.5 %: docs/performance.md, session 16).
 constexpr std::size_t kDriftBlock = 64;
+constexpr std::size_t kDriftBlockOutOfCache = 256;
 
 PEBBLEDEM_ALWAYS_INLINE void prefetch_gathered(const PairContacts& pairs, std::size_t p) {
   for (std::uint32_t e = pairs.gather_start[p]; e < pairs.gather_start[p + 1]; ++e) {
@@ -563,16 +567,18 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
     const std::size_t ahead = count * kGatheredBytesPerPair > kPrefetchAboveBytes ? kPrefetchAhead : 0;
     if (next) {
       // With the look-ahead: the kicks and the drift a block at a time, vectorised, right after
-      // the block's sums (its pebbles' 18 arrays in L1, where a pass of its own streamed them).
+      // the block's sums (its pebbles' 18 arrays in L1 or L2, where a pass of its own streamed
+      // them).
       // The block's forces and torques stay in the block: nothing reads the store's before the
       // next evaluation rewrites them (Simulation::step: only step() may follow a look-ahead),
       // so they are not stored (6 arrays a pebble the sums need not stream out).
-      alignas(64) double block[6 * kDriftBlock];
-      const PebbleLoads to{block, block + kDriftBlock, block + 2 * kDriftBlock, block + 3 * kDriftBlock,
-                           block + 4 * kDriftBlock, block + 5 * kDriftBlock};
+      alignas(64) double block[6 * kDriftBlockOutOfCache];
+      const std::size_t pebbles = ahead ? kDriftBlockOutOfCache : kDriftBlock;
+      const PebbleLoads to{block, block + pebbles, block + 2 * pebbles, block + 3 * pebbles, block + 4 * pebbles,
+                           block + 5 * pebbles};
       double max_d2 = 0;
-      for (std::size_t b = p0; b < p1; b += kDriftBlock) {
-        const std::size_t e = std::min(p1, b + kDriftBlock);
+      for (std::size_t b = p0; b < p1; b += pebbles) {
+        const std::size_t e = std::min(p1, b + pebbles);
         for (std::size_t p = b; p < e; ++p) {
           if (ahead && p + ahead < p1) prefetch_gathered(c, p + ahead);
           gather_one(p, s, c, first_start, wc, settings, pair_rolling, gather_wall_rolling, 0.0, to, p - b);
