@@ -18,7 +18,8 @@
 #
 # --tile NX,NY runs both on the bed repeated NX x NY times in x and y (`pebbledem bench --tile`:
 # 64,000 pebbles at 2,4), the deck's atoms tiled the same way: how each code's rate holds up once
-# the bed outgrows the caches (docs/performance.md, "Scaling with size").
+# the bed outgrows the caches (docs/performance.md, "Scaling with size"). 1,N tiles only along the
+# periodic y axis: the same bed at rest; NX > 1 adds seams where the x walls were, which settle.
 #
 # The decks are written here from scratch; no LIGGGHTS file is copied. LIGGGHTS takes E per atom
 # type, so the fair comparison is the constant-E bed A.1 (the config's default): type 1 pebbles,
@@ -48,9 +49,9 @@ while [[ $# -gt 0 ]]; do
     --trace-every) trace_every=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
     --config) config=$2; shift 2 ;;
-    --liggghts-skin) lig_skin=$2; shift 2 ;;
-    --tile) tile=$2; shift 2 ;;  # LIGGGHTS' own neighbour skin [m] (default: ours)
-    -h|--help) sed -n 2,25p "$0"; exit 0 ;;
+    --liggghts-skin) lig_skin=$2; shift 2 ;;  # LIGGGHTS' own neighbour skin [m] (default: ours)
+    --tile) tile=$2; shift 2 ;;
+    -h|--help) sed -n '2,/^set /{/^set /d;p}' "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
