@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# MPI strong scaling (docs/performance.md "MPI scale-out", docs/scaling.md): the paper's bed A.1
+# MPI strong scaling (docs/performance-mpi.md, docs/scaling.md): the paper's bed A.1
 # under load (the 3 MPa state `pebbledem bench` caches) at 8,000 pebbles and tiled 4 x 8 times in
 # x and y (256,000), compressed by the platen on 1 and 2 ranks of one OpenMP thread each,
 # alternating, ROUNDS times; then the bed tiled 5 x 25 times (1,000,000 pebbles) on 2 ranks. Prints

@@ -1,5 +1,5 @@
 // `[mpirun -np N] pebbledem scale [CONFIG] --packing FILE --platen-z Z`: the MPI scale-out
-// benchmark (docs/scaling.md, docs/performance.md "MPI scale-out"). A packed bed (e.g. the cached
+// benchmark (docs/scaling.md, docs/performance-mpi.md). A packed bed (e.g. the cached
 // 3 MPa state of `pebbledem bench`), optionally tiled NX x NY times in x and y (the paper's bed
 // widened), is compressed by the platen for a fixed number of steps on however many ranks mpirun
 // started. Prints particle-steps per second (median of the repeats, the slowest rank's wall time),

@@ -404,7 +404,7 @@ namespace {
 // loads wait on memory, and a prefetch a few pebbles ahead hides that: bed A.1 tiled 2 x 4 (64,000
 // pebbles, 12.6 MB of these results) ran 1.10x faster, 8 x 8 (512,000) 1.13-1.38x. Inside the
 // caches the prefetches only cost instructions (8,000 pebbles, 1.6 MB: 0.78x), hence the
-// threshold between the two (docs/performance.md, "Levers measured in session 8").
+// threshold between the two (docs/performance-levers.md, "Levers measured in session 8").
 constexpr std::size_t kGatheredBytesPerPair = 7 * sizeof(double);  // force, overlap, arm: what gather_one reads
 constexpr std::size_t kPrefetchAboveBytes = std::size_t{8} << 20;
 constexpr std::size_t kPrefetchAhead = 6;  // pebbles
@@ -412,7 +412,7 @@ constexpr std::size_t kPrefetchAhead = 6;  // pebbles
 // doubles, 9 KB, stay in L1 between the two. Out of cache (where the gathered results are
 // prefetched) a block of 256: the sums' streams and the drift's then take turns every 32 lines
 // of each array instead of every 8, which DRAM feeds better (bed A.1 on 1 x 64 tiles, 512,000
-// pebbles: 1.048; 8,000 pebbles would lose 2.5 %: docs/performance.md, session 16).
+// pebbles: 1.048; 8,000 pebbles would lose 2.5 %: docs/performance-levers.md, session 16).
 constexpr std::size_t kDriftBlock = 64;
 constexpr std::size_t kDriftBlockOutOfCache = 256;
 
