@@ -13,7 +13,7 @@
 #
 # OMP_WAIT_POLICY is left to the caller (libgomp's default: spin a while, then sleep), which gave
 # the best two-thread speed-up on an idle machine (1.83 against 1.32 with passive,
-# docs/performance.md, "Two cores: thread ranks"). On a machine shared with other work, OMP_WAIT_POLICY=passive
+# docs/performance.md, "End to end", "Two threads"). On a machine shared with other work, OMP_WAIT_POLICY=passive
 # keeps spinning threads from taking the others' cores.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
