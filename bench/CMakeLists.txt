@@ -16,3 +16,8 @@ target_compile_definitions(bench_engine PRIVATE PEBBLEDEM_SOURCE_DIR="${CMAKE_SO
 add_executable(bench_machine bench_machine.cpp)
 target_compile_options(bench_machine PRIVATE ${PEBBLEDEM_WARNINGS})
 target_link_libraries(bench_machine PRIVATE benchmark::benchmark)
+
+# The outputs a run writes while it steps: snapshots and checkpoints, whole and the loop's part.
+add_executable(bench_output bench_output.cpp)
+target_compile_options(bench_output PRIVATE ${PEBBLEDEM_WARNINGS})
+target_link_libraries(bench_output PRIVATE pebbledem_lib benchmark::benchmark)

@@ -4,6 +4,7 @@
 
 #include <csignal>
 #include <iostream>
+#include <memory>
 
 #include <fmt/format.h>
 
@@ -19,9 +20,11 @@ namespace {
 // Wall-clock checks cost a clock read; do them every few steps only.
 constexpr std::uint64_t kClockEvery = 64;
 
-io::Checkpoint make_checkpoint(const CheckpointedRunInputs& in, const dem::SimulationState* sim,
-                               const scenario::CompressionState& programme) {
-  io::Checkpoint c;
+// Fills `c` in place: assigning into the last checkpoint's arrays reuses their memory, where a fresh
+// copy of a large bed's state costs its page faults in the loop (bench/bench_output.cpp,
+// BM_CheckpointStateSave: 0.85 s at 500,000 pebbles).
+void fill_checkpoint(io::Checkpoint& c, const CheckpointedRunInputs& in, const dem::SimulationState* sim,
+                     const scenario::CompressionState& programme) {
   c.config_hash = io::config_hash(*in.config);
   c.packing_hash = in.packing_hash;
   c.config_text = io::describe_config(*in.config);
@@ -31,7 +34,6 @@ io::Checkpoint make_checkpoint(const CheckpointedRunInputs& in, const dem::Simul
   c.frame = in.setup->frame;
   c.timestep_description = in.setup->timestep_description;
   c.compression = programme;
-  return c;
 }
 
 }  // namespace
@@ -39,13 +41,18 @@ io::Checkpoint make_checkpoint(const CheckpointedRunInputs& in, const dem::Simul
 int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs& in) {
   const std::filesystem::path path = in.dir / io::kCheckpointName;
   const double session_start = omp_get_wtime();
-  const auto save = [&](const dem::SimulationState* sim, scenario::CompressionState programme) {
+  // The loop copies the state and steps on; the output thread encodes and writes it, after the
+  // rows it counts (CompressionFiles::write_after_rows). `wait`: on disk before save returns.
+  auto checkpoint = std::make_shared<io::Checkpoint>();
+  const auto save = [&](const dem::SimulationState* sim, scenario::CompressionState programme, bool wait) {
     programme.wall_time_s += omp_get_wtime() - session_start;
-    in.files->sync();  // the rows the checkpoint counts are on disk before it is
-    io::write_checkpoint(path, make_checkpoint(in, sim, programme));
+    if (!io::released_by_jobs(checkpoint)) in.files->drain();  // the last one is still being written from it
+    fill_checkpoint(*checkpoint, in, sim, programme);
+    in.files->write_after_rows([path, c = checkpoint] { io::write_checkpoint(path, *c); });
+    if (wait) in.files->drain();
   };
   run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {
-    save(&good, programme);
+    save(&good, programme, true);
     dem::ParticleStore store = good.particles;
     store.clear_ghosts();
     io::write_packing_csv(in.dir / "state_before_failure.csv", store);
@@ -67,7 +74,7 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
       run.step(may_save_after(next) ? dem::Simulation::StepEnd::settled : dem::Simulation::StepEnd::next_drifted);
       if (const int sig = signals.received()) {
         if (run.simulation().drifted_ahead()) run.step();  // one step more, settled, to save
-        save(nullptr, run.state());
+        save(nullptr, run.state(), true);
         std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: pebbledem run --resume {}\n",
                                  sig == SIGINT ? "SIGINT" : "SIGTERM", run.simulation().step_count(), path.string(),
                                  in.dir.string());
@@ -76,7 +83,7 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
       const std::uint64_t k = run.state().iteration;
       const bool by_clock = clock_read(k) && omp_get_wtime() >= next_checkpoint;
       if ((due_by_steps(k) || by_clock) && !run.finished()) {
-        save(nullptr, run.state());
+        save(nullptr, run.state(), false);
         next_checkpoint = omp_get_wtime() + interval;
       }
     }

@@ -57,8 +57,7 @@ void split(ParallelRun& r, bool replicated) {
   if (parallel::is_root_rank()) std::cout << fmt::format("split between {} {}: {}\n", parallel::world_size(), rank_kind(), r.exchange->decomposition().describe());
 }
 
-io::Checkpoint make_checkpoint(const ParallelRun& r, dem::SimulationState whole, const scenario::CompressionState& programme) {
-  io::Checkpoint c;
+void fill_checkpoint(io::Checkpoint& c, const ParallelRun& r, dem::SimulationState whole, const scenario::CompressionState& programme) {
   c.config_hash = io::config_hash(*r.config);
   c.packing_hash = r.packing_hash;
   c.config_text = io::describe_config(*r.config);
@@ -67,28 +66,31 @@ io::Checkpoint make_checkpoint(const ParallelRun& r, dem::SimulationState whole,
   c.frame = r.setup->frame;
   c.timestep_description = r.setup->timestep_description;
   c.compression = programme;
-  return c;
 }
 
 // The loop of cli/checkpointed_run.cpp with every decision agreed between ranks and checkpoints
-// gathered on rank 0.
+// gathered on rank 0, which hands them to its output thread (io/compression_outputs.h).
 int drive(scenario::CompressionRun& run, ParallelRun& r) {
   const std::filesystem::path path = r.dir / io::kCheckpointName;
   const double session_start = omp_get_wtime();
-  const auto save = [&](const dem::SimulationState* good, scenario::CompressionState programme) {
+  auto checkpoint = std::make_shared<io::Checkpoint>();  // rank 0's last, kept until written
+  const auto save = [&](const dem::SimulationState* good, scenario::CompressionState programme, bool wait) {
     programme.wall_time_s += omp_get_wtime() - session_start;
-    if (r.files) r.files->sync();  // the rows the checkpoint counts are on disk before it is
     dem::SimulationState local;
     if (good) local = *good;
     else run.simulation().save_state(local);
     dem::SimulationState whole = parallel::gather_state(local);
-    if (parallel::is_root_rank()) io::write_checkpoint(path, make_checkpoint(r, std::move(whole), programme));
-    return whole;
+    if (!r.files) return;  // not rank 0
+    if (!io::released_by_jobs(checkpoint)) r.files->drain();  // the last one is still being written from it
+    fill_checkpoint(*checkpoint, r, std::move(whole), programme);
+    // After the rows it counts reach the disk (CompressionFiles::write_after_rows).
+    r.files->write_after_rows([path, c = checkpoint] { io::write_checkpoint(path, *c); });
+    if (wait) r.files->drain();
   };
   run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {
-    dem::SimulationState whole = save(&good, programme);
+    save(&good, programme, true);
     if (!parallel::is_root_rank()) return;
-    io::write_packing_csv(r.dir / "state_before_failure.csv", whole.particles);
+    io::write_packing_csv(r.dir / "state_before_failure.csv", checkpoint->simulation.particles);
     std::cerr << fmt::format("the last state that passed the guards (step {}) is in {} and state_before_failure.csv\n",
                              good.steps, path.string());
   };
@@ -111,7 +113,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
       if (agreeing(k)) {
         const int sig = static_cast<int>(r.exchange->max(static_cast<double>(signals.received())));
         if (sig) {
-          save(nullptr, run.state());
+          save(nullptr, run.state(), true);
           if (parallel::is_root_rank())
             std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: {}pebbledem run "
                                      "--resume {}{}\n",
@@ -123,7 +125,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
         by_clock = interval > 0 && r.exchange->max(parallel::is_root_rank() && omp_get_wtime() >= next_checkpoint ? 1.0 : 0.0) > 0;
       }
       if ((due_by_steps(k) || by_clock) && !run.finished()) {
-        save(nullptr, run.state());
+        save(nullptr, run.state(), false);
         next_checkpoint = omp_get_wtime() + interval;
       }
     }

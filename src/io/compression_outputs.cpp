@@ -59,6 +59,15 @@ void CompressionFiles::sync() {
   fsync_file(partial_path_);
 }
 
+void CompressionFiles::write_after_rows(std::function<void()> job) {
+  stress_strain_.flush();
+  if (!stress_strain_) throw std::runtime_error("write failed: " + partial_path_.string());
+  writer_.submit([partial = partial_path_, job = std::move(job)] {
+    fsync_file(partial);
+    job();
+  });
+}
+
 CompressionFiles::~CompressionFiles() {
   // A run that did not finish leaves no stress_strain.csv, only the .partial of what it reached.
   if (!finished_) stress_strain_.flush();
@@ -96,8 +105,14 @@ void write_contacts_csv(const fs::path& path, const std::vector<analysis::Contac
 }
 
 std::vector<double> max_contact_force_per_pebble(const dem::Simulation& sim) {
+  std::vector<double> fmax;
+  max_contact_force_per_pebble(sim, fmax);
+  return fmax;
+}
+
+void max_contact_force_per_pebble(const dem::Simulation& sim, std::vector<double>& fmax) {
   const auto& s = sim.particles();
-  std::vector<double> fmax(s.size(), 0.0);
+  fmax.assign(s.size(), 0.0);
   const auto& pairs = sim.pair_contacts();
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const double f = pairs.normal_force[k];
@@ -108,31 +123,44 @@ std::vector<double> max_contact_force_per_pebble(const dem::Simulation& sim) {
   }
   const auto& wc = sim.wall_contacts();
   for (std::size_t k = 0; k < wc.size(); ++k) fmax[wc.pebble[k]] = std::max(fmax[wc.pebble[k]], wc.normal_force[k]);
-  return fmax;
 }
 
 void CompressionFiles::on_peak(const dem::Simulation& sim, const scenario::CompressionSample&) {
-  write_contacts_csv(dir_ / "contacts_at_peak.csv", analysis::touching_contacts(sim));
+  writer_.submit([path = dir_ / "contacts_at_peak.csv", contacts = analysis::touching_contacts(sim)] {
+    write_contacts_csv(path, contacts);
+  });
   stress_strain_.flush();
 }
 
 void CompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index) {
   if (!write_vtu_) return;
+  // The pebbles as they are now, copied for the writer thread into a buffer no job holds (both
+  // held: wait for the writes, as the queue's bound would make the loop wait anyway).
+  auto free_buffer = std::find_if(snapshot_buffers_.begin(), snapshot_buffers_.end(),
+                                  [](const auto& b) { return !b || released_by_jobs(b); });
+  if (free_buffer == snapshot_buffers_.end()) writer_.drain(), free_buffer = snapshot_buffers_.begin();
+  if (!*free_buffer) *free_buffer = std::make_shared<PebbleSnapshot>();
+  PebbleSnapshot& snapshot = **free_buffer;
   const auto& s = sim.particles();
-  const auto fmax = max_contact_force_per_pebble(sim);
-  std::vector<double> E(s.youngs_modulus.begin(), s.youngs_modulus.end());
+  snapshot.copy_from(s);
+  snapshot.extra_fields.resize(2);
+  snapshot.extra_fields[0].name = "youngs_modulus_Pa";
+  snapshot.extra_fields[0].values.assign(s.youngs_modulus.begin(), s.youngs_modulus.begin() + static_cast<std::ptrdiff_t>(s.size()));
+  snapshot.extra_fields[1].name = "max_contact_force_N";
+  max_contact_force_per_pebble(sim, snapshot.extra_fields[1].values);
   const std::string name = fmt::format("particles_{:04d}.vtu", index);
-  write_particles_vtu(dir_ / name, s, {{"youngs_modulus_Pa", E}, {"max_contact_force_N", fmax}});
-  record_snapshot(sim.time(), name);
+  writer_.submit([path = dir_ / name, buffer = *free_buffer] { write_particles_vtu(path, *buffer); });
+  record_snapshot(sim.time(), name);  // the .pvd that lists the file, queued after it
 }
 
 void CompressionFiles::record_snapshot(double time_s, const std::string& file) {
   snapshots_.push_back({time_s, file});
-  write_pvd(dir_ / "particles.pvd", snapshots_);
+  writer_.submit([path = dir_ / "particles.pvd", entries = snapshots_] { write_pvd(path, entries); });
   stress_strain_.flush();
 }
 
 void CompressionFiles::finish(const dem::Simulation& sim, const scenario::CompressionResult& result, nlohmann::json summary) {
+  writer_.drain();  // every snapshot on disk before the run is declared complete
   stress_strain_.close();
   fs::rename(partial_path_, dir_ / "stress_strain.csv");
   finished_ = true;

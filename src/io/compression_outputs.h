@@ -2,15 +2,20 @@
 // Writes a compression run's results into its folder as they come: stress_strain.csv (streamed to
 // a .partial file, renamed when the run completes), contacts_at_peak.csv, particles_NNNN.vtu
 // snapshots with a particles.pvd index, the final particles.csv, stress_strain.png and
-// summary.json. Every file is complete or absent.
+// summary.json. Every file is complete or absent. Snapshots, the contacts at peak and whatever the
+// caller hands over (checkpoints) are written by a thread of their own, in the order they came
+// (io/background_writer.h): the loop pays only for the copy of what they write.
+#include <array>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "io/background_writer.h"
 #include "io/vtu_writer.h"
 #include "scenario/compression.h"
 
@@ -35,6 +40,12 @@ class CompressionFiles : public scenario::CompressionObserver {
 
   // Flushes stress_strain.csv.partial to disk (before a checkpoint that counts its rows).
   void sync();
+  // Flushes stress_strain.csv.partial to the system and queues `job` (a checkpoint's write) behind
+  // the snapshots already queued, after an fsync of those rows: the rows it counts reach the disk
+  // before it does, as with sync(). Rethrows an earlier background write's error.
+  void write_after_rows(std::function<void()> job);
+  // Waits for every background write; rethrows the first error.
+  void drain() { writer_.drain(); }
   // Adds a snapshot written elsewhere (the .pvtu of a run split between MPI ranks) to particles.pvd.
   void record_snapshot(double time_s, const std::string& file);
 
@@ -48,6 +59,10 @@ class CompressionFiles : public scenario::CompressionObserver {
   std::ofstream stress_strain_;
   std::vector<PvdEntry> snapshots_;
   bool finished_ = false;
+  // Two copies of the pebbles for the writer thread, refilled in turn: one being written while
+  // the loop fills the other.
+  std::array<std::shared_ptr<PebbleSnapshot>, 2> snapshot_buffers_;
+  BackgroundWriter writer_;  // last: its jobs write into the members above's files; joined first
 };
 
 // Writes the touching contacts as contacts_at_peak.csv: i,j,wall,fn_N,ft_N,overlap_m,E_star_Pa,R_star_m.
@@ -55,5 +70,6 @@ void write_contacts_csv(const std::filesystem::path& path, const std::vector<ana
 
 // Per-pebble largest normal contact force (pebble-pebble and wall) [N], indexed like the store.
 std::vector<double> max_contact_force_per_pebble(const dem::Simulation& sim);
+void max_contact_force_per_pebble(const dem::Simulation& sim, std::vector<double>& fmax);
 
 }  // namespace pebbledem::io

@@ -18,54 +18,51 @@ namespace pebbledem::io {
 namespace {
 
 // Streams bytes out as base64 without holding a whole array: a 50-million-pebble snapshot needs no
-// gigabyte-sized buffer.
+// gigabyte-sized buffer. Bytes gather in a raw block (a multiple of 3 bytes) that is encoded a
+// group at a time when full: the encoding of a byte stream does not depend on how it was cut.
 class Base64Writer {
  public:
-  explicit Base64Writer(std::ostream& out) : out_(out) { text_.reserve(kFlushBytes + 4); }
+  explicit Base64Writer(std::ostream& out) : out_(out) { text_.resize(kRawBytes / 3 * 4); }
 
   void put(const void* data, std::size_t size) {
     const auto* bytes = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < size; ++i) {
-      pending_[pending_size_++] = bytes[i];
-      if (pending_size_ == 3) {
-        encode(3);
-        pending_size_ = 0;
-      }
+    while (size > 0) {
+      const std::size_t take = std::min(size, kRawBytes - raw_size_);
+      std::memcpy(raw_.data() + raw_size_, bytes, take);
+      raw_size_ += take, bytes += take, size -= take;
+      if (raw_size_ == kRawBytes) encode_and_write();
     }
-    if (text_.size() >= kFlushBytes) flush();
   }
 
   // Pads the last group and writes everything out.
-  void finish() {
-    if (pending_size_ > 0) {
-      std::fill(pending_.begin() + static_cast<std::ptrdiff_t>(pending_size_), pending_.end(), 0);
-      encode(pending_size_);
-      pending_size_ = 0;
-    }
-    flush();
-  }
+  void finish() { encode_and_write(); }
 
  private:
-  static constexpr std::size_t kFlushBytes = std::size_t{1} << 16;
+  static constexpr std::size_t kRawBytes = 3 * (std::size_t{1} << 14);
   static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
-  void encode(std::size_t n) {
-    const unsigned v = (static_cast<unsigned>(pending_[0]) << 16) | (static_cast<unsigned>(pending_[1]) << 8) |
-                       static_cast<unsigned>(pending_[2]);
-    text_.push_back(kAlphabet[(v >> 18) & 63]);
-    text_.push_back(kAlphabet[(v >> 12) & 63]);
-    text_.push_back(n > 1 ? kAlphabet[(v >> 6) & 63] : '=');
-    text_.push_back(n > 2 ? kAlphabet[v & 63] : '=');
-  }
-
-  void flush() {
-    out_.write(text_.data(), static_cast<std::streamsize>(text_.size()));
-    text_.clear();
+  void encode_and_write() {
+    const unsigned char* in = raw_.data();
+    char* out = text_.data();
+    std::size_t i = 0;
+    for (; i + 3 <= raw_size_; i += 3, out += 4) {
+      const unsigned v = (static_cast<unsigned>(in[i]) << 16) | (static_cast<unsigned>(in[i + 1]) << 8) | in[i + 2];
+      out[0] = kAlphabet[(v >> 18) & 63], out[1] = kAlphabet[(v >> 12) & 63];
+      out[2] = kAlphabet[(v >> 6) & 63], out[3] = kAlphabet[v & 63];
+    }
+    if (const std::size_t rest = raw_size_ - i; rest > 0) {  // only at the end of the stream
+      const unsigned v = (static_cast<unsigned>(in[i]) << 16) | (rest > 1 ? static_cast<unsigned>(in[i + 1]) << 8 : 0u);
+      out[0] = kAlphabet[(v >> 18) & 63], out[1] = kAlphabet[(v >> 12) & 63];
+      out[2] = rest > 1 ? kAlphabet[(v >> 6) & 63] : '=', out[3] = '=';
+      out += 4;
+    }
+    out_.write(text_.data(), out - text_.data());
+    raw_size_ = 0;
   }
 
   std::ostream& out_;
-  std::array<unsigned char, 3> pending_{};
-  std::size_t pending_size_ = 0;
+  std::array<unsigned char, kRawBytes> raw_{};
+  std::size_t raw_size_ = 0;
   std::string text_;
 };
 
@@ -130,7 +127,20 @@ bool valid_name(std::string_view name) {
   });
 }
 
-void check_fields(const dem::ParticleStore& store, const std::vector<NamedField>& fields) {
+// The columns a snapshot file is made of, from a store or from a PebbleSnapshot.
+struct Columns {
+  std::size_t n = 0;
+  const double *x, *y, *z, *radius, *vx, *vy, *vz, *wx, *wy, *wz, *fx, *fy, *fz;
+  const std::uint32_t* id;
+};
+
+template <class Source>
+Columns columns_of(const Source& s, std::size_t n) {
+  return {n,         s.x.data(),  s.y.data(),  s.z.data(),  s.radius.data(), s.vx.data(), s.vy.data(), s.vz.data(),
+          s.wx.data(), s.wy.data(), s.wz.data(), s.fx.data(), s.fy.data(),     s.fz.data(), s.id.data()};
+}
+
+void check_fields(std::size_t n, const std::vector<NamedField>& fields) {
   std::vector<std::string> names{"radius_m", "id", "velocity_m_s", "angular_velocity_rad_s", "force_N"};
   for (const auto& field : fields) {
     if (!valid_name(field.name))
@@ -138,14 +148,18 @@ void check_fields(const dem::ParticleStore& store, const std::vector<NamedField>
     if (std::find(names.begin(), names.end(), field.name) != names.end())
       throw std::invalid_argument(fmt::format("vtu field name '{}' is used twice", field.name));
     names.push_back(field.name);
-    if (field.values.size() != store.size())
+    if (field.values.size() != n)
       throw std::invalid_argument(fmt::format("vtu field '{}' has {} values for {} pebbles", field.name,
-                                              field.values.size(), store.size()));
+                                              field.values.size(), n));
   }
+}
+
+void check_store(const dem::ParticleStore& store) {
   const std::size_t n = store.size();
   for (const auto* v : {&store.x, &store.y, &store.z, &store.radius, &store.vx, &store.vy, &store.vz, &store.wx,
                         &store.wy, &store.wz, &store.fx, &store.fy, &store.fz})
     if (v->size() < n) throw std::invalid_argument("write_particles_vtu: particle store arrays shorter than its size");
+  if (store.id.size() < n) throw std::invalid_argument("write_particles_vtu: particle store arrays shorter than its size");
 }
 
 const char* byte_order() { return std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian"; }
@@ -164,12 +178,10 @@ std::string xml_attribute(std::string_view text) {
   return out;
 }
 
-}  // namespace
-
-void write_particles_vtu(const std::filesystem::path& path, const dem::ParticleStore& store,
-                         const std::vector<NamedField>& extra_fields, VtuEncoding encoding) {
-  check_fields(store, extra_fields);
-  const std::size_t n = store.size();
+void write_columns(const std::filesystem::path& path, const Columns& c, const std::vector<NamedField>& extra_fields,
+                   VtuEncoding encoding) {
+  check_fields(c.n, extra_fields);
+  const std::size_t n = c.n;
   AtomicFile file(path);
   std::ostream& out = file.stream();
   out << "<?xml version=\"1.0\"?>\n"
@@ -178,19 +190,19 @@ void write_particles_vtu(const std::filesystem::path& path, const dem::ParticleS
       << "  <UnstructuredGrid>\n"
       << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
       << "      <PointData Scalars=\"radius_m\" Vectors=\"velocity_m_s\">\n";
-  const auto vec3 = [](const std::vector<double>& a, const std::vector<double>& b, const std::vector<double>& c) {
-    return [&a, &b, &c](std::size_t i, std::size_t k) { return k == 0 ? a[i] : (k == 1 ? b[i] : c[i]); };
+  const auto vec3 = [](const double* a, const double* b, const double* d) {
+    return [a, b, d](std::size_t i, std::size_t k) { return k == 0 ? a[i] : (k == 1 ? b[i] : d[i]); };
   };
-  write_array<double>(out, encoding, "radius_m", 1, n, [&](std::size_t i, std::size_t) { return store.radius[i]; });
-  write_array<std::uint32_t>(out, encoding, "id", 1, n, [&](std::size_t i, std::size_t) { return store.id[i]; });
-  write_array<double>(out, encoding, "velocity_m_s", 3, n, vec3(store.vx, store.vy, store.vz));
-  write_array<double>(out, encoding, "angular_velocity_rad_s", 3, n, vec3(store.wx, store.wy, store.wz));
-  write_array<double>(out, encoding, "force_N", 3, n, vec3(store.fx, store.fy, store.fz));
+  write_array<double>(out, encoding, "radius_m", 1, n, [&](std::size_t i, std::size_t) { return c.radius[i]; });
+  write_array<std::uint32_t>(out, encoding, "id", 1, n, [&](std::size_t i, std::size_t) { return c.id[i]; });
+  write_array<double>(out, encoding, "velocity_m_s", 3, n, vec3(c.vx, c.vy, c.vz));
+  write_array<double>(out, encoding, "angular_velocity_rad_s", 3, n, vec3(c.wx, c.wy, c.wz));
+  write_array<double>(out, encoding, "force_N", 3, n, vec3(c.fx, c.fy, c.fz));
   for (const auto& field : extra_fields)
     write_array<double>(out, encoding, field.name, 1, n, [&](std::size_t i, std::size_t) { return field.values[i]; });
   out << "      </PointData>\n"
       << "      <Points>\n";
-  write_array<double>(out, encoding, "position_m", 3, n, vec3(store.x, store.y, store.z));
+  write_array<double>(out, encoding, "position_m", 3, n, vec3(c.x, c.y, c.z));
   out << "      </Points>\n"
       << "      <Cells>\n";
   // One VTK_VERTEX (type 1) per pebble: cell i holds point i.
@@ -204,6 +216,29 @@ void write_particles_vtu(const std::filesystem::path& path, const dem::ParticleS
       << "  </UnstructuredGrid>\n"
       << "</VTKFile>\n";
   file.commit();
+}
+
+}  // namespace
+
+void write_particles_vtu(const std::filesystem::path& path, const dem::ParticleStore& store,
+                         const std::vector<NamedField>& extra_fields, VtuEncoding encoding) {
+  check_store(store);
+  write_columns(path, columns_of(store, store.size()), extra_fields, encoding);
+}
+
+void PebbleSnapshot::copy_from(const dem::ParticleStore& store) {
+  check_store(store);
+  const auto n = static_cast<std::ptrdiff_t>(store.size());
+  const auto copy = [n](auto& to, const auto& from) { to.assign(from.begin(), from.begin() + n); };
+  copy(x, store.x), copy(y, store.y), copy(z, store.z), copy(radius, store.radius);
+  copy(vx, store.vx), copy(vy, store.vy), copy(vz, store.vz);
+  copy(wx, store.wx), copy(wy, store.wy), copy(wz, store.wz);
+  copy(fx, store.fx), copy(fy, store.fy), copy(fz, store.fz);
+  copy(id, store.id);
+}
+
+void write_particles_vtu(const std::filesystem::path& path, const PebbleSnapshot& snapshot, VtuEncoding encoding) {
+  write_columns(path, columns_of(snapshot, snapshot.size()), snapshot.extra_fields, encoding);
 }
 
 void write_pvd(const std::filesystem::path& path, const std::vector<PvdEntry>& entries) {

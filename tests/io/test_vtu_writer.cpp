@@ -209,6 +209,40 @@ TEST(VtuWriter, LargeArraysStreamAcrossFlushBoundaries) {
   EXPECT_EQ(decode<double>(array_named(elements, "radius_m")), s.radius);
 }
 
+// What the writer thread writes from (io::PebbleSnapshot) is the file the store gives, byte for
+// byte; sizes that leave 0, 1 and 2 bytes over a base64 group, and one past the encoder's block.
+TEST(VtuWriter, SnapshotCopyWritesTheStoresFile) {
+  const auto dir = scratch("vtu_snapshot");
+  io::PebbleSnapshot snapshot;
+  for (int n : {1, 2, 3, 20000}) {
+    dem::ParticleStore s;
+    for (int i = 0; i < n; ++i) {
+      const std::size_t k = s.add({i * 1e-3, -i * 1e-3, i * 1e-6}, 1e-4 + i * 1e-9, 2400, 90e9 - i, 0.24);
+      s.vx[k] = i * 0.5, s.wz[k] = -i * 0.25, s.fy[k] = i * 1e-4;
+      s.id[k] = static_cast<std::uint32_t>(7 * i + 3);
+    }
+    std::vector<double> E(s.youngs_modulus.begin(), s.youngs_modulus.end());
+    io::write_particles_vtu(dir / "store.vtu", s, {{"youngs_modulus_Pa", E}});
+    snapshot.copy_from(s);  // into the last size's arrays
+    snapshot.extra_fields = {{"youngs_modulus_Pa", E}};
+    s.x.assign(s.x.size(), 0.0);  // the store moves on; the copy does not
+    io::write_particles_vtu(dir / "snapshot.vtu", snapshot);
+    EXPECT_EQ(io::read_text_file(dir / "snapshot.vtu"), io::read_text_file(dir / "store.vtu")) << n << " pebbles";
+  }
+  const auto elements = parse_xml(io::read_text_file(dir / "snapshot.vtu"));
+  EXPECT_EQ(decode<double>(array_named(elements, "position_m"))[3 * 19999], 19999e-3);
+}
+
+TEST(VtuWriter, OnePebbleDecodes) {
+  const auto dir = scratch("vtu_one");
+  dem::ParticleStore s;
+  s.add({1e-3, 2e-3, 3e-3}, 0.25e-3, 2400, 90e9, 0.24);
+  io::write_particles_vtu(dir / "p.vtu", s);
+  const auto elements = parse_xml(io::read_text_file(dir / "p.vtu"));
+  EXPECT_EQ(decode<double>(array_named(elements, "radius_m")), (std::vector<double>{0.25e-3}));  // 16 bytes: 1 over
+  EXPECT_EQ(decode<std::uint8_t>(array_named(elements, "types")), (std::vector<std::uint8_t>{1}));  // 9 bytes: 0 over
+}
+
 TEST(VtuWriter, EmptyStoreGivesAnEmptyPiece) {
   const auto dir = scratch("vtu_empty");
   io::write_particles_vtu(dir / "p.vtu", dem::ParticleStore{});

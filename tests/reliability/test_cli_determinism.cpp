@@ -33,5 +33,34 @@ TEST(CliDeterminism, OneAndTwoThreadsAndRepeatedRunsWriteIdenticalOutputs) {
   fs::remove_all(scratch);
 }
 
+// The output thread (io/background_writer.h) writes what the loop would have written itself: a run
+// asking for 20 snapshots (9 come: the programme's estimate of its steps) and a checkpoint every 100 steps gives the same bytes in every output with it
+// and with PEBBLEDEM_SYNC_OUTPUT=1 (each snapshot copied at its step, not read later from a store
+// that has moved on). Tolerance: none.
+TEST(CliDeterminism, OutputThreadWritesWhatTheLoopWouldHaveWritten) {
+  const fs::path scratch = scratch_dir("output_thread");
+  std::string config = small_bed_config(0.25);
+  config.replace(config.find("vtu_snapshots = 2"), 17, "vtu_snapshots = 20");
+  std::ofstream(scratch / "bed.toml") << config;
+  const auto args = [&](const std::string& name) {
+    return std::vector<std::string>{"run", (scratch / "bed.toml").string(), "--packing", small_bed_packing().string(),
+                                    "--out", (scratch / name).string(), "--quiet", "--threads", "1",
+                                    "--checkpoint-every-steps", "100"};
+  };
+  ASSERT_EQ(run(args("thread"), scratch / "thread.log", 1), 0) << slurp(scratch / "thread.log");
+  ::setenv("PEBBLEDEM_SYNC_OUTPUT", "1", 1);
+  const int status = run(args("loop"), scratch / "loop.log", 1);
+  ::unsetenv("PEBBLEDEM_SYNC_OUTPUT");
+  ASSERT_EQ(status, 0) << slurp(scratch / "loop.log");
+  std::size_t compared = 0;
+  const auto differ = differing_outputs(scratch / "thread", scratch / "loop", &compared);
+  EXPECT_TRUE(differ.empty()) << "output thread vs loop differ: " << ::testing::PrintToString(differ);
+  EXPECT_TRUE(fs::exists(scratch / "thread" / "particles_0008.vtu"));  // as many as the programme's step estimate gives
+  EXPECT_FALSE(fs::exists(scratch / "thread" / "checkpoint.bin"));  // removed once the outputs were complete
+  std::printf("[ measured ] %zu output files identical with the output thread and without\n", compared);
+  EXPECT_GE(compared, 13u);
+  fs::remove_all(scratch);
+}
+
 }  // namespace reliability_cli_determinism_test
 }  // namespace

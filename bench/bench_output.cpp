@@ -1,0 +1,137 @@
+// Micro-benchmarks of the outputs a run writes while it steps: a ParaView snapshot of the bed
+// (write_particles_vtu) and a checkpoint (state save, encode_checkpoint, the atomic write), whole,
+// as the loop paid them before the output thread (and pays them with PEBBLEDEM_SYNC_OUTPUT=1), and
+// the part the loop still pays with it (io/background_writer.h): the copy of what is written, into
+// the last one's memory. docs/performance.md, "Output off the loop".
+//
+// The bed is a periodic FCC crystal of the paper's pebbles (R = 0.25 mm), 4 n^3 pebbles for the
+// argument n, a few steps in (lists built, history non-zero). Files go to PEBBLEDEM_BENCH_OUT (a
+// folder; default the system's temporary folder). items/s is pebbles/s.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <memory>
+
+#include "dem/simulation.h"
+#include "dem/simulation_state.h"
+#include "io/atomic_file.h"
+#include "io/checkpoint.h"
+#include "io/vtu_writer.h"
+#include "physics/damping.h"
+#include "stats/random_stream.h"
+
+using namespace pebbledem;
+
+namespace {
+
+std::filesystem::path out_dir() {
+  const char* dir = std::getenv("PEBBLEDEM_BENCH_OUT");
+  return dir && *dir ? std::filesystem::path(dir) : std::filesystem::temp_directory_path();
+}
+
+std::unique_ptr<dem::Simulation> make_crystal(int cells) {
+  constexpr double R = 0.25e-3;
+  const double a = 2.0 * R * std::sqrt(2.0);  // FCC cube edge for nearest neighbours at 2R
+  stats::RandomStream rng(7);
+  dem::ParticleStore p;
+  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  for (int k = 0; k < cells; ++k)
+    for (int j = 0; j < cells; ++j)
+      for (int i = 0; i < cells; ++i)
+        for (const auto& b : basis) {
+          const double jitter = 1e-6;
+          const std::size_t n = p.add({(i + b[0] + 0.25) * a + rng.uniform(-jitter, jitter),
+                                       (j + b[1] + 0.25) * a + rng.uniform(-jitter, jitter),
+                                       (k + b[2] + 0.25) * a + rng.uniform(-jitter, jitter)},
+                                      R, 2400, 90e9, 0.24);
+          p.vx[n] = rng.uniform(-1e-3, 1e-3), p.vy[n] = rng.uniform(-1e-3, 1e-3), p.vz[n] = rng.uniform(-1e-3, 1e-3);
+        }
+  dem::Domain domain;
+  domain.lo = {0, 0, 0}, domain.hi = {cells * a, cells * a, cells * a}, domain.periodic = {true, true, true};
+  dem::SimulationSettings settings;
+  settings.forces.friction = 0.2;
+  settings.forces.damping_factor = physics::damping_factor(0.1);
+  settings.forces.gravity_z = 0.0;
+  settings.timestep_s = 4.41e-8;
+  settings.skin_m = 0.2 * R;
+  auto sim = std::make_unique<dem::Simulation>(std::move(p), domain, std::vector<dem::PlaneWall>{}, settings);
+  for (int k = 0; k < 5; ++k) sim->step();
+  return sim;
+}
+
+// One crystal per size, built once.
+dem::Simulation& crystal(int cells) {
+  static std::map<int, std::unique_ptr<dem::Simulation>> scenes;
+  auto& s = scenes[cells];
+  if (!s) s = make_crystal(cells);
+  return *s;
+}
+
+std::vector<io::NamedField> extra_fields(const dem::ParticleStore& s) {
+  return {{"youngs_modulus_Pa", std::vector<double>(s.youngs_modulus.begin(), s.youngs_modulus.begin() + s.size())},
+          {"max_contact_force_N", std::vector<double>(s.size(), 1.0)}};
+}
+
+// A whole snapshot, formatted and written (AtomicFile: fsync and rename included).
+void BM_WriteVtu(benchmark::State& state) {
+  const auto& s = crystal(static_cast<int>(state.range(0))).particles();
+  const auto fields = extra_fields(s);
+  const auto path = out_dir() / "bench_output.vtu";
+  for (auto _ : state) io::write_particles_vtu(path, s, fields);
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * s.size()));
+  state.counters["bytes"] = static_cast<double>(std::filesystem::file_size(path));
+  std::filesystem::remove(path);
+}
+
+// What a snapshot handed to the writer thread leaves in the loop: the copy of the fields it
+// writes, into the arrays of the last snapshot (CompressionFiles::on_snapshot).
+void BM_SnapshotForWriter(benchmark::State& state) {
+  const auto& s = crystal(static_cast<int>(state.range(0))).particles();
+  io::PebbleSnapshot snapshot;
+  for (auto _ : state) {
+    snapshot.copy_from(s);
+    snapshot.extra_fields.resize(2);
+    snapshot.extra_fields[0].values.assign(s.youngs_modulus.begin(), s.youngs_modulus.begin() + static_cast<std::ptrdiff_t>(s.size()));
+    snapshot.extra_fields[1].values.assign(s.size(), 1.0);
+    benchmark::DoNotOptimize(snapshot.x.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * s.size()));
+}
+
+// A whole checkpoint: state save, encoding and the atomic write.
+void BM_WriteCheckpoint(benchmark::State& state) {
+  auto& sim = crystal(static_cast<int>(state.range(0)));
+  const auto path = out_dir() / "bench_output_checkpoint.bin";
+  for (auto _ : state) {
+    io::Checkpoint c;
+    sim.save_state(c.simulation);
+    io::write_checkpoint(path, c);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.particles().size()));
+  state.counters["bytes"] = static_cast<double>(std::filesystem::file_size(path));
+  std::filesystem::remove(path);
+}
+
+// What a checkpoint handed to the writer thread leaves in the loop: the state saved into the last
+// checkpoint's arrays (cli/checkpointed_run.cpp).
+void BM_CheckpointForWriter(benchmark::State& state) {
+  auto& sim = crystal(static_cast<int>(state.range(0)));
+  io::Checkpoint c;
+  for (auto _ : state) {
+    sim.save_state(c.simulation);
+    benchmark::DoNotOptimize(c.simulation.particles.x.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.particles().size()));
+}
+
+}  // namespace
+
+// 4 n^3 pebbles: n = 12 is 6,912 (the paper's bed is 8,000), n = 50 is 500,000 (its 1 x 64 strip is 512,000).
+BENCHMARK(BM_WriteVtu)->Arg(12)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SnapshotForWriter)->Arg(12)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WriteCheckpoint)->Arg(12)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CheckpointForWriter)->Arg(12)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_MAIN();
