@@ -91,6 +91,7 @@ void BM_WriteVtu(benchmark::State& state) {
 void BM_SnapshotForWriter(benchmark::State& state) {
   const auto& s = crystal(static_cast<int>(state.range(0))).particles();
   io::PebbleSnapshot snapshot;
+  snapshot.copy_from(s);  // the last snapshot's arrays, whose memory the loop refills
   for (auto _ : state) {
     snapshot.copy_from(s);
     snapshot.extra_fields.resize(2);
@@ -120,6 +121,7 @@ void BM_WriteCheckpoint(benchmark::State& state) {
 void BM_CheckpointForWriter(benchmark::State& state) {
   auto& sim = crystal(static_cast<int>(state.range(0)));
   io::Checkpoint c;
+  sim.save_state(c.simulation);  // the last checkpoint's arrays, whose memory the loop refills
   for (auto _ : state) {
     sim.save_state(c.simulation);
     benchmark::DoNotOptimize(c.simulation.particles.x.data());

@@ -4,6 +4,7 @@
 // kill/resume and determinism tests run the same bed to 1 MPa with the guards on).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -133,6 +134,24 @@ TEST(NumericalGuards, CliLeavesTheLastGoodStateAsCheckpoint) {
   const auto checkpoint = io::read_checkpoint(out / "checkpoint.bin");
   const auto failed_at = log.substr(log.find("stopped: step ") + 14);
   EXPECT_LT(checkpoint.simulation.steps, std::stoull(failed_at)) << log;
+  fs::remove_all(scratch);
+}
+
+// The same on 2 thread ranks: the state is gathered on rank 0 and written whole, every pebble of the
+// bed (the gathered state was once moved into the checkpoint first, leaving a header-only file).
+TEST(NumericalGuards, SplitRunLeavesTheWholeLastGoodState) {
+  const fs::path scratch = scratch_dir("guard_ranks");
+  std::ofstream(scratch / "bed.toml") << small_bed_config() << "[time]\ntimestep_s = 8.8e-7\n";
+  const fs::path out = scratch / "out";
+  const int status = run({"run", (scratch / "bed.toml").string(), "--packing", small_bed_packing().string(), "--out",
+                          out.string(), "--quiet", "--ranks", "2"},
+                         scratch / "log");
+  const std::string log = slurp(scratch / "log");
+  EXPECT_EQ(status, 3) << log;
+  ASSERT_TRUE(fs::exists(out / "checkpoint.bin")) << log;
+  const std::string state = slurp(out / "state_before_failure.csv");
+  EXPECT_EQ(std::count(state.begin(), state.end(), '\n'), 301) << "header and 300 pebbles";
+  EXPECT_EQ(io::read_checkpoint(out / "checkpoint.bin").simulation.particles.size(), 300u);
   fs::remove_all(scratch);
 }
 
