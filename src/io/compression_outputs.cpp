@@ -134,13 +134,11 @@ void CompressionFiles::on_peak(const dem::Simulation& sim, const scenario::Compr
 
 void CompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index) {
   if (!write_vtu_) return;
-  // The pebbles as they are now, copied for the writer thread into a buffer no job holds (both
-  // held: wait for the writes, as the queue's bound would make the loop wait anyway).
-  auto free_buffer = std::find_if(snapshot_buffers_.begin(), snapshot_buffers_.end(),
-                                  [](const auto& b) { return !b || released_by_jobs(b); });
-  if (free_buffer == snapshot_buffers_.end()) writer_.drain(), free_buffer = snapshot_buffers_.begin();
-  if (!*free_buffer) *free_buffer = std::make_shared<PebbleSnapshot>();
-  PebbleSnapshot& snapshot = **free_buffer;
+  // The pebbles as they are now, copied for the writer thread into the buffer the last snapshot
+  // was written from, once no job holds it.
+  if (!snapshot_buffer_) snapshot_buffer_ = std::make_shared<PebbleSnapshot>();
+  if (!released_by_jobs(snapshot_buffer_)) writer_.drain();
+  PebbleSnapshot& snapshot = *snapshot_buffer_;
   const auto& s = sim.particles();
   snapshot.copy_from(s);
   snapshot.extra_fields.resize(2);
@@ -149,7 +147,7 @@ void CompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index
   snapshot.extra_fields[1].name = "max_contact_force_N";
   max_contact_force_per_pebble(sim, snapshot.extra_fields[1].values);
   const std::string name = fmt::format("particles_{:04d}.vtu", index);
-  writer_.submit([path = dir_ / name, buffer = *free_buffer] { write_particles_vtu(path, *buffer); });
+  writer_.submit([path = dir_ / name, buffer = snapshot_buffer_] { write_particles_vtu(path, *buffer); });
   record_snapshot(sim.time(), name);  // the .pvd that lists the file, queued after it
 }
 

@@ -5,7 +5,6 @@
 // summary.json. Every file is complete or absent. Snapshots, the contacts at peak and whatever the
 // caller hands over (checkpoints) are written by a thread of their own, in the order they came
 // (io/background_writer.h): the loop pays only for the copy of what they write.
-#include <array>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -59,9 +58,11 @@ class CompressionFiles : public scenario::CompressionObserver {
   std::ofstream stress_strain_;
   std::vector<PvdEntry> snapshots_;
   bool finished_ = false;
-  // Two copies of the pebbles for the writer thread, refilled in turn: one being written while
-  // the loop fills the other.
-  std::array<std::shared_ptr<PebbleSnapshot>, 2> snapshot_buffers_;
+  // The copy of the pebbles the writer thread writes a snapshot from, refilled for the next one
+  // (108 B a pebble and the two extra fields' 16, held from the first snapshot on: the peak memory
+  // of a run that writes snapshots, docs/performance-output.md). One: a snapshot due while the
+  // last is still being written waits for it, as the queue's bound would make it wait anyway.
+  std::shared_ptr<PebbleSnapshot> snapshot_buffer_;
   BackgroundWriter writer_;  // last: its jobs write into the members above's files; joined first
 };
 
