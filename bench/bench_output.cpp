@@ -4,8 +4,8 @@
 // the part the loop still pays with it (io/background_writer.h): the copy of what is written, into
 // the last one's memory. docs/performance.md, "Output off the loop".
 //
-// The bed is a periodic FCC crystal of the paper's pebbles (R = 0.25 mm), 4 n^3 pebbles for the
-// argument n, a few steps in (lists built, history non-zero). Files go to PEBBLEDEM_BENCH_OUT (a
+// The bed is the periodic FCC crystal of bench/fcc_crystal.h, 4 n^3 pebbles for the argument n, a
+// few steps in (lists built, history non-zero). Files go to PEBBLEDEM_BENCH_OUT (a
 // folder; default the system's temporary folder). items/s is pebbles/s.
 #include <benchmark/benchmark.h>
 
@@ -20,8 +20,8 @@
 #include "io/atomic_file.h"
 #include "io/checkpoint.h"
 #include "io/vtu_writer.h"
-#include "physics/damping.h"
-#include "stats/random_stream.h"
+
+#include "fcc_crystal.h"
 
 using namespace pebbledem;
 
@@ -33,32 +33,8 @@ std::filesystem::path out_dir() {
 }
 
 std::unique_ptr<dem::Simulation> make_crystal(int cells) {
-  constexpr double R = 0.25e-3;
-  const double a = 2.0 * R * std::sqrt(2.0);  // FCC cube edge for nearest neighbours at 2R
-  stats::RandomStream rng(7);
-  dem::ParticleStore p;
-  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  for (int k = 0; k < cells; ++k)
-    for (int j = 0; j < cells; ++j)
-      for (int i = 0; i < cells; ++i)
-        for (const auto& b : basis) {
-          const double jitter = 1e-6;
-          const std::size_t n = p.add({(i + b[0] + 0.25) * a + rng.uniform(-jitter, jitter),
-                                       (j + b[1] + 0.25) * a + rng.uniform(-jitter, jitter),
-                                       (k + b[2] + 0.25) * a + rng.uniform(-jitter, jitter)},
-                                      R, 2400, 90e9, 0.24);
-          p.vx[n] = rng.uniform(-1e-3, 1e-3), p.vy[n] = rng.uniform(-1e-3, 1e-3), p.vz[n] = rng.uniform(-1e-3, 1e-3);
-        }
-  dem::Domain domain;
-  domain.lo = {0, 0, 0}, domain.hi = {cells * a, cells * a, cells * a}, domain.periodic = {true, true, true};
-  dem::SimulationSettings settings;
-  settings.forces.friction = 0.2;
-  settings.forces.damping_factor = physics::damping_factor(0.1);
-  settings.forces.gravity_z = 0.0;
-  settings.timestep_s = 4.41e-8;
-  settings.skin_m = 0.2 * R;
-  auto sim = std::make_unique<dem::Simulation>(std::move(p), domain, std::vector<dem::PlaneWall>{}, settings);
-  for (int k = 0; k < 5; ++k) sim->step();
+  auto sim = std::make_unique<dem::Simulation>(bench::make_fcc_crystal(cells));
+  for (int k = 0; k < 5; ++k) sim->step();  // lists built, history non-zero
   return sim;
 }
 
