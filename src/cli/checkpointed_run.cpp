@@ -21,8 +21,8 @@ namespace {
 constexpr std::uint64_t kClockEvery = 64;
 
 // Fills `c` in place: assigning into the last checkpoint's arrays reuses their memory, where a fresh
-// copy of a large bed's state costs its page faults in the loop (bench/bench_output.cpp,
-// BM_CheckpointStateSave: 0.85 s at 500,000 pebbles).
+// copy of a large bed's state costs its page faults in the loop (at 500,000 pebbles 0.8-1.2 s
+// fresh, 28 ms refilled: BM_CheckpointForWriter, bench/bench_output.cpp).
 void fill_checkpoint(io::Checkpoint& c, const CheckpointedRunInputs& in, const dem::SimulationState* sim,
                      const scenario::CompressionState& programme) {
   c.config_hash = io::config_hash(*in.config);
