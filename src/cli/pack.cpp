@@ -4,6 +4,7 @@
 
 #include <csignal>
 #include <iostream>
+#include <memory>
 
 #include <fmt/format.h>
 
@@ -12,6 +13,7 @@
 #include "cli/run_support.h"
 #include "common/error.h"
 #include "io/atomic_file.h"
+#include "io/background_writer.h"
 #include "io/checkpoint.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
@@ -74,7 +76,9 @@ std::uint64_t pack_checkpoint_every_steps = 0;
 
 // Checkpoints of a packing: every [output] checkpoint_interval_s of wall time (and every
 // --checkpoint-every-steps steps), and on SIGINT or SIGTERM, which then stops it. Split, every rank
-// saves its part and rank 0 writes the gathered state, which any number of ranks resumes.
+// saves its part and rank 0 writes the gathered state, which any number of ranks resumes. Rank 0
+// encodes and writes it on an output thread while the packing steps on (io/background_writer.h),
+// from a copy refilled at each checkpoint; the one a signal asks for is on disk before the exit.
 struct PackCheckpoints {
   std::filesystem::path path;
   const scenario::RunConfig* config = nullptr;
@@ -84,20 +88,33 @@ struct PackCheckpoints {
   double next_by_clock = 0;
   std::uint64_t steps_since_save = 0;
   int interrupted_by = 0;
+  std::unique_ptr<io::BackgroundWriter> writer;  // rank 0's
+  std::shared_ptr<io::Checkpoint> checkpoint = std::make_shared<io::Checkpoint>();
 
-  void save(const dem::Simulation& sim, const scenario::PackingProgress& progress) const {
+  void save(const dem::Simulation& sim, const scenario::PackingProgress& progress, bool wait) {
     dem::SimulationState local;
-    sim.save_state(local);
-    dem::SimulationState whole = split ? parallel::gather_state(local) : std::move(local);
-    if (!parallel::is_root_rank()) return;
-    io::Checkpoint c;
+    if (split) sim.save_state(local);
+    if (split && !parallel::is_root_rank()) {
+      parallel::gather_state(local);
+      return;
+    }
+    if (!writer) writer = std::make_unique<io::BackgroundWriter>();
+    if (!io::released_by_jobs(checkpoint)) writer->drain();  // the last one is still being written from it
+    io::Checkpoint& c = *checkpoint;
     c.config_hash = io::config_hash(*config);
     c.config_text = io::describe_config(*config);
     c.summary_json = summary.dump();
-    c.simulation = std::move(whole);
+    if (split) c.simulation = parallel::gather_state(local);
+    else sim.save_state(c.simulation);  // into the last one's arrays
     c.is_packing = true;
     c.packing = progress;
-    io::write_checkpoint(path, c);
+    writer->submit([path = path, c = checkpoint] { io::write_checkpoint(path, *c); });
+    if (wait) writer->drain();
+  }
+
+  // Waits for the checkpoint being written; rethrows its error.
+  void drain() {
+    if (writer) writer->drain();
   }
 
   // What after_step looks at, after the step that ends at step count `step` with `since_save`
@@ -119,7 +136,7 @@ struct PackCheckpoints {
       int sig = signals->received();
       if (split) sig = static_cast<int>(parallel::all_max(sig));
       if (sig) {
-        save(sim, progress);
+        save(sim, progress, true);
         interrupted_by = sig;
         return true;
       }
@@ -127,7 +144,7 @@ struct PackCheckpoints {
       by_clock = split ? parallel::all_max(due ? 1.0 : 0.0) > 0 : due;
     }
     if (by_clock || due_by_steps(steps_since_save)) {
-      save(sim, progress);
+      save(sim, progress, false);
       next_by_clock = omp_get_wtime() + config->output.checkpoint_interval_s;
       steps_since_save = 0;
     }
@@ -194,6 +211,7 @@ int pack_command() {
     checkpoints.signals = &signals;
     return scenario::pack_bed(config, progress, split ? &split_packing : nullptr, &control);
   }();
+  checkpoints.drain();  // before the checkpoint is removed, or named in the message below
   if (packed.stopped) {
     const int sig = checkpoints.interrupted_by;
     if (parallel::is_root_rank())
