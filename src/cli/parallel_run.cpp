@@ -89,10 +89,16 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
   };
   run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {
     save(&good, programme, true);
-    if (!parallel::is_root_rank()) return;
-    io::write_packing_csv(r.dir / "state_before_failure.csv", checkpoint->simulation.particles);
-    std::cerr << fmt::format("the last state that passed the guards (step {}) is in {} and state_before_failure.csv\n",
-                             good.steps, path.string());
+    if (parallel::is_root_rank()) {
+      io::write_packing_csv(r.dir / "state_before_failure.csv", checkpoint->simulation.particles);
+      std::cerr << fmt::format("the last state that passed the guards (step {}) is in {} and state_before_failure.csv\n",
+                               good.steps, path.string());
+    }
+    // Every rank throws next. The first thread rank to throw aborts the team, and a rank still in
+    // a collective then stops there: rank 0, gathering the state, wrote no checkpoint at all
+    // (NumericalGuards.SplitRunLeavesTheWholeLastGoodState, now and then under load). So none
+    // goes on before rank 0 has written both files.
+    parallel::barrier();
   };
 
   const double interval = r.config->output.checkpoint_interval_s;
