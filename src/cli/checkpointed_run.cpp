@@ -43,13 +43,12 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
   const double session_start = omp_get_wtime();
   // The loop copies the state and steps on; the output thread encodes and writes it, after the
   // rows it counts (CompressionFiles::write_after_rows). `wait`: on disk before save returns.
-  auto checkpoint = std::make_shared<io::Checkpoint>();
+  io::RefilledBuffer<io::Checkpoint> checkpoint;
   const auto save = [&](const dem::SimulationState* sim, scenario::CompressionState programme, bool wait) {
     programme.wall_time_s += omp_get_wtime() - session_start;
-    if (!io::released_by_jobs(checkpoint)) in.files->drain();  // the last one is still being written from it
-    fill_checkpoint(*checkpoint, in, sim, programme);
-    in.files->write_after_rows([path, c = checkpoint] { io::write_checkpoint(path, *c); });
-    if (wait) in.files->drain();
+    fill_checkpoint(checkpoint.refill(in.files->writer()), in, sim, programme);
+    in.files->write_after_rows([path, c = checkpoint.share()] { io::write_checkpoint(path, *c); });
+    if (wait) in.files->writer().drain();
   };
   run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {
     save(&good, programme, true);

@@ -89,7 +89,7 @@ struct PackCheckpoints {
   std::uint64_t steps_since_save = 0;
   int interrupted_by = 0;
   std::unique_ptr<io::BackgroundWriter> writer;  // rank 0's
-  std::shared_ptr<io::Checkpoint> checkpoint = std::make_shared<io::Checkpoint>();
+  io::RefilledBuffer<io::Checkpoint> checkpoint;
 
   void save(const dem::Simulation& sim, const scenario::PackingProgress& progress, bool wait) {
     dem::SimulationState local;
@@ -99,8 +99,7 @@ struct PackCheckpoints {
       return;
     }
     if (!writer) writer = std::make_unique<io::BackgroundWriter>();
-    if (!io::released_by_jobs(checkpoint)) writer->drain();  // the last one is still being written from it
-    io::Checkpoint& c = *checkpoint;
+    io::Checkpoint& c = checkpoint.refill(*writer);
     c.config_hash = io::config_hash(*config);
     c.config_text = io::describe_config(*config);
     c.summary_json = summary.dump();
@@ -108,7 +107,7 @@ struct PackCheckpoints {
     else sim.save_state(c.simulation);  // into the last one's arrays
     c.is_packing = true;
     c.packing = progress;
-    writer->submit([path = path, c = checkpoint] { io::write_checkpoint(path, *c); });
+    writer->submit([path = path, c = checkpoint.share()] { io::write_checkpoint(path, *c); });
     if (wait) writer->drain();
   }
 

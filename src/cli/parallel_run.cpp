@@ -73,7 +73,7 @@ void fill_checkpoint(io::Checkpoint& c, const ParallelRun& r, dem::SimulationSta
 int drive(scenario::CompressionRun& run, ParallelRun& r) {
   const std::filesystem::path path = r.dir / io::kCheckpointName;
   const double session_start = omp_get_wtime();
-  auto checkpoint = std::make_shared<io::Checkpoint>();  // rank 0's last, kept until written
+  io::RefilledBuffer<io::Checkpoint> checkpoint;  // rank 0's
   const auto save = [&](const dem::SimulationState* good, scenario::CompressionState programme, bool wait) {
     programme.wall_time_s += omp_get_wtime() - session_start;
     dem::SimulationState local;
@@ -81,16 +81,15 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
     else run.simulation().save_state(local);
     dem::SimulationState whole = parallel::gather_state(local);
     if (!r.files) return;  // not rank 0
-    if (!io::released_by_jobs(checkpoint)) r.files->drain();  // the last one is still being written from it
-    fill_checkpoint(*checkpoint, r, std::move(whole), programme);
+    fill_checkpoint(checkpoint.refill(r.files->writer()), r, std::move(whole), programme);
     // After the rows it counts reach the disk (CompressionFiles::write_after_rows).
-    r.files->write_after_rows([path, c = checkpoint] { io::write_checkpoint(path, *c); });
-    if (wait) r.files->drain();
+    r.files->write_after_rows([path, c = checkpoint.share()] { io::write_checkpoint(path, *c); });
+    if (wait) r.files->writer().drain();
   };
   run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {
     save(&good, programme, true);
     if (parallel::is_root_rank()) {
-      io::write_packing_csv(r.dir / "state_before_failure.csv", checkpoint->simulation.particles);
+      io::write_packing_csv(r.dir / "state_before_failure.csv", checkpoint.share()->simulation.particles);
       std::cerr << fmt::format("the last state that passed the guards (step {}) is in {} and state_before_failure.csv\n",
                                good.steps, path.string());
     }

@@ -69,4 +69,21 @@ bool released_by_jobs(const std::shared_ptr<T>& buffer) {
   return true;
 }
 
+// A copy that the loop refills for each output and a job then writes from: one allocation for the
+// run, not one per output (see released_by_jobs).
+template <class T>
+class RefilledBuffer {
+ public:
+  // The buffer to refill, once the jobs have let go of it (waiting for the writer if one holds it).
+  T& refill(BackgroundWriter& writer) {
+    if (!released_by_jobs(buffer_)) writer.drain();
+    return *buffer_;
+  }
+  // What a job captures to write from.
+  std::shared_ptr<const T> share() const { return buffer_; }
+
+ private:
+  std::shared_ptr<T> buffer_ = std::make_shared<T>();
+};
+
 }  // namespace pebbledem::io

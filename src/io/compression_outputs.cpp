@@ -53,12 +53,6 @@ CompressionFiles::CompressionFiles(fs::path dir, bool write_vtu, std::size_t row
   }
 }
 
-void CompressionFiles::sync() {
-  stress_strain_.flush();
-  if (!stress_strain_) throw std::runtime_error("write failed: " + partial_path_.string());
-  fsync_file(partial_path_);
-}
-
 void CompressionFiles::write_after_rows(std::function<void()> job) {
   stress_strain_.flush();
   if (!stress_strain_) throw std::runtime_error("write failed: " + partial_path_.string());
@@ -126,9 +120,11 @@ void max_contact_force_per_pebble(const dem::Simulation& sim, std::vector<double
 }
 
 void CompressionFiles::on_peak(const dem::Simulation& sim, const scenario::CompressionSample&) {
-  writer_.submit([path = dir_ / "contacts_at_peak.csv", contacts = analysis::touching_contacts(sim)] {
-    write_contacts_csv(path, contacts);
-  });
+  write_contacts_at_peak(analysis::touching_contacts(sim));
+}
+
+void CompressionFiles::write_contacts_at_peak(std::vector<analysis::ContactRecord> contacts) {
+  writer_.submit([path = dir_ / "contacts_at_peak.csv", contacts = std::move(contacts)] { write_contacts_csv(path, contacts); });
   stress_strain_.flush();
 }
 
@@ -136,9 +132,7 @@ void CompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index
   if (!write_vtu_) return;
   // The pebbles as they are now, copied for the writer thread into the buffer the last snapshot
   // was written from, once no job holds it.
-  if (!snapshot_buffer_) snapshot_buffer_ = std::make_shared<PebbleSnapshot>();
-  if (!released_by_jobs(snapshot_buffer_)) writer_.drain();
-  PebbleSnapshot& snapshot = *snapshot_buffer_;
+  PebbleSnapshot& snapshot = snapshot_buffer_.refill(writer_);
   const auto& s = sim.particles();
   snapshot.copy_from(s);
   snapshot.extra_fields.resize(2);
@@ -147,7 +141,7 @@ void CompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index
   snapshot.extra_fields[1].name = "max_contact_force_N";
   max_contact_force_per_pebble(sim, snapshot.extra_fields[1].values);
   const std::string name = fmt::format("particles_{:04d}.vtu", index);
-  writer_.submit([path = dir_ / name, buffer = snapshot_buffer_] { write_particles_vtu(path, *buffer); });
+  writer_.submit([path = dir_ / name, buffer = snapshot_buffer_.share()] { write_particles_vtu(path, *buffer); });
   record_snapshot(sim.time(), name);  // the .pvd that lists the file, queued after it
 }
 

@@ -7,7 +7,6 @@
 // (io/background_writer.h): the loop pays only for the copy of what they write.
 #include <filesystem>
 #include <fstream>
-#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,14 +36,14 @@ class CompressionFiles : public scenario::CompressionObserver {
   // Completes the outputs: renames stress_strain.csv, writes particles.csv, the plot and summary.json.
   void finish(const dem::Simulation& sim, const scenario::CompressionResult& result, nlohmann::json summary);
 
-  // Flushes stress_strain.csv.partial to disk (before a checkpoint that counts its rows).
-  void sync();
+  // Queues contacts_at_peak.csv (the serial run's from on_peak, a split run's gathered on rank 0).
+  void write_contacts_at_peak(std::vector<analysis::ContactRecord> contacts);
   // Flushes stress_strain.csv.partial to the system and queues `job` (a checkpoint's write) behind
   // the snapshots already queued, after an fsync of those rows: the rows it counts reach the disk
-  // before it does, as with sync(). Rethrows an earlier background write's error.
+  // before it does. Rethrows an earlier background write's error.
   void write_after_rows(std::function<void()> job);
-  // Waits for every background write; rethrows the first error.
-  void drain() { writer_.drain(); }
+  // The run's output thread: drain() waits for every write and rethrows the first error.
+  BackgroundWriter& writer() { return writer_; }
   // Adds a snapshot written elsewhere (the .pvtu of a run split between MPI ranks) to particles.pvd.
   void record_snapshot(double time_s, const std::string& file);
 
@@ -62,7 +61,7 @@ class CompressionFiles : public scenario::CompressionObserver {
   // (108 B a pebble and the two extra fields' 16, held from the first snapshot on: the peak memory
   // of a run that writes snapshots, docs/performance-output.md). One: a snapshot due while the
   // last is still being written waits for it, as the queue's bound would make it wait anyway.
-  std::shared_ptr<PebbleSnapshot> snapshot_buffer_;
+  RefilledBuffer<PebbleSnapshot> snapshot_buffer_;
   BackgroundWriter writer_;  // last: its jobs write into the members above's files; joined first
 };
 

@@ -18,10 +18,7 @@ void ParallelCompressionFiles::on_sample(const scenario::CompressionSample& samp
 
 void ParallelCompressionFiles::on_peak(const dem::Simulation& sim, const scenario::CompressionSample&) {
   const auto contacts = gather_contacts(analysis::touching_contacts(sim));
-  if (files_) {
-    io::write_contacts_csv(dir_ / "contacts_at_peak.csv", contacts);
-    files_->sync();
-  }
+  if (files_) files_->write_contacts_at_peak(contacts);
 }
 
 void ParallelCompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index) {
