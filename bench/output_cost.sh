@@ -9,22 +9,28 @@
 #   ckpt-loop    a checkpoint every 50 steps, written in the loop;
 #   ckpt-thread  the same by the output thread.
 # The modes alternate within each round; the medians and what each output cost the loop (its
-# mode's time less none's, per output) are printed at the end. Every run is its own process.
+# mode's time less none's, per output) are printed at the end. Every run is its own process; it
+# starts after a `sync` and its outputs are deleted after it, so that no run pays for the files of
+# the one before it (before session 19 the second snapshot mode of a round did).
 #
 #   bench/output_cost.sh [BUILD_DIR] [ROUNDS] [THREADS]
 # CACHE= the bench cache (default results/bench-cache; made by `pebbledem bench` if empty).
 # TILES= the copies along y (default 64). WORK= scratch folder (default a fresh temporary one).
+# RANKS=N splits each run between N thread ranks (`--ranks N`, THREADS threads each); every rank
+# then writes its own piece of each snapshot. MODES= the modes to run (default all five).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build-perf}
 rounds=${2:-3}
 threads=${3:-1}
+ranks=${RANKS:-}
+modes=${MODES:-none snap-loop snap-thread ckpt-loop ckpt-thread}
 cache=${CACHE:-$here/results/bench-cache}
 tiles=${TILES:-64}
 if [[ -n "${WORK:-}" ]]; then
   work=$WORK && mkdir -p "$work"
 else
-  work=$(mktemp -d) && trap 'rm -rf "$work"' EXIT  # 1.3 GB of snapshots and checkpoints
+  work=$(mktemp -d) && trap 'rm -rf "$work"' EXIT  # 3.3 GB of snapshots or 2 GB of checkpoints a run
 fi
 pebbledem="$build/pebbledem"
 
@@ -74,35 +80,44 @@ vtu_snapshots = $snapshots
 EOF
 done
 
-echo "== $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load: $(uptime | sed 's/.*load average: //'); $pebbles pebbles, $threads thread(s)"
+echo "== $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load: $(uptime | sed 's/.*load average: //'); $pebbles pebbles, $threads thread(s)${ranks:+ on each of $ranks thread ranks}"
 log="$work/times.txt"
 : > "$log"
 for ((round = 1; round <= rounds; ++round)); do
-  for mode in none snap-loop snap-thread ckpt-loop ckpt-thread; do
-    config="$work/bed_0.toml" extra=() env=()
-    case $mode in snap-*) config="$work/bed_30.toml" ;; ckpt-*) extra=(--checkpoint-every-steps 50) ;; esac
+  for mode in $modes; do
+    config="$work/bed_0.toml" extra=(${ranks:+--ranks "$ranks"}) env=()
+    case $mode in snap-*) config="$work/bed_30.toml" ;; ckpt-*) extra+=(--checkpoint-every-steps 50) ;; esac
     case $mode in *-loop) env=(PEBBLEDEM_SYNC_OUTPUT=1) ;; esac
-    rm -rf "$work/out_$mode"
+    # The last run's files reach the disk now, not during this run (the page cache writes them back
+    # in the background, with the bandwidth the loop needs).
+    sync
     line=$(env "${env[@]}" "$pebbledem" run "$config" --packing "$work/strip.csv" --out "$work/out_$mode" --threads "$threads" \
            --quiet "${extra[@]}" | grep ' steps in ')
     seconds=$(echo "$line" | sed -n 's/.* steps in \([0-9.]*\) s.*/\1/p')
     echo "round $round $mode $seconds s"
     echo "$mode $seconds" >> "$log"
+    # Only the index is kept (for the count below): gigabytes of snapshots left in the page cache
+    # made the next run in the round slower (0.19 against 0.12 s a snapshot for the same run).
+    [[ -f "$work/out_$mode/particles.pvd" ]] && cp "$work/out_$mode/particles.pvd" "$work/index_$mode.pvd"
+    rm -rf "$work/out_$mode"
   done
 done
-python3 - "$log" "$work/out_snap-thread/particles.pvd" <<'PY'
+python3 - "$log" "$work"/index_snap-*.pvd <<'PY'
 import statistics, sys
 times = {}
 for line in open(sys.argv[1]):
     mode, s = line.split()
     times.setdefault(mode, []).append(float(s))
-snapshots = open(sys.argv[2]).read().count('<DataSet')
+import os
+snapshots = open(sys.argv[2]).read().count('<DataSet') if os.path.exists(sys.argv[2]) else 0  # any snapshot mode's index
 checkpoints = 300 // 50 - 1  # at steps 50 .. 250 (none after the last step)
 med = {m: statistics.median(v) for m, v in times.items()}
 print(f"{'mode':<12} {'median s':>9} {'per output s':>13}")
 for mode, count in [('none', 0), ('snap-loop', snapshots), ('snap-thread', snapshots), ('ckpt-loop', checkpoints),
                     ('ckpt-thread', checkpoints)]:
-    per = f"{(med[mode] - med['none']) / count:.3f}" if count else '-'
+    if mode not in med:
+        continue
+    per = f"{(med[mode] - med['none']) / count:.3f}" if count and 'none' in med else '-'
     print(f"{mode:<12} {med[mode]:>9.2f} {per:>13}")
 print(f"{snapshots} snapshots, {checkpoints} checkpoints")
 PY

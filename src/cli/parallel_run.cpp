@@ -76,6 +76,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
   io::RefilledBuffer<io::Checkpoint> checkpoint;  // rank 0's
   const auto save = [&](const dem::SimulationState* good, scenario::CompressionState programme, bool wait) {
     programme.wall_time_s += omp_get_wtime() - session_start;
+    r.observer->commit_snapshot();  // the checkpoint counts the last snapshot: its .pvtu goes first
     dem::SimulationState local;
     if (good) local = *good;
     else run.simulation().save_state(local);
@@ -137,6 +138,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
   }
 
   const auto result = run.finish();
+  r.observer->commit_snapshot();
   const auto& stats = r.exchange->statistics();
   const std::uint64_t migrated = r.exchange->sum(stats.migrated_pebbles);
   const std::uint64_t halo = r.exchange->sum(stats.halo_copies);

@@ -39,6 +39,7 @@ scenario::SplitBedRunner split_study_bed_runner(bool quiet) {
       });
       scenario::ProgressReporter progress(progress_label, quiet || !root, 5.0);
       const auto result = scenario::run_compression(setup, config, observer, progress);
+      split_files.commit_snapshot();
       dem::SimulationState local;
       setup.simulation.save_state(local);
       dem::SimulationState whole = parallel::gather_state(local);

@@ -119,6 +119,16 @@ void max_contact_force_per_pebble(const dem::Simulation& sim, std::vector<double
   for (std::size_t k = 0; k < wc.size(); ++k) fmax[wc.pebble[k]] = std::max(fmax[wc.pebble[k]], wc.normal_force[k]);
 }
 
+void fill_snapshot(const dem::Simulation& sim, PebbleSnapshot& snapshot) {
+  const auto& s = sim.particles();
+  snapshot.copy_from(s);
+  snapshot.extra_fields.resize(2);
+  snapshot.extra_fields[0].name = "youngs_modulus_Pa";
+  snapshot.extra_fields[0].values.assign(s.youngs_modulus.begin(), s.youngs_modulus.begin() + static_cast<std::ptrdiff_t>(s.size()));
+  snapshot.extra_fields[1].name = "max_contact_force_N";
+  max_contact_force_per_pebble(sim, snapshot.extra_fields[1].values);
+}
+
 void CompressionFiles::on_peak(const dem::Simulation& sim, const scenario::CompressionSample&) {
   write_contacts_at_peak(analysis::touching_contacts(sim));
 }
@@ -132,14 +142,7 @@ void CompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index
   if (!write_vtu_) return;
   // The pebbles as they are now, copied for the writer thread into the buffer the last snapshot
   // was written from, once no job holds it.
-  PebbleSnapshot& snapshot = snapshot_buffer_.refill(writer_);
-  const auto& s = sim.particles();
-  snapshot.copy_from(s);
-  snapshot.extra_fields.resize(2);
-  snapshot.extra_fields[0].name = "youngs_modulus_Pa";
-  snapshot.extra_fields[0].values.assign(s.youngs_modulus.begin(), s.youngs_modulus.begin() + static_cast<std::ptrdiff_t>(s.size()));
-  snapshot.extra_fields[1].name = "max_contact_force_N";
-  max_contact_force_per_pebble(sim, snapshot.extra_fields[1].values);
+  fill_snapshot(sim, snapshot_buffer_.refill(writer_));
   const std::string name = fmt::format("particles_{:04d}.vtu", index);
   writer_.submit([path = dir_ / name, buffer = snapshot_buffer_.share()] { write_particles_vtu(path, *buffer); });
   record_snapshot(sim.time(), name);  // the .pvd that lists the file, queued after it

@@ -72,4 +72,8 @@ void write_contacts_csv(const std::filesystem::path& path, const std::vector<ana
 std::vector<double> max_contact_force_per_pebble(const dem::Simulation& sim);
 void max_contact_force_per_pebble(const dem::Simulation& sim, std::vector<double>& fmax);
 
+// What a snapshot of the owned pebbles writes (positions, motion, forces, the modulus and the
+// largest contact force of each), copied into `snapshot`'s arrays for an output thread.
+void fill_snapshot(const dem::Simulation& sim, PebbleSnapshot& snapshot);
+
 }  // namespace pebbledem::io

@@ -3,6 +3,7 @@
 // re-sorts is tests/validation/test_determinism.cpp; this one covers the whole programme:
 // loading, peak, unloading, rows, snapshots, contacts at peak). The platen moves 5 times faster
 // than in the kill/resume tests, to keep the two-thread run short on a loaded machine.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "process_runner.h"
@@ -59,6 +60,57 @@ TEST(CliDeterminism, OutputThreadWritesWhatTheLoopWouldHaveWritten) {
   EXPECT_FALSE(fs::exists(scratch / "thread" / "checkpoint.bin"));  // removed once the outputs were complete
   std::printf("[ measured ] %zu output files identical with the output thread and without\n", compared);
   EXPECT_GE(compared, 13u);
+  fs::remove_all(scratch);
+}
+
+// The same on 2 thread ranks, where each rank's output thread writes its piece of every snapshot:
+// the same bytes as with every piece written in the loop, and particles.pvd lists every snapshot
+// (the last one's .pvtu is written when the run ends, once both pieces are on disk) and nothing
+// more. The ranks balance by pebble count: balanced by time, the pebbles each
+// piece holds depend on the cores' speed (the results do not). Tolerance: none.
+TEST(CliDeterminism, SplitRunsPiecesByOutputThreadsMatchTheLoop) {
+  const fs::path scratch = scratch_dir("output_thread_ranks");
+  std::string config = small_bed_config(0.25) + "[parallel]\nbalance = \"count\"\n";
+  config.replace(config.find("vtu_snapshots = 2"), 17, "vtu_snapshots = 20");
+  std::ofstream(scratch / "bed.toml") << config;
+  const auto args = [&](const std::string& name) {
+    return std::vector<std::string>{"run", (scratch / "bed.toml").string(), "--packing", small_bed_packing().string(),
+                                    "--out", (scratch / name).string(), "--quiet", "--threads", "1", "--ranks", "2",
+                                    "--checkpoint-every-steps", "100"};
+  };
+  ASSERT_EQ(run(args("thread"), scratch / "thread.log", 2), 0) << slurp(scratch / "thread.log");
+  ::setenv("PEBBLEDEM_SYNC_OUTPUT", "1", 1);
+  const int status = run(args("loop"), scratch / "loop.log", 2);
+  ::unsetenv("PEBBLEDEM_SYNC_OUTPUT");
+  ASSERT_EQ(status, 0) << slurp(scratch / "loop.log");
+  std::size_t compared = 0;
+  const auto differ = differing_outputs(scratch / "thread", scratch / "loop", &compared);
+  EXPECT_TRUE(differ.empty()) << "output threads vs loop differ: " << ::testing::PrintToString(differ);
+
+  const std::string pvd = slurp(scratch / "thread" / "particles.pvd");
+  std::size_t listed = 0;
+  for (std::size_t at = pvd.find("<DataSet"); at != std::string::npos; at = pvd.find("<DataSet", at + 1)) ++listed;
+  std::size_t pvtus = 0, pieces = 0;
+  for (const auto& entry : fs::directory_iterator(scratch / "thread")) {
+    const std::string name = entry.path().filename().string();
+    if (!name.ends_with(".pvtu")) continue;
+    ++pvtus;
+    EXPECT_NE(pvd.find(name), std::string::npos) << name << " is not in particles.pvd";
+    const std::string pvtu = slurp(entry.path());
+    for (std::size_t at = pvtu.find("Source=\""); at != std::string::npos; at = pvtu.find("Source=\"", at + 1)) {
+      const std::size_t from = at + 8;
+      const std::string piece = pvtu.substr(from, pvtu.find('"', from) - from);
+      EXPECT_TRUE(fs::exists(scratch / "thread" / piece)) << name << " names " << piece << ", which is missing";
+      ++pieces;
+    }
+  }
+  EXPECT_GE(listed, 9u);
+  EXPECT_EQ(pvtus, listed);
+  EXPECT_GE(pieces, 2 * listed - 1);  // 2 a snapshot; the first may come before the split, whole
+  EXPECT_NE(pvd.find(fmt::format("particles_{:04d}.pvtu", listed - 1)), std::string::npos) << "the last snapshot is not listed";
+  EXPECT_NE(slurp(scratch / "thread" / "summary.json").find(fmt::format("\"vtu_snapshots\": {}", listed)), std::string::npos);
+  std::printf("[ measured ] %zu output files identical with the output threads and without; %zu snapshots listed\n", compared,
+              listed);
   fs::remove_all(scratch);
 }
 
