@@ -34,27 +34,38 @@ TEST(CliDeterminism, OneAndTwoThreadsAndRepeatedRunsWriteIdenticalOutputs) {
   fs::remove_all(scratch);
 }
 
-// The output thread (io/background_writer.h) writes what the loop would have written itself: a run
-// asking for 20 snapshots (9 come: the programme's estimate of its steps) and a checkpoint every 100 steps gives the same bytes in every output with it
-// and with PEBBLEDEM_SYNC_OUTPUT=1 (each snapshot copied at its step, not read later from a store
-// that has moved on). Tolerance: none.
-TEST(CliDeterminism, OutputThreadWritesWhatTheLoopWouldHaveWritten) {
-  const fs::path scratch = scratch_dir("output_thread");
-  std::string config = small_bed_config(0.25);
+// `pebbledem run` of the small cycle asking for 20 snapshots, with a checkpoint every 100 steps and
+// `extra` arguments, twice: into scratch/thread (outputs by the output threads) and scratch/loop
+// (PEBBLEDEM_SYNC_OUTPUT=1); `differ` gets the files that differ between the two.
+void run_by_thread_and_loop(const fs::path& scratch, const std::string& extra_config, const std::vector<std::string>& extra,
+                            int threads, std::vector<std::string>& differ, std::size_t& compared) {
+  std::string config = small_bed_config(0.25) + extra_config;
   config.replace(config.find("vtu_snapshots = 2"), 17, "vtu_snapshots = 20");
   std::ofstream(scratch / "bed.toml") << config;
   const auto args = [&](const std::string& name) {
-    return std::vector<std::string>{"run", (scratch / "bed.toml").string(), "--packing", small_bed_packing().string(),
-                                    "--out", (scratch / name).string(), "--quiet", "--threads", "1",
-                                    "--checkpoint-every-steps", "100"};
+    std::vector<std::string> a{"run", (scratch / "bed.toml").string(), "--packing", small_bed_packing().string(), "--out",
+                               (scratch / name).string(), "--quiet", "--threads", "1", "--checkpoint-every-steps", "100"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
   };
-  ASSERT_EQ(run(args("thread"), scratch / "thread.log", 1), 0) << slurp(scratch / "thread.log");
+  ASSERT_EQ(run(args("thread"), scratch / "thread.log", threads), 0) << slurp(scratch / "thread.log");
   ::setenv("PEBBLEDEM_SYNC_OUTPUT", "1", 1);
-  const int status = run(args("loop"), scratch / "loop.log", 1);
+  const int status = run(args("loop"), scratch / "loop.log", threads);
   ::unsetenv("PEBBLEDEM_SYNC_OUTPUT");
   ASSERT_EQ(status, 0) << slurp(scratch / "loop.log");
+  differ = differing_outputs(scratch / "thread", scratch / "loop", &compared);
+}
+
+// The output thread (io/background_writer.h) writes what the loop would have written itself: a run
+// asking for 20 snapshots (9 come: the programme's estimate of its steps) and a checkpoint every
+// 100 steps gives the same bytes in every output with it and with PEBBLEDEM_SYNC_OUTPUT=1 (each
+// snapshot copied at its step, not read later from a store that has moved on). Tolerance: none.
+TEST(CliDeterminism, OutputThreadWritesWhatTheLoopWouldHaveWritten) {
+  const fs::path scratch = scratch_dir("output_thread");
+  std::vector<std::string> differ;
   std::size_t compared = 0;
-  const auto differ = differing_outputs(scratch / "thread", scratch / "loop", &compared);
+  run_by_thread_and_loop(scratch, "", {}, 1, differ, compared);
+  if (HasFatalFailure()) return;
   EXPECT_TRUE(differ.empty()) << "output thread vs loop differ: " << ::testing::PrintToString(differ);
   EXPECT_TRUE(fs::exists(scratch / "thread" / "particles_0008.vtu"));  // as many as the programme's step estimate gives
   EXPECT_FALSE(fs::exists(scratch / "thread" / "checkpoint.bin"));  // removed once the outputs were complete
@@ -66,25 +77,14 @@ TEST(CliDeterminism, OutputThreadWritesWhatTheLoopWouldHaveWritten) {
 // The same on 2 thread ranks, where each rank's output thread writes its piece of every snapshot:
 // the same bytes as with every piece written in the loop, and particles.pvd lists every snapshot
 // (the last one's .pvtu is written when the run ends, once both pieces are on disk) and nothing
-// more. The ranks balance by pebble count: balanced by time, the pebbles each
-// piece holds depend on the cores' speed (the results do not). Tolerance: none.
+// more. The ranks balance by pebble count: balanced by time, the pebbles each piece holds depend
+// on the cores' speed (the results do not). Tolerance: none.
 TEST(CliDeterminism, SplitRunsPiecesByOutputThreadsMatchTheLoop) {
   const fs::path scratch = scratch_dir("output_thread_ranks");
-  std::string config = small_bed_config(0.25) + "[parallel]\nbalance = \"count\"\n";
-  config.replace(config.find("vtu_snapshots = 2"), 17, "vtu_snapshots = 20");
-  std::ofstream(scratch / "bed.toml") << config;
-  const auto args = [&](const std::string& name) {
-    return std::vector<std::string>{"run", (scratch / "bed.toml").string(), "--packing", small_bed_packing().string(),
-                                    "--out", (scratch / name).string(), "--quiet", "--threads", "1", "--ranks", "2",
-                                    "--checkpoint-every-steps", "100"};
-  };
-  ASSERT_EQ(run(args("thread"), scratch / "thread.log", 2), 0) << slurp(scratch / "thread.log");
-  ::setenv("PEBBLEDEM_SYNC_OUTPUT", "1", 1);
-  const int status = run(args("loop"), scratch / "loop.log", 2);
-  ::unsetenv("PEBBLEDEM_SYNC_OUTPUT");
-  ASSERT_EQ(status, 0) << slurp(scratch / "loop.log");
+  std::vector<std::string> differ;
   std::size_t compared = 0;
-  const auto differ = differing_outputs(scratch / "thread", scratch / "loop", &compared);
+  run_by_thread_and_loop(scratch, "[parallel]\nbalance = \"count\"\n", {"--ranks", "2"}, 2, differ, compared);
+  if (HasFatalFailure()) return;
   EXPECT_TRUE(differ.empty()) << "output threads vs loop differ: " << ::testing::PrintToString(differ);
 
   const std::string pvd = slurp(scratch / "thread" / "particles.pvd");
