@@ -19,6 +19,7 @@
 #include "dem/simulation_state.h"
 #include "io/atomic_file.h"
 #include "io/checkpoint.h"
+#include "io/compression_outputs.h"
 #include "io/vtu_writer.h"
 
 #include "fcc_crystal.h"
@@ -62,20 +63,18 @@ void BM_WriteVtu(benchmark::State& state) {
   std::filesystem::remove(path);
 }
 
-// What a snapshot handed to the writer thread leaves in the loop: the copy of the fields it
-// writes, into the arrays of the last snapshot (CompressionFiles::on_snapshot).
+// What a snapshot handed to the writer thread leaves in the loop: io::fill_snapshot, the copy of
+// the fields it writes (the largest contact force per pebble included) into the arrays of the
+// last snapshot, as CompressionFiles::on_snapshot and a split run's ranks call it.
 void BM_SnapshotForWriter(benchmark::State& state) {
-  const auto& s = crystal(static_cast<int>(state.range(0))).particles();
+  const auto& sim = crystal(static_cast<int>(state.range(0)));
   io::PebbleSnapshot snapshot;
-  snapshot.copy_from(s);  // the last snapshot's arrays, whose memory the loop refills
+  io::fill_snapshot(sim, snapshot);  // the last snapshot's arrays, whose memory the loop refills
   for (auto _ : state) {
-    snapshot.copy_from(s);
-    snapshot.extra_fields.resize(2);
-    snapshot.extra_fields[0].values.assign(s.youngs_modulus.begin(), s.youngs_modulus.begin() + static_cast<std::ptrdiff_t>(s.size()));
-    snapshot.extra_fields[1].values.assign(s.size(), 1.0);
+    io::fill_snapshot(sim, snapshot);
     benchmark::DoNotOptimize(snapshot.x.data());
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * s.size()));
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.particles().size()));
 }
 
 // A whole checkpoint: state save, encoding and the atomic write.

@@ -103,12 +103,11 @@ for ((round = 1; round <= rounds; ++round)); do
   done
 done
 python3 - "$log" "$work"/index_snap-*.pvd <<'PY'
-import statistics, sys
+import os, statistics, sys
 times = {}
 for line in open(sys.argv[1]):
     mode, s = line.split()
     times.setdefault(mode, []).append(float(s))
-import os
 snapshots = open(sys.argv[2]).read().count('<DataSet') if os.path.exists(sys.argv[2]) else 0  # any snapshot mode's index
 checkpoints = 300 // 50 - 1  # at steps 50 .. 250 (none after the last step)
 med = {m: statistics.median(v) for m, v in times.items()}
