@@ -57,6 +57,7 @@ struct BenchOptions {
   std::uint64_t warmup = 200;
   std::uint64_t sample_every = 500;
   std::uint64_t trace_every = 100;
+  std::size_t time_blocks = 1;  // steps per time block (dem/time_blocks.h)
   int repeats = 3;
   double preload_Pa = 3e6;
   double preload_hold_s = 2e-4;
@@ -186,6 +187,7 @@ struct RunResult {
   double neighbor_s = 0, forces_s = 0, integration_s = 0, output_s = 0;
   double particle_steps_per_s = 0;
   std::uint64_t rebuilds = 0;
+  std::uint64_t block_steps = 0, blocks = 0;  // of the timed steps: those taken in time blocks
   std::size_t pair_candidates = 0, touching_pairs = 0, wall_candidates = 0;
   double platen_stress_Pa = 0;
   std::uint64_t checksum = 0;
@@ -223,22 +225,31 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
   };
   if (trace) *trace << "step,time_s,platen_z_m,travel_m,platen_stress_Pa,bottom_stress_Pa\n";
   write_trace(0);
-  // The look-ahead (dem::Simulation::step) wherever the next step follows unread, as in a run.
+  // The look-ahead (dem::Simulation::step) wherever the next step follows unread, as in a run,
+  // and time blocks (--time-blocks) between the steps that are read.
+  sim.settings().time_block_steps = bench_options.time_blocks;
   using StepEnd = dem::Simulation::StepEnd;
+  const auto next_stop = [](std::uint64_t k, std::uint64_t end, std::uint64_t every) { return std::min(end, (k / every + 1) * every); };
   std::uint64_t k = 0;
-  for (; k < bench_options.warmup; ++k) {
-    sim.step(bench_options.steps > 0 || k + 1 < bench_options.warmup ? StepEnd::next_drifted : StepEnd::settled);
-    if (trace && (k + 1) % bench_options.trace_every == 0) write_trace(k + 1);
+  while (k < bench_options.warmup) {
+    const std::uint64_t stop = trace ? next_stop(k, bench_options.warmup, bench_options.trace_every) : bench_options.warmup;
+    sim.advance(stop - k, bench_options.steps > 0 || stop < bench_options.warmup ? StepEnd::next_drifted : StepEnd::settled);
+    k = stop;
+    if (trace && k % bench_options.trace_every == 0) write_trace(k);
   }
   const dem::PhaseTimes before = sim.phase_times();
   const std::uint64_t rebuilds_before = sim.rebuild_count();
+  const std::uint64_t block_steps_before = sim.block_step_count(), blocks_before = sim.block_count();
   double output_s = 0;
   volatile double sink = 0;
   const double start = omp_get_wtime();
   const double cpu_start = process_cpu_s();
-  for (std::uint64_t m = 0; m < bench_options.steps; ++m, ++k) {
-    const bool sample_after = (m + 1) % bench_options.sample_every == 0;
-    sim.step(sample_after || m + 1 == bench_options.steps ? StepEnd::settled : StepEnd::next_drifted);
+  for (std::uint64_t m = 0; m < bench_options.steps;) {
+    std::uint64_t stop = next_stop(m, bench_options.steps, bench_options.sample_every);
+    if (trace) stop = std::min(stop, m + (next_stop(k, UINT64_MAX, bench_options.trace_every) - k));
+    const bool sample_after = stop % bench_options.sample_every == 0;
+    sim.advance(stop - m, sample_after || stop == bench_options.steps ? StepEnd::settled : StepEnd::next_drifted);
+    k += stop - m, m = stop;
     if (sample_after) {
       // The output phase of a run: one stress-strain row (Love-Weber stress, contact statistics).
       const double t0 = omp_get_wtime();
@@ -246,7 +257,7 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
       sink = sink + sample.stress_Pa[2];
       output_s += omp_get_wtime() - t0;
     }
-    if (trace && (k + 1) % bench_options.trace_every == 0) write_trace(k + 1);
+    if (trace && k % bench_options.trace_every == 0) write_trace(k);
   }
   RunResult r;
   r.threads = threads;
@@ -261,6 +272,7 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
   r.integration_s = after.integration_s - before.integration_s;
   r.output_s = output_s;
   r.rebuilds = sim.rebuild_count() - rebuilds_before;
+  r.block_steps = sim.block_step_count() - block_steps_before, r.blocks = sim.block_count() - blocks_before;
   r.particle_steps_per_s = static_cast<double>(bench_options.steps) * static_cast<double>(pebbles) / r.wall_s;
   r.pair_candidates = sim.pair_contacts().size();
   for (std::size_t c = 0; c < sim.pair_contacts().size(); ++c) r.touching_pairs += sim.pair_contacts().normal_force[c] != 0.0;
@@ -310,6 +322,7 @@ int bench_command() {
   if (tile.size() != 2) throw InputError("--tile: expected NX,NY");
   if (bench_options.repeats < 1) throw InputError("--repeats: expected >= 1");
   if (bench_options.sample_every < 1 || bench_options.trace_every < 1) throw InputError("--sample-every/--trace-every: expected >= 1");
+  if (bench_options.time_blocks < 1) throw InputError("--time-blocks: expected >= 1");
 
   const double rss_start = current_rss_bytes();
   const std::filesystem::path packing_file = bench_options.packing_path.empty() ? cached_packing(config)
@@ -331,10 +344,10 @@ int bench_command() {
   const double rss_loaded = current_rss_bytes();
 
   std::cout << fmt::format("pebbledem bench: {} pebbles ({} x {} tiles of {}), box {:.4g} x {:.4g} mm, {} steps after {} warm-up, "
-                           "{} repeats, platen {:.4g} mm/s, a stress row every {} steps\n",
+                           "{} repeats, platen {:.4g} mm/s, a stress row every {} steps, time blocks of {}\n",
                            packing.size(), tile[0], tile[1], start_state.csv.string(), 2e3 * config.bed.half_width_x_m,
                            2e3 * config.bed.half_width_y_m, bench_options.steps, bench_options.warmup, bench_options.repeats,
-                           config.load.platen_velocity_m_s * 1e3, bench_options.sample_every);
+                           config.load.platen_velocity_m_s * 1e3, bench_options.sample_every, bench_options.time_blocks);
 
   std::ofstream trace_stream;
   if (!bench_options.trace_path.empty()) {
@@ -381,6 +394,7 @@ int bench_command() {
   j["wall_poisson_ratio"] = config.walls.poisson_ratio;
   j["steps"] = bench_options.steps;
   j["warmup"] = bench_options.warmup;
+  j["time_block_steps"] = bench_options.time_blocks;
   j["repeats"] = bench_options.repeats;
   j["timestep_s"] = timestep;
   j["platen_velocity_m_s"] = config.load.platen_velocity_m_s;
@@ -435,6 +449,8 @@ int bench_command() {
   j["touching_pairs"] = any.touching_pairs;
   j["wall_candidates"] = any.wall_candidates;
   j["engine_bytes_per_pebble"] = any.engine_bytes / n;
+  j["timed_steps_in_time_blocks"] = any.block_steps;
+  j["time_blocks"] = any.blocks;
   j["bitwise_identical_across_threads"] = deterministic;
   for (std::size_t t = 1; t < row_threads.size(); ++t)
     std::cout << fmt::format("speed-up {} vs {}: {:.3f}\n", row_label(results[t][0]), row_label(results[0][0]),
@@ -443,6 +459,9 @@ int bench_command() {
                            "candidates; platen stress {:.4g} kPa\n",
                            any.pair_candidates, static_cast<double>(any.pair_candidates) / n, any.touching_pairs, static_cast<double>(any.touching_pairs) / n,
                            any.wall_candidates, any.platen_stress_Pa / 1e3);
+  if (bench_options.time_blocks > 1)
+    std::cout << fmt::format("time blocks: {} of the {} timed steps in {} blocks (first run)\n", any.block_steps, bench_options.steps,
+                             any.blocks);
   std::cout << fmt::format("memory: peak RSS {:.1f} MB = {:.0f} B/pebble ({:.0f} B/pebble above the {:.1f} MB at start); "
                            "engine arrays {:.0f} B/pebble\n",
                            rss_peak / 1e6, rss_peak / n, (rss_peak - rss_start) / n, rss_start / 1e6, any.engine_bytes / n);
@@ -471,6 +490,9 @@ const CommandRegistration bench_registration{
                           "Start from the bed compressed to this platen stress (cached; 0: the settled packing)")
            ->capture_default_str();
        command.add_option("--preload-hold", bench_options.preload_hold_s, "Hold at the preload stress [s] before saving")
+           ->capture_default_str();
+       command.add_option("--time-blocks", bench_options.time_blocks,
+                          "Steps per time block (1: none; blocks need 1 thread: docs/performance.md)")
            ->capture_default_str();
        command.add_option("--sample-every", bench_options.sample_every, "Steps between stress rows (the output phase)")->capture_default_str();
        command.add_option("--trace", bench_options.trace_path, "CSV of platen travel and stress (first run)");

@@ -504,14 +504,78 @@ void gather_forces(ParticleStore& s, const PairContacts& pairs, const WallContac
   }
 }
 
+void fill_kinematics_range(const ParticleStore& s, std::size_t begin, std::size_t end, double* kin) {
+  fill_kinematics(s, begin, end, kin);
+}
+
+void fill_kinematics_entries(const ParticleStore& s, const std::uint32_t* entries, std::size_t count, double* kin) {
+  for (std::size_t e = 0; e < count; ++e) fill_kinematics_scalar(s, entries[e], entries[e] + 1, kin);
+}
+
+void pair_forces_range(std::size_t begin, std::size_t end, const ParticleStore& s, const double* kin, const ForceSettings& settings,
+                       double dt, PairContacts& c, const PairConstants& constants, std::size_t prefetch_limit) {
+  constexpr std::size_t kBlock = 2048;  // pairs per kernel call
+  const ContactLaw law{settings.friction, settings.damping_factor, settings.limit_force};
+  for (std::size_t b = begin; b < end; b += kBlock) {
+    const std::size_t e = std::min(end, b + kBlock);
+    pair_kernel(b, e, kin, law, dt, c, constants, prefetch_limit);
+    rolling_torques(b, e, s, settings, c);
+  }
+}
+
+double sum_forces_range(std::size_t p0, std::size_t p1, ParticleStore& s, const PairContacts& c, const WallContacts& wc,
+                        const PairConstants& constants, const ForceSettings& settings, double kick_dt, const NextDrift* next,
+                        bool out_of_cache, double& check, double* max_accel2) {
+  // The largest |F|^2 / m^2 of pebbles [from, to) whose forces are at `f` from index `at`.
+  const auto track_accel = [&](const PebbleLoads& f, std::size_t from, std::size_t to, std::size_t at) {
+    if (!max_accel2) return;
+    double a2 = *max_accel2;
+    for (std::size_t p = from; p < to; ++p) {
+      const double im = s.inv_mass[p];
+      const std::size_t q = p - at;
+      a2 = std::max(a2, (f.fx[q] * f.fx[q] + f.fy[q] * f.fy[q] + f.fz[q] * f.fz[q]) * (im * im));
+    }
+    *max_accel2 = a2;
+  };
+  const bool pair_rolling = !c.roll_x.empty(), wall_rolling = !wc.roll_x.empty();
+  const std::uint32_t* first_start = constants.first_start.data();
+  const std::size_t ahead = out_of_cache ? kPrefetchAhead : 0;
+  if (!next) {
+    const PebbleLoads to = PebbleLoads::of(s);
+    for (std::size_t p = p0; p < p1; ++p) {
+      if (ahead && p + ahead < p1) prefetch_gathered(c, p + ahead);
+      gather_one(p, s, c, first_start, wc, settings, pair_rolling, wall_rolling, 0.5 * kick_dt, to, p);
+      check += (s.fx[p] + s.fy[p] + s.fz[p]) + (s.vx[p] + s.vy[p] + s.vz[p]);
+    }
+    track_accel(to, p0, p1, 0);
+    return 0.0;
+  }
+  // With the look-ahead: the kicks and the drift a block at a time, vectorised, right after the
+  // block's sums (its pebbles' 18 arrays in L1 or L2, where a pass of its own streamed them).
+  // The block's forces and torques stay in the block: nothing reads the store's before the next
+  // evaluation rewrites them (Simulation::step: only step() may follow a look-ahead), so they are
+  // not stored (6 arrays a pebble the sums need not stream out).
+  alignas(64) double block[6 * kDriftBlockOutOfCache];
+  const std::size_t pebbles = ahead ? kDriftBlockOutOfCache : kDriftBlock;
+  const PebbleLoads to{block, block + pebbles, block + 2 * pebbles, block + 3 * pebbles, block + 4 * pebbles, block + 5 * pebbles};
+  double max_d2 = 0;
+  for (std::size_t b = p0; b < p1; b += pebbles) {
+    const std::size_t e = std::min(p1, b + pebbles);
+    for (std::size_t p = b; p < e; ++p) {
+      if (ahead && p + ahead < p1) prefetch_gathered(c, p + ahead);
+      gather_one(p, s, c, first_start, wc, settings, pair_rolling, wall_rolling, 0.0, to, p - b);
+    }
+    track_accel(to, b, e, b);
+    max_d2 = kick_then_kick_drift(b, e, s, to, 0.5 * kick_dt, next->dt, next->x0, next->y0, next->z0, max_d2, check);
+  }
+  return max_d2;
+}
+
 bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<ImageOffset>* refresh_offsets,
                      const std::vector<PlaneWall>& walls, const ForceSettings& settings, double dt, PairContacts& c,
                      PairConstants& constants, WallContacts& wc, double kick_dt, ForcePhaseTimes& times, NextDrift* next) {
-  const ContactLaw law{settings.friction, settings.damping_factor, settings.limit_force};
   const std::size_t count = c.size(), wall_count = wc.size();
-  constexpr std::size_t kBlock = 2048;  // pairs per kernel call
   const std::size_t n = s.size();
-  const bool pair_rolling = !c.roll_x.empty(), gather_wall_rolling = !wc.roll_x.empty();
   const std::size_t m = s.extended_size();
   double* kin = KinematicsCopy::aligned(constants.kinematics, m);
   fill_wall_terms(walls, constants.wall_terms);
@@ -543,11 +607,7 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
     {
       const std::size_t pairs_end = t + 1 == nt ? count : first_start[p1];
       const std::size_t prefetch_limit = m * 12 * sizeof(double) > kPrefetchStageAboveBytes ? pairs_end : 0;
-      for (std::size_t begin = first_start[p0]; begin < pairs_end; begin += kBlock) {
-        const std::size_t end = std::min(pairs_end, begin + kBlock);
-        pair_kernel(begin, end, kin, law, dt, c, constants, prefetch_limit);
-        rolling_torques(begin, end, s, settings, c);
-      }
+      pair_forces_range(first_start[p0], pairs_end, s, kin, settings, dt, c, constants, prefetch_limit);
     }
     {
       // Its pebbles' wall contacts: the list is grouped by pebble (NeighborSearch::build_wall_contacts),
@@ -564,36 +624,11 @@ bool evaluate_forces(ParticleStore& s, const Domain& domain, const std::vector<I
     t2 = omp_get_wtime();
     // Each pebble's sum in its fixed gather order, and the second half kick with it.
     double local_check = 0;
-    const std::size_t ahead = count * kGatheredBytesPerPair > kPrefetchAboveBytes ? kPrefetchAhead : 0;
+    const bool out_of_cache = count * kGatheredBytesPerPair > kPrefetchAboveBytes;
+    const double max_d2 = sum_forces_range(p0, p1, s, c, wc, constants, settings, kick_dt, next, out_of_cache, local_check);
     if (next) {
-      // With the look-ahead: the kicks and the drift a block at a time, vectorised, right after
-      // the block's sums (its pebbles' 18 arrays in L1 or L2, where a pass of its own streamed
-      // them).
-      // The block's forces and torques stay in the block: nothing reads the store's before the
-      // next evaluation rewrites them (Simulation::step: only step() may follow a look-ahead),
-      // so they are not stored (6 arrays a pebble the sums need not stream out).
-      alignas(64) double block[6 * kDriftBlockOutOfCache];
-      const std::size_t pebbles = ahead ? kDriftBlockOutOfCache : kDriftBlock;
-      const PebbleLoads to{block, block + pebbles, block + 2 * pebbles, block + 3 * pebbles, block + 4 * pebbles,
-                           block + 5 * pebbles};
-      double max_d2 = 0;
-      for (std::size_t b = p0; b < p1; b += pebbles) {
-        const std::size_t e = std::min(p1, b + pebbles);
-        for (std::size_t p = b; p < e; ++p) {
-          if (ahead && p + ahead < p1) prefetch_gathered(c, p + ahead);
-          gather_one(p, s, c, first_start, wc, settings, pair_rolling, gather_wall_rolling, 0.0, to, p - b);
-        }
-        max_d2 = kick_then_kick_drift(b, e, s, to, 0.5 * kick_dt, next->dt, next->x0, next->y0, next->z0, max_d2, local_check);
-      }
 #pragma omp critical(pebbledem_next_drift)
       next->max_displacement2 = std::max(next->max_displacement2, max_d2);  // exact: any order
-    } else {
-      const PebbleLoads to = PebbleLoads::of(s);
-      for (std::size_t p = p0; p < p1; ++p) {
-        if (ahead && p + ahead < p1) prefetch_gathered(c, p + ahead);
-        gather_one(p, s, c, first_start, wc, settings, pair_rolling, gather_wall_rolling, 0.5 * kick_dt, to, p);
-        local_check += (s.fx[p] + s.fy[p] + s.fz[p]) + (s.vx[p] + s.vy[p] + s.vz[p]);
-      }
     }
 #pragma omp atomic
     check += local_check;

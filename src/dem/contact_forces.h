@@ -93,4 +93,23 @@ bool evaluate_forces(ParticleStore& store, const Domain& domain, const std::vect
                      PairConstants& constants, WallContacts& wall_contacts, double kick_dt, ForcePhaseTimes& times,
                      NextDrift* next = nullptr);
 
+// The passes of evaluate_forces on a share of the bed, for a caller that orders them itself (the
+// time blocks: dem/time_blocks.h); evaluate_forces is made of them, so the same bits.
+// The kernel's interleaved copy (KinematicsCopy) of store entries [begin, end), or of a list of them.
+void fill_kinematics_range(const ParticleStore& store, std::size_t begin, std::size_t end, double* kin);
+void fill_kinematics_entries(const ParticleStore& store, const std::uint32_t* entries, std::size_t count, double* kin);
+// Pairs [begin, end) of the list from the copy `kin` (rolling torques included); the seconds'
+// copies are prefetched up to pair `prefetch_limit` (0: none, for a copy in cache).
+void pair_forces_range(std::size_t begin, std::size_t end, const ParticleStore& store, const double* kin,
+                       const ForceSettings& settings, double dt, PairContacts& pairs, const PairConstants& constants,
+                       std::size_t prefetch_limit);
+// The sums of owned pebbles [p0, p1) with the second half kick of kick_dt and, with `next`, the
+// next step's first half kick and drift (then returns the largest |x - x0|^2 of these pebbles;
+// otherwise 0 and the forces and torques go to the store). Adds to `check` the finite-check terms.
+// `out_of_cache` picks the prefetches and blocks for results that outgrew the caches. With
+// `max_accel2`, raises it to the largest |F|^2 / m^2 of these pebbles (the time blocks' look-ahead).
+double sum_forces_range(std::size_t p0, std::size_t p1, ParticleStore& store, const PairContacts& pairs,
+                        const WallContacts& walls, const PairConstants& constants, const ForceSettings& settings,
+                        double kick_dt, const NextDrift* next, bool out_of_cache, double& check, double* max_accel2 = nullptr);
+
 }  // namespace pebbledem::dem

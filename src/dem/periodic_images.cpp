@@ -62,21 +62,34 @@ void append_periodic_ghosts(ParticleStore& store, const Domain& domain, double c
   }
 }
 
+namespace {
+// Ghost k (entry n + k) from its owner.
+inline void refresh_ghost(ParticleStore& store, const std::vector<ImageOffset>& offsets, std::size_t n, double lx, double ly,
+                          double lz, std::size_t k) {
+  const std::size_t g = n + k;
+  const std::size_t o = store.owner[g];
+  if (o == g) return;  // a halo copy: refreshed by the halo exchange
+  const auto& off = offsets[k];
+  store.x[g] = store.x[o] + off[0] * lx;
+  store.y[g] = store.y[o] + off[1] * ly;
+  store.z[g] = store.z[o] + off[2] * lz;
+  store.vx[g] = store.vx[o], store.vy[g] = store.vy[o], store.vz[g] = store.vz[o];
+  store.wx[g] = store.wx[o], store.wy[g] = store.wy[o], store.wz[g] = store.wz[o];
+}
+}  // namespace
+
 void refresh_ghost_range(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets, std::size_t begin,
                          std::size_t end) {
   const std::size_t n = store.size();
   const double lx = domain.length(0), ly = domain.length(1), lz = domain.length(2);
-  for (std::size_t k = begin; k < end; ++k) {
-    const std::size_t g = n + k;
-    const std::size_t o = store.owner[g];
-    if (o == g) continue;  // a halo copy: refreshed by the halo exchange
-    const auto& off = offsets[k];
-    store.x[g] = store.x[o] + off[0] * lx;
-    store.y[g] = store.y[o] + off[1] * ly;
-    store.z[g] = store.z[o] + off[2] * lz;
-    store.vx[g] = store.vx[o], store.vy[g] = store.vy[o], store.vz[g] = store.vz[o];
-    store.wx[g] = store.wx[o], store.wy[g] = store.wy[o], store.wz[g] = store.wz[o];
-  }
+  for (std::size_t k = begin; k < end; ++k) refresh_ghost(store, offsets, n, lx, ly, lz, k);
+}
+
+void refresh_ghost_list(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets,
+                        const std::uint32_t* entries, std::size_t count) {
+  const std::size_t n = store.size();
+  const double lx = domain.length(0), ly = domain.length(1), lz = domain.length(2);
+  for (std::size_t e = 0; e < count; ++e) refresh_ghost(store, offsets, n, lx, ly, lz, entries[e] - n);
 }
 
 void refresh_ghosts_shared(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets) {

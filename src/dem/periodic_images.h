@@ -37,5 +37,8 @@ void refresh_ghosts_shared(ParticleStore& store, const Domain& domain, const std
 // The ghosts [store.size() + begin, store.size() + end) only (one thread's share, no barrier).
 void refresh_ghost_range(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets, std::size_t begin,
                          std::size_t end);
+// The ghosts at store entries entries[0 .. count) only (the time blocks' images of one slab).
+void refresh_ghost_list(ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& offsets,
+                        const std::uint32_t* entries, std::size_t count);
 
 }  // namespace pebbledem::dem

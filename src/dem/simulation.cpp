@@ -45,15 +45,16 @@ int Simulation::wall_index(const std::string& name) const {
   return -1;
 }
 
-bool Simulation::needs_rebuild() const {
-  if (force_rebuild_) return true;
+bool Simulation::needs_rebuild() const { return force_rebuild_ || rebuild_due(max_displacement2_, walls_); }
+
+bool Simulation::rebuild_due(double max_displacement2, const std::vector<PlaneWall>& walls) const {
   const double skin = settings_.skin_m;
   double wall_moved = 0;
-  for (std::size_t w = 0; w < walls_.size(); ++w) wall_moved = std::max(wall_moved, std::fabs(walls_[w].offset - wall_offset0_[w]));
+  for (std::size_t w = 0; w < walls.size(); ++w) wall_moved = std::max(wall_moved, std::fabs(walls[w].offset - wall_offset0_[w]));
   double box_changed = 0;
   for (int a = 0; a < 3; ++a)
     if (domain_.periodic[a]) box_changed += std::fabs(domain_.length(a) - length0_[a]);
-  const double moved = std::sqrt(max_displacement2_);
+  const double moved = std::sqrt(max_displacement2);
   // A pair closes by at most twice the largest displacement plus any box change (the affine part
   // of a rescale with a remapped reference as the strain of the pair reach); a pebble and a wall
   // by the displacement plus the wall's travel.
@@ -75,29 +76,46 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
     exchange_->migrate(particles_, history, keep_reference && reference_matches ? &reference : nullptr, replicated,
                        times_.forces_s + times_.integration_s);
   }
+  // Time blocks cut the bed into slabs one list reach thick (that of the build below) and need
+  // the pebbles sorted by slab at every build (dem/time_blocks.h).
+  slabs_ = SlabLayout{}, slabs_tried_ = false;
+  if (blocks_wanted() && particles_.size() > 1) {
+    const double max_radius = *std::max_element(particles_.radius.begin(), particles_.radius.begin() + static_cast<std::ptrdiff_t>(particles_.size()));
+    const double build_skin = settings_.skin_m + (keep_reference ? 2.0 * std::sqrt(max_displacement2_) : 0.0);
+    slabs_ = SlabLayout::choose(domain_, 2.0 * max_radius + build_skin);
+  }
   // A rebuild that keeps the reference (a restored state, a split) sorts too: a gathered
   // checkpoint comes back in id order, which for a packing's insertion ids is no spatial order,
   // and the next periodic sort may be thousands of steps away (a resumed 1,000,000-pebble run ran
   // at about half its speed).
-  if ((keep_reference || rebuilds_ % settings_.sort_every_rebuilds == 0) && particles_.size() > 1 &&
-      settings_.sort_every_rebuilds > 0) {
+  if ((slabs_.valid() || ((keep_reference || rebuilds_ % std::max<std::size_t>(1, settings_.sort_every_rebuilds) == 0) &&
+                          settings_.sort_every_rebuilds > 0)) &&
+      particles_.size() > 1) {
     // Spatial sort: pebbles close in space close in memory, so the force loops hit the cache.
     // Cells in Morton (Z-curve) order: a pebble's neighbours in all three directions stay within
     // a few hundred places of it, where row-major cells put its neighbours above and below a whole
     // layer of the bed away (a 512,000-pebble bed: 34,000 pebbles, megabytes, out of cache). The
-    // per-pebble sums go in partner-id order, so the memory order changes no result.
+    // per-pebble sums go in partner-id order, so the memory order changes no result. With time
+    // blocks, by slab first, then in Morton order within each.
     const std::size_t n = particles_.size();
     const double cell = 2.0 * settings_.skin_m + 2.0 * *std::max_element(particles_.radius.begin(), particles_.radius.end());
     std::vector<std::uint64_t> key(n);
+    std::vector<std::uint32_t> slab(slabs_.valid() ? n : 0);
+    const std::vector<double>& along = slabs_.axis == 0 ? particles_.x : slabs_.axis == 1 ? particles_.y : particles_.z;
     for (std::size_t i = 0; i < n; ++i) {
       const auto cx = static_cast<std::uint64_t>(std::max(0.0, (particles_.x[i] - domain_.lo[0]) / cell + 1.0));
       const auto cy = static_cast<std::uint64_t>(std::max(0.0, (particles_.y[i] - domain_.lo[1]) / cell + 1.0));
       const auto cz = static_cast<std::uint64_t>(std::max(0.0, (particles_.z[i] - domain_.lo[2]) / cell + 1.0));
       key[i] = morton_key(cx, cy, cz);
+      if (slabs_.valid()) slab[i] = static_cast<std::uint32_t>(slabs_.slab_of(along[i]));
     }
     std::vector<std::uint32_t> order(n);
     std::iota(order.begin(), order.end(), 0u);
-    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+    if (slabs_.valid())
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::uint32_t a, std::uint32_t b) { return slab[a] != slab[b] ? slab[a] < slab[b] : key[a] < key[b]; });
+    else
+      std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
     particles_.permute(order);
     if (keep_reference && x0_.size() == n)  // the reference follows its pebbles
       for (std::vector<double>* ref : {&x0_, &y0_, &z0_}) permute_values(*ref, order);
@@ -115,6 +133,7 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   if (exchange_) exchange_->build_halo(particles_, cutoff + skin, ghost_offsets_);
   append_periodic_ghosts(particles_, domain_, cutoff + skin, ghost_offsets_);
   search_.build(particles_, domain_, walls_, skin, settings_.forces.rolling_friction > 0.0, history, pairs_, wall_contacts_);
+  if (slabs_.valid()) slabs_.index(particles_, pairs_, wall_contacts_);
   force_rebuild_ = false;
   pair_constants_valid_ = false;
   if (keep_reference) {
@@ -215,10 +234,11 @@ void Simulation::require_settled(const char* what) const {
 }
 
 void Simulation::step(StepEnd end) {
-  static const bool look_ahead_off = [] {
-    const char* v = std::getenv("PEBBLEDEM_NO_LOOK_AHEAD");
-    return v && *v && std::string(v) != "0";
-  }();
+  begin_step();
+  finish_step(end);
+}
+
+void Simulation::begin_step() {
   const double dt = settings_.timestep_s;
   const double start = omp_get_wtime();
   if (drifted_ahead_) {
@@ -234,7 +254,14 @@ void Simulation::step(StepEnd end) {
   if (exchange_ && !halo_refreshed_ahead_) exchange_->begin_max(max_displacement2_), max_pending_ = true;
   for (auto& w : walls_) w.offset += w.velocity * dt;
   times_.integration_s += omp_get_wtime() - start;
+}
 
+void Simulation::finish_step(StepEnd end) {
+  static const bool look_ahead_off = [] {
+    const char* v = std::getenv("PEBBLEDEM_NO_LOOK_AHEAD");
+    return v && *v && std::string(v) != "0";
+  }();
+  const double dt = settings_.timestep_s;
   if (end == StepEnd::next_drifted && !look_ahead_off) {
     NextDrift next;
     next.dt = dt;
@@ -245,6 +272,7 @@ void Simulation::step(StepEnd end) {
   }
   time_ += dt;
   ++steps_;
+  last_step_in_block_ = false;
 }
 
 void Simulation::remove_particles(const std::vector<bool>& remove) {

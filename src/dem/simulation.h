@@ -13,6 +13,7 @@
 #include "dem/particles.h"
 #include "dem/periodic_images.h"
 #include "dem/subdomain_exchange.h"
+#include "dem/time_blocks.h"
 #include "dem/walls.h"
 
 namespace pebbledem::dem {
@@ -22,6 +23,11 @@ struct SimulationSettings {
   double timestep_s = 1e-8;
   double skin_m = 0.05e-3;
   std::size_t sort_every_rebuilds = 20;  // spatial re-sort of pebbles for cache locality (0: never)
+  // Steps per time block of Simulation::advance (dem/time_blocks.h); 1: none. Changes only the
+  // speed: a block gives the bits of its steps taken one at a time. Blocks need one thread and no
+  // split between ranks (otherwise advance takes plain steps), and sort the pebbles by slab at
+  // every list build.
+  std::size_t time_block_steps = 1;
 };
 
 // Morton (Z-order) key of a cell (the low 21 bits of each index, z most significant): the
@@ -57,6 +63,16 @@ class Simulation {
   // settled (for tests that compare the two).
   enum class StepEnd { settled, next_drifted };
   void step(StepEnd end = StepEnd::settled);
+  // `steps` steps, the last ending as `end` and every other as next_drifted (so only step() or
+  // advance() may follow unless `end` is settled), in time blocks of settings().time_block_steps
+  // steps where they are possible (dem/time_blocks.h), plain steps elsewhere: the same bits as
+  // `steps` calls of step(). After it, wall_loads() are those of the last step; level_wall_loads()
+  // holds every step's of the last block (the loads of a plain step are not kept there).
+  void advance(std::uint64_t steps, StepEnd end = StepEnd::settled);
+  const std::vector<std::vector<WallLoad>>& level_wall_loads() const { return level_wall_loads_; }
+  // Steps taken inside time blocks so far, and the blocks (not state).
+  std::uint64_t block_step_count() const { return block_steps_; }
+  std::uint64_t block_count() const { return blocks_; }
   // Whether the last step drifted ahead (see step()).
   bool drifted_ahead() const { return drifted_ahead_; }
   // Throws std::logic_error naming `what` if the last step drifted ahead.
@@ -131,6 +147,20 @@ class Simulation {
   // that length (fused with the sums of the forces).
   void compute_forces(double kick_dt = 0.0, NextDrift* next = nullptr);
   bool needs_rebuild() const;
+  // The displacement criterion for a largest squared displacement and wall positions.
+  bool rebuild_due(double max_displacement2, const std::vector<PlaneWall>& walls) const;
+  // step() in two halves: the first half kick and drift (or the look-ahead's) and the walls'
+  // travel; then the force evaluation with the second half kick (and the look-ahead).
+  void begin_step();
+  void finish_step(StepEnd end);
+  // dem/simulation_blocks.cpp: a block of up to `steps` steps begun with begin_step(); returns
+  // the steps taken (a plain step, 1, where no block is possible now).
+  bool blocks_wanted() const;
+  std::uint64_t try_block(std::uint64_t steps, StepEnd end);
+  void run_block(std::size_t levels, StepEnd end);
+  // Levels of a block that the rebuild criterion allows from here, at most `want`, with the
+  // largest |F|^2 / m^2 `accel2` (0 where none is possible).
+  std::size_t affordable_levels(std::size_t want, double accel2) const;
 
   ParticleStore particles_;
   Domain domain_;
@@ -169,6 +199,19 @@ class Simulation {
   bool halo_refreshed_ahead_ = false;
   std::vector<ExactSum> wall_sums_;
   std::vector<std::uint64_t> wall_counts_;
+  // Time blocks (dem/time_blocks.h): not state, made again at every list build.
+  SlabLayout slabs_;
+  bool slabs_tried_ = false;  // a build since the last list build was made for the slabs
+  bool last_step_in_block_ = false;
+  double block_accel2_ = 0;  // the last block's largest |F|^2 / m^2
+  std::vector<std::vector<WallLoad>> level_wall_loads_;
+  std::vector<std::vector<PlaneWall>> level_walls_;
+  std::vector<std::vector<double>> level_wall_terms_;
+  std::vector<std::vector<ExactSum>> level_sums_;
+  std::vector<std::vector<std::uint64_t>> level_counts_;
+  std::vector<double> level_max_displacement2_;
+  std::vector<char> level_finite_;
+  std::uint64_t blocks_ = 0, block_steps_ = 0;
 };
 
 }  // namespace pebbledem::dem

@@ -15,16 +15,13 @@ double along_normal(const WallContacts& c, std::size_t k, const Vec3& n) {
 
 }  // namespace
 
-void local_wall_load_sums(const std::vector<PlaneWall>& walls, const WallContacts& c, bool locally_finite, std::vector<ExactSum>& sums,
-                          std::vector<std::uint64_t>& counts) {
+void add_wall_load_terms(const std::vector<PlaneWall>& walls, const WallContacts& c, std::size_t begin, std::size_t end,
+                         std::vector<ExactSum>& sums, std::vector<std::uint64_t>& counts) {
   const std::size_t n_walls = walls.size();
   thread_local std::vector<std::vector<double>> terms;  // per wall, reused between steps
-  sums.assign(n_walls, ExactSum{});
-  counts.assign(n_walls + 1, 0);
-  counts[n_walls] = locally_finite ? 0 : 1;  // ranks with a non-finite force or velocity
   terms.resize(std::max(terms.size(), n_walls));
   for (std::size_t w = 0; w < n_walls; ++w) terms[w].clear();
-  for (std::size_t k = 0; k < c.size(); ++k) {
+  for (std::size_t k = begin; k < end; ++k) {
     if (!loaded(c, k)) continue;
     const std::size_t w = c.wall[k];
     terms[w].push_back(along_normal(c, k, walls[w].normal));
@@ -33,6 +30,15 @@ void local_wall_load_sums(const std::vector<PlaneWall>& walls, const WallContact
   // Each wall's terms binned by exponent (ExactSum::add_terms): the same exact sum as one add()
   // a term, in about a third of the time (perf gave add() 1.6 % of a bed A.1 cycle).
   for (std::size_t w = 0; w < n_walls; ++w) sums[w].add_terms(terms[w].data(), terms[w].size());
+}
+
+void local_wall_load_sums(const std::vector<PlaneWall>& walls, const WallContacts& c, bool locally_finite, std::vector<ExactSum>& sums,
+                          std::vector<std::uint64_t>& counts) {
+  const std::size_t n_walls = walls.size();
+  sums.assign(n_walls, ExactSum{});
+  counts.assign(n_walls + 1, 0);
+  counts[n_walls] = locally_finite ? 0 : 1;  // ranks with a non-finite force or velocity
+  add_wall_load_terms(walls, c, 0, c.size(), sums, counts);
 }
 
 bool wall_loads_from_sums(const std::vector<ExactSum>& sums, const std::vector<std::uint64_t>& counts, std::vector<WallLoad>& loads) {

@@ -24,6 +24,10 @@ bool sum_wall_loads_exactly(const std::vector<PlaneWall>& walls, const WallConta
 // (reduced) sums, returning whether that last count is 0.
 void local_wall_load_sums(const std::vector<PlaneWall>& walls, const WallContacts& contacts, bool locally_finite,
                           std::vector<ExactSum>& sums, std::vector<std::uint64_t>& counts);
+// Adds the normal loads and counts of contacts [begin, end) to `sums` and `counts` (one a wall):
+// the time blocks' sums of a slab's contacts at a step. Exact, so in any order.
+void add_wall_load_terms(const std::vector<PlaneWall>& walls, const WallContacts& contacts, std::size_t begin, std::size_t end,
+                         std::vector<ExactSum>& sums, std::vector<std::uint64_t>& counts);
 bool wall_loads_from_sums(const std::vector<ExactSum>& sums, const std::vector<std::uint64_t>& counts, std::vector<WallLoad>& loads);
 
 // The tangential load on each wall (what the bed exerts in the wall's plane) [N], summed exactly

@@ -1,0 +1,188 @@
+// Simulation::advance: steps in time blocks (dem/time_blocks.h) where they are possible.
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "common/error.h"
+#include "dem/integrator.h"
+#include "dem/simulation.h"
+#include "dem/wall_forces.h"
+#include "dem/wall_load_sum.h"
+
+namespace pebbledem::dem {
+namespace {
+
+// A block looks ahead with the largest speed and acceleration of its start times this: the
+// pebbles of a bed under quasi-static load change both by far less within a block, and a block
+// that moved them farther than the criterion allowed is reported (run_block), never silently taken.
+constexpr double kMargin = 4.0;
+
+// The largest |F|^2 / m^2 of the owned pebbles from the store's forces.
+double max_accel2(const ParticleStore& s) {
+  double a2 = 0;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const double im = s.inv_mass[p];
+    a2 = std::max(a2, (s.fx[p] * s.fx[p] + s.fy[p] * s.fy[p] + s.fz[p] * s.fz[p]) * (im * im));
+  }
+  return a2;
+}
+
+}  // namespace
+
+bool Simulation::blocks_wanted() const {
+  return settings_.time_block_steps > 1 && exchange_ == nullptr && omp_get_max_threads() == 1;
+}
+
+void Simulation::advance(std::uint64_t steps, StepEnd end) {
+  while (steps > 0) {
+    const StepEnd last = steps == 1 ? end : StepEnd::next_drifted;
+    const std::uint64_t want = std::min<std::uint64_t>(steps, settings_.time_block_steps);
+    if (want < 2 || !blocks_wanted()) {
+      step(last);
+      --steps;
+      continue;
+    }
+    steps -= try_block(want, want == steps ? end : StepEnd::next_drifted);
+  }
+}
+
+std::size_t Simulation::affordable_levels(std::size_t want, double accel2) const {
+  if (!slabs_.valid()) return 0;
+  double v2 = 0;
+  const std::size_t n = particles_.size();
+  const double* vx = particles_.vx.data();
+  const double* vy = particles_.vy.data();
+  const double* vz = particles_.vz.data();
+#pragma omp simd reduction(max : v2)
+  for (std::size_t p = 0; p < n; ++p) v2 = std::max(v2, vx[p] * vx[p] + vy[p] * vy[p] + vz[p] * vz[p]);
+  const double dt = settings_.timestep_s, speed = kMargin * std::sqrt(v2), accel = kMargin * std::sqrt(accel2);
+  // The criterion at the block's last level with every pebble having moved as fast as the margins
+  // allow since (the walls move as they will: at their velocities).
+  std::vector<PlaneWall> walls = walls_;
+  for (std::size_t levels = want; levels >= 2; --levels) {
+    const double ahead = static_cast<double>(levels - 1) * dt;
+    for (std::size_t w = 0; w < walls.size(); ++w) walls[w].offset = walls_[w].offset + ahead * walls_[w].velocity;
+    const double moved = std::sqrt(max_displacement2_) + speed * ahead + 0.5 * accel * ahead * ahead;
+    if (!rebuild_due(moved * moved, walls)) return levels;
+  }
+  return 0;
+}
+
+std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end) {
+  // The acceleration to look ahead with: the store's forces after a settled step, the last
+  // block's own after one that drifted ahead; after a plain step that drifted ahead, none (that
+  // step's forces were not kept), and a settled step first.
+  double accel2 = -1;
+  if (!drifted_ahead_) accel2 = max_accel2(particles_);
+  else if (last_step_in_block_) accel2 = block_accel2_;
+  begin_step();
+  if (needs_rebuild()) {
+    rebuild_neighbors();
+  } else if (!slabs_.valid() && !slabs_tried_) {
+    // Blocks were asked for after the last build (or it was made on several threads): the lists
+    // again, sorted by slab, as a split run makes them (keeping the reference and the positions
+    // unwrapped: the same bits as without), once until the next build.
+    rebuild_neighbors(true);
+  }
+  slabs_tried_ = true;
+  const std::size_t levels = accel2 < 0 ? 0 : affordable_levels(static_cast<std::size_t>(steps), accel2);
+  if (levels < 2) {
+    // Settled unless it is the last: the next block looks ahead from its forces.
+    finish_step(steps == 1 ? end : StepEnd::settled);
+    return 1;
+  }
+  if (!pair_constants_valid_ || pair_constants_.size() != pairs_.size()) {
+    const double start = omp_get_wtime();
+    pair_constants_.compute(particles_, pairs_);
+    pair_constants_valid_ = true;
+    times_.neighbor_s += omp_get_wtime() - start;
+  }
+  run_block(levels, levels == steps ? end : StepEnd::next_drifted);
+  return levels;
+}
+
+void Simulation::run_block(std::size_t levels, StepEnd end) {
+  const double start = omp_get_wtime();
+  const double dt = settings_.timestep_s;
+  ParticleStore& s = particles_;
+  const std::size_t n = s.size(), m = s.extended_size(), n_walls = walls_.size();
+  // The walls of every step of the block, moved as step() moves them (level 0 is this step's).
+  level_walls_.resize(levels), level_wall_terms_.resize(levels);
+  level_sums_.resize(levels), level_counts_.resize(levels), level_wall_loads_.resize(levels);
+  for (std::size_t k = 0; k < levels; ++k) {
+    level_walls_[k] = k == 0 ? walls_ : level_walls_[k - 1];
+    if (k > 0)
+      for (auto& w : level_walls_[k]) w.offset += w.velocity * dt;
+    fill_wall_terms(level_walls_[k], level_wall_terms_[k]);
+    level_sums_[k].assign(n_walls, ExactSum{});
+    level_counts_[k].assign(n_walls + 1, 0);
+  }
+  level_max_displacement2_.assign(levels + 1, 0.0);
+  level_finite_.assign(levels, 1);
+  // The kernel's copy of every entry at the block's first step (the images refreshed first, as
+  // evaluate_forces does; right after a list build they are already current, the same values).
+  double* kin = KinematicsCopy::aligned(pair_constants_.kinematics, m);
+  refresh_ghost_range(s, domain_, ghost_offsets_, 0, m - n);
+  fill_kinematics_range(s, 0, m, kin);
+  const std::uint32_t* first_start = pair_constants_.first_start.data();
+  const ForceSettings& forces = settings_.forces;
+  double accel2 = 0;  // the largest |F|^2 / m^2 of the block, for the next one's look-ahead
+  NextDrift next;
+  next.dt = dt, next.x0 = x0_.data(), next.y0 = y0_.data(), next.z0 = z0_.data();
+
+  const auto kernel = [&](std::size_t slab, std::size_t k) {
+    const std::size_t p0 = slabs_.pebble_start[slab], p1 = slabs_.pebble_start[slab + 1];
+    pair_forces_range(first_start[p0], first_start[p1], s, kin, forces, dt, pairs_, pair_constants_, 0);
+    const std::size_t w0 = wall_contacts_.gather_start[p0], w1 = wall_contacts_.gather_start[p1];
+    compute_wall_contacts(w0, w1, s, level_walls_[k], level_wall_terms_[k], forces, dt, wall_contacts_);
+    add_wall_load_terms(level_walls_[k], wall_contacts_, w0, w1, level_sums_[k], level_counts_[k]);
+  };
+  const auto sums = [&](std::size_t slab, std::size_t k) {
+    const std::size_t p0 = slabs_.pebble_start[slab], p1 = slabs_.pebble_start[slab + 1];
+    const bool drift = k + 1 < levels || end == StepEnd::next_drifted;
+    double check = 0;
+    const double max_d2 = sum_forces_range(p0, p1, s, pairs_, wall_contacts_, pair_constants_, forces, dt,
+                                           drift ? &next : nullptr, false, check, &accel2);
+    level_max_displacement2_[k + 1] = std::max(level_max_displacement2_[k + 1], max_d2);
+    if (!std::isfinite(check)) level_finite_[k] = 0;
+    if (k + 1 == levels) return;
+    // The slab has drifted to the next step: its copies and images follow.
+    const std::uint32_t* g = slabs_.ghosts.data() + slabs_.ghost_start[slab];
+    const std::size_t images = slabs_.ghost_start[slab + 1] - slabs_.ghost_start[slab];
+    refresh_ghost_list(s, domain_, ghost_offsets_, g, images);
+    fill_kinematics_range(s, p0, p1, kin);
+    fill_kinematics_entries(s, g, images, kin);
+  };
+  BlockSchedule(slabs_.count, slabs_.ring, levels).run(kernel, sums);
+
+  // Every step of the block must have passed the rebuild criterion that plain steps check: the
+  // look-ahead of affordable_levels promised it.
+  double max_d2 = max_displacement2_;
+  for (std::size_t k = 1; k < levels; ++k) {
+    max_d2 = std::max(max_d2, level_max_displacement2_[k]);
+    if (rebuild_due(max_d2, level_walls_[k]))
+      throw SimulationError("a time block's pebbles moved farther than its look-ahead allowed (at step " +
+                            std::to_string(steps_ + k + 1) + "); set time_block_steps = 1 for this run");
+  }
+  max_displacement2_ = max_d2;
+  for (std::size_t w = 0; w < n_walls; ++w) walls_[w].offset = level_walls_[levels - 1][w].offset;
+  bool finite = true;
+  for (std::size_t k = 0; k < levels; ++k) {
+    if (!level_finite_[k]) level_counts_[k][n_walls] = 1;
+    finite = wall_loads_from_sums(level_sums_[k], level_counts_[k], level_wall_loads_[k]) && finite;
+  }
+  wall_loads_ = level_wall_loads_[levels - 1];
+  all_finite_ = finite;
+  if (end == StepEnd::next_drifted) {
+    drifted_ahead_ = true, drifted_dt_ = dt, drifted_max_displacement2_ = level_max_displacement2_[levels];
+  }
+  for (std::size_t k = 0; k < levels; ++k) time_ += dt;  // as step() adds it, step by step
+  steps_ += levels, block_steps_ += levels, ++blocks_;
+  block_accel2_ = accel2, last_step_in_block_ = true;
+  times_.forces_s += omp_get_wtime() - start;
+}
+
+}  // namespace pebbledem::dem

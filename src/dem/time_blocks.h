@@ -1,0 +1,112 @@
+#pragma once
+// Time blocks (temporal blocking): several steps of the bed in one sweep along it, so that a bed
+// larger than the caches is read from memory once a block rather than once a step.
+//
+// The bed is cut across one axis into slabs at least one list reach thick, so every listed pair
+// joins pebbles of one slab or of two neighbouring ones (around the ring along a periodic axis).
+// A slab's step is two actions: the kernel (its pebbles' pairs as first and their wall contacts,
+// from the positions of the step) and the sums (its pebbles' forces from the stored pair results,
+// the kick and the next step's drift). Slabs may be at different steps at once, within the rules
+// BlockSchedule enforces: a slab's kernel needs its neighbours' positions of the same step (no
+// neighbour has drifted on), its sums need every pair it shares to be computed for that step (each
+// neighbour has done its kernel, and no neighbour's next kernel has overwritten them). Every pair,
+// sum and drift is then the very computation a plain step would do, so a block gives the bits of
+// its steps taken one at a time (tests/dem/time_blocks_test.cpp), for any block length.
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+#include "dem/contact_list.h"
+#include "dem/domain.h"
+#include "dem/particles.h"
+
+namespace pebbledem::dem {
+
+struct SlabLayout {
+  int axis = -1;  // -1: no layout (blocks are not possible)
+  bool ring = false;  // the axis is periodic: slab 0 and the last are neighbours
+  double lo = 0, width = 0;
+  std::size_t count = 0;
+  // Slab s holds owned pebbles [pebble_start[s], pebble_start[s + 1]) (the store sorted by slab)
+  // and the periodic images ghosts[ghost_start[s] .. ghost_start[s + 1]) (store entries) of them.
+  std::vector<std::uint32_t> pebble_start, ghost_start, ghosts;
+
+  bool valid() const { return axis >= 0; }
+  // The axis cut into the most slabs at least `reach` thick; no layout (axis -1) below 3 slabs.
+  static SlabLayout choose(const Domain& domain, double reach);
+  // The slab of a position along the axis (clamped to the first and last).
+  std::size_t slab_of(double coordinate) const;
+  // After a list build on a store sorted by slab: the slabs' ranges and images, and the check
+  // that every pair joins one slab or neighbours and that the wall list is grouped by pebble in
+  // store order. Leaves no layout (axis -1) if any of it fails.
+  void index(const ParticleStore& store, const PairContacts& pairs, const WallContacts& walls);
+};
+
+// The order of a block's actions over `slabs` slabs and `levels` steps: a wavefront that takes
+// each slab two slabs behind the one before it a step further (about 2 x levels slabs in cache at
+// once), then sweeps that finish what the wavefront had to leave (around the seam of a ring).
+// Every action is checked against the rules above before it is taken.
+class BlockSchedule {
+ public:
+  BlockSchedule(std::size_t slabs, bool ring, std::size_t levels);
+  // kernel(s, level) and sums(s, level) for every slab and level, each once, in a valid order.
+  template <class Kernel, class Sums>
+  void run(Kernel&& kernel, Sums&& sums);
+  // Whether the actions are allowed now (public for tests).
+  bool can_kernel(std::size_t s) const;
+  bool can_sum(std::size_t s) const;
+  std::size_t level(std::size_t s) const { return level_[s]; }
+
+ private:
+  std::size_t slabs_, levels_;
+  bool ring_;
+  std::vector<std::size_t> level_;
+  std::vector<bool> kernel_done_;
+  template <class F>
+  void for_neighbours(std::size_t s, F f) const {
+    if (ring_) {
+      f((s + slabs_ - 1) % slabs_), f((s + 1) % slabs_);
+      return;
+    }
+    if (s > 0) f(s - 1);
+    if (s + 1 < slabs_) f(s + 1);
+  }
+};
+
+template <class Kernel, class Sums>
+void BlockSchedule::run(Kernel&& kernel, Sums&& sums) {
+  std::size_t remaining = 2 * slabs_ * levels_;
+  const auto try_kernel = [&](std::size_t s) {
+    if (!can_kernel(s)) return false;
+    kernel(s, level_[s]);
+    kernel_done_[s] = true, --remaining;
+    return true;
+  };
+  const auto try_sum = [&](std::size_t s) {
+    if (!can_sum(s)) return false;
+    sums(s, level_[s]);
+    kernel_done_[s] = false, ++level_[s], --remaining;
+    return true;
+  };
+  // The wavefront: at front position j, step k of slab j - 2k (its kernel), then of slab
+  // j - 2k - 1 (its sums, which need the kernel just done beside it).
+  for (std::size_t j = 0; j < slabs_ + 2 * levels_; ++j)
+    for (std::size_t k = 0; k < levels_ && 2 * k <= j; ++k) {
+      const std::size_t s = j - 2 * k;
+      if (s < slabs_ && level_[s] == k) try_kernel(s);
+      if (s >= 1 && s - 1 < slabs_ && level_[s - 1] == k) try_sum(s - 1);
+    }
+  // What is left: the slowest slab can always go on (its neighbours are at least as far), so
+  // every sweep takes at least one action.
+  while (remaining > 0) {
+    bool progress = false;
+    for (std::size_t s = 0; s < slabs_; ++s) {
+      if (try_kernel(s)) progress = true;
+      if (try_sum(s)) progress = true;
+    }
+    if (!progress) throw std::logic_error("BlockSchedule: no action possible");
+  }
+}
+
+}  // namespace pebbledem::dem
