@@ -5,7 +5,9 @@
 #
 #   bench/compare_builds.sh BUILD_A BUILD_B [ROUNDS] [-- extra pebbledem bench options]
 #   e.g. bench/compare_builds.sh /tmp/base/build build-perf 5 -- --steps 2000 --threads 1
-# WARMUP=N runs N untimed steps before each timed run (default 0).
+# WARMUP=N runs N untimed steps before each timed run (default 0). A_EXTRA and B_EXTRA add options
+# to one side only (word-split), e.g. one build against itself with and without time blocks:
+#   B_EXTRA="--time-blocks 16" bench/compare_builds.sh build-perf build-perf 4 -- --tile 1,64 --steps 128
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 a=$1 b=$2 rounds=${3:-5}
@@ -22,8 +24,9 @@ echo "A = $a, B = $b, $rounds rounds; load at start: $(uptime | sed 's/.*load av
 for r in $(seq 1 "$rounds"); do
   order="a b"; (( r % 2 == 0 )) && order="b a"
   for side in $order; do
-    dir=$a; [[ $side == b ]] && dir=$b
-    (cd "$here" && "$dir/pebbledem" bench --repeats 1 --warmup "${WARMUP:-0}" -q --json "$tmp/$side.$r.json" "${extra[@]}" > "$tmp/$side.$r.txt")
+    dir=$a side_extra=${A_EXTRA:-}; [[ $side == b ]] && dir=$b side_extra=${B_EXTRA:-}
+    # shellcheck disable=SC2086 # the side's options are meant to split into words
+    (cd "$here" && "$dir/pebbledem" bench --repeats 1 --warmup "${WARMUP:-0}" -q --json "$tmp/$side.$r.json" "${extra[@]}" $side_extra > "$tmp/$side.$r.txt")
   done
 done
 echo "load at end: $(uptime | sed 's/.*load average: //')"
