@@ -57,7 +57,7 @@ struct BenchOptions {
   std::uint64_t warmup = 200;
   std::uint64_t sample_every = 500;
   std::uint64_t trace_every = 100;
-  std::size_t time_blocks = 1;  // steps per time block (dem/time_blocks.h)
+  std::size_t time_blocks = 0;  // steps per time block (dem/time_blocks.h): 0 auto, as a run
   int repeats = 3;
   double preload_Pa = 3e6;
   double preload_hold_s = 2e-4;
@@ -322,7 +322,6 @@ int bench_command() {
   if (tile.size() != 2) throw InputError("--tile: expected NX,NY");
   if (bench_options.repeats < 1) throw InputError("--repeats: expected >= 1");
   if (bench_options.sample_every < 1 || bench_options.trace_every < 1) throw InputError("--sample-every/--trace-every: expected >= 1");
-  if (bench_options.time_blocks < 1) throw InputError("--time-blocks: expected >= 1");
 
   const double rss_start = current_rss_bytes();
   const std::filesystem::path packing_file = bench_options.packing_path.empty() ? cached_packing(config)
@@ -459,7 +458,7 @@ int bench_command() {
                            "candidates; platen stress {:.4g} kPa\n",
                            any.pair_candidates, static_cast<double>(any.pair_candidates) / n, any.touching_pairs, static_cast<double>(any.touching_pairs) / n,
                            any.wall_candidates, any.platen_stress_Pa / 1e3);
-  if (bench_options.time_blocks > 1)
+  if (bench_options.time_blocks != 1)
     std::cout << fmt::format("time blocks: {} of the {} timed steps in {} blocks (first run)\n", any.block_steps, bench_options.steps,
                              any.blocks);
   std::cout << fmt::format("memory: peak RSS {:.1f} MB = {:.0f} B/pebble ({:.0f} B/pebble above the {:.1f} MB at start); "
@@ -492,7 +491,8 @@ const CommandRegistration bench_registration{
        command.add_option("--preload-hold", bench_options.preload_hold_s, "Hold at the preload stress [s] before saving")
            ->capture_default_str();
        command.add_option("--time-blocks", bench_options.time_blocks,
-                          "Steps per time block (1: none; blocks need 1 thread: docs/performance.md)")
+                          "Steps per time block: 0 auto (16 from 40,000 pebbles, as a run), 1 none; 1 thread only "
+                          "(docs/performance.md)")
            ->capture_default_str();
        command.add_option("--sample-every", bench_options.sample_every, "Steps between stress rows (the output phase)")->capture_default_str();
        command.add_option("--trace", bench_options.trace_path, "CSV of platen travel and stress (first run)");

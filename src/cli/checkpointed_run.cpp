@@ -18,7 +18,7 @@ namespace pebbledem::cli {
 namespace {
 
 // Wall-clock checks cost a clock read; do them every few steps only.
-constexpr std::uint64_t kClockEvery = 64;
+constexpr std::uint64_t kClockEvery = 100;  // a multiple of the guards' 50 steps: even time blocks between
 
 // Fills `c` in place: assigning into the last checkpoint's arrays reuses their memory, where a fresh
 // copy of a large bed's state costs its page faults in the loop (at 500,000 pebbles 0.8-1.2 s
@@ -69,8 +69,11 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
     const auto clock_read = [&](std::uint64_t k) { return interval > 0 && k % kClockEvery == 0; };
     const auto may_save_after = [&](std::uint64_t k) { return due_by_steps(k) || clock_read(k); };
     while (!run.finished()) {
-      const std::uint64_t next = run.state().iteration + 1;
-      run.step(may_save_after(next) ? dem::Simulation::StepEnd::settled : dem::Simulation::StepEnd::next_drifted);
+      // Up to the next step after which a checkpoint may be taken, which ends settled.
+      const std::uint64_t k0 = run.state().iteration;
+      std::uint64_t to = k0 + 1;
+      while (!may_save_after(to) && to - k0 < 4096) ++to;
+      run.advance(to - k0, dem::Simulation::StepEnd::settled);
       if (const int sig = signals.received()) {
         if (run.simulation().drifted_ahead()) run.step();  // one step more, settled, to save
         save(nullptr, run.state(), true);

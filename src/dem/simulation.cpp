@@ -234,7 +234,8 @@ void Simulation::require_settled(const char* what) const {
 }
 
 void Simulation::step(StepEnd end) {
-  begin_step();
+  if (begun_) begun_ = false;  // undo_block left this step begun
+  else begin_step();
   finish_step(end);
 }
 

@@ -23,11 +23,13 @@ struct SimulationSettings {
   double timestep_s = 1e-8;
   double skin_m = 0.05e-3;
   std::size_t sort_every_rebuilds = 20;  // spatial re-sort of pebbles for cache locality (0: never)
-  // Steps per time block of Simulation::advance (dem/time_blocks.h); 1: none. Changes only the
+  // Steps per time block of Simulation::advance (dem/time_blocks.h); 1: none, 0: auto (16 on beds
+  // that outgrow the caches, Simulation::block_length). Changes only the
   // speed: a block gives the bits of its steps taken one at a time. Blocks need one thread and no
   // split between ranks (otherwise advance takes plain steps), and sort the pebbles by slab at
   // every list build.
   std::size_t time_block_steps = 1;
+  static constexpr std::size_t kAutoBlockSteps = 16, kAutoBlockPebbles = 40'000;
 };
 
 // Morton (Z-order) key of a cell (the low 21 bits of each index, z most significant): the
@@ -39,6 +41,18 @@ struct PhaseTimes {
 };
 
 struct SimulationState;  // dem/simulation_state.h
+
+// What a time block changes, saved before it (Simulation::advance_block) so that the block can be
+// taken back (Simulation::undo_block): the pebbles' motion and loads, the springs, the walls and
+// the clock. Reused between blocks (no allocation in the time loop).
+struct BlockUndo {
+  std::vector<std::vector<double>> pebbles, springs, wall_springs;
+  std::vector<double> wall_offsets;
+  std::vector<WallLoad> wall_loads;
+  double time = 0, max_displacement2 = 0, block_accel2 = 0;
+  std::uint64_t steps = 0, blocks = 0, block_steps = 0;
+  bool all_finite = true, last_step_in_block = false, valid = false;
+};
 
 class Simulation {
  public:
@@ -70,6 +84,22 @@ class Simulation {
   // holds every step's of the last block (the loads of a plain step are not kept there).
   void advance(std::uint64_t steps, StepEnd end = StepEnd::settled);
   const std::vector<std::vector<WallLoad>>& level_wall_loads() const { return level_wall_loads_; }
+  // Of the last block, per step: the walls (their offsets) and whether every force and velocity
+  // was finite.
+  const std::vector<std::vector<PlaneWall>>& level_walls() const { return level_walls_; }
+  const std::vector<char>& level_finite() const { return level_finite_; }
+  // One block of at most `steps` steps (fewer where the rebuild criterion's look-ahead allows
+  // fewer), or one plain step where no block is possible now; returns the steps taken. With
+  // `undo`, a block first saves there what it changes, for undo_block.
+  std::uint64_t advance_block(std::uint64_t steps, StepEnd end, BlockUndo* undo = nullptr);
+  // Takes back the block advance_block just took with `undo`: the simulation is again at the
+  // start of its first step, whose first half (kick and drift, the walls' travel, a list build)
+  // is done; the next step() does its second half, and the steps go on as plain steps would.
+  void undo_block(BlockUndo& undo);
+  // The steps a block would take now (settings().time_block_steps, or for 0, "auto", 16 on beds
+  // of at least 40,000 pebbles and none below) where blocks are possible at all (one thread, no
+  // split between ranks); 1 where not.
+  std::size_t block_length() const;
   // Steps taken inside time blocks so far, and the blocks (not state).
   std::uint64_t block_step_count() const { return block_steps_; }
   std::uint64_t block_count() const { return blocks_; }
@@ -156,7 +186,7 @@ class Simulation {
   // dem/simulation_blocks.cpp: a block of up to `steps` steps begun with begin_step(); returns
   // the steps taken (a plain step, 1, where no block is possible now).
   bool blocks_wanted() const;
-  std::uint64_t try_block(std::uint64_t steps, StepEnd end);
+  std::uint64_t try_block(std::uint64_t steps, StepEnd end, BlockUndo* undo = nullptr);
   void run_block(std::size_t levels, StepEnd end);
   // Levels of a block that the rebuild criterion allows from here, at most `want`, with the
   // largest |F|^2 / m^2 `accel2` (0 where none is possible).
@@ -203,6 +233,7 @@ class Simulation {
   SlabLayout slabs_;
   bool slabs_tried_ = false;  // a build since the last list build was made for the slabs
   bool last_step_in_block_ = false;
+  bool begun_ = false;  // undo_block left the step's first half done
   double block_accel2_ = 0;  // the last block's largest |F|^2 / m^2
   std::vector<std::vector<WallLoad>> level_wall_loads_;
   std::vector<std::vector<PlaneWall>> level_walls_;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
 
@@ -32,15 +33,20 @@ double max_accel2(const ParticleStore& s) {
 
 }  // namespace
 
-bool Simulation::blocks_wanted() const {
-  return settings_.time_block_steps > 1 && exchange_ == nullptr && omp_get_max_threads() == 1;
+std::size_t Simulation::block_length() const {
+  if (exchange_ != nullptr || omp_get_max_threads() != 1) return 1;
+  if (settings_.time_block_steps == 0)
+    return particles_.size() >= SimulationSettings::kAutoBlockPebbles ? SimulationSettings::kAutoBlockSteps : 1;
+  return settings_.time_block_steps;
 }
+
+bool Simulation::blocks_wanted() const { return block_length() > 1; }
 
 void Simulation::advance(std::uint64_t steps, StepEnd end) {
   while (steps > 0) {
     const StepEnd last = steps == 1 ? end : StepEnd::next_drifted;
-    const std::uint64_t want = std::min<std::uint64_t>(steps, settings_.time_block_steps);
-    if (want < 2 || !blocks_wanted()) {
+    const std::uint64_t want = std::min<std::uint64_t>(steps, block_length());
+    if (want < 2 || begun_) {
       step(last);
       --steps;
       continue;
@@ -71,7 +77,45 @@ std::size_t Simulation::affordable_levels(std::size_t want, double accel2) const
   return 0;
 }
 
-std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end) {
+std::uint64_t Simulation::advance_block(std::uint64_t steps, StepEnd end, BlockUndo* undo) {
+  if (undo) undo->valid = false;
+  const std::uint64_t want = std::min<std::uint64_t>(steps, block_length());
+  if (want < 2 || begun_) {
+    step(steps == 1 ? end : StepEnd::next_drifted);
+    return 1;
+  }
+  return try_block(want, want == steps ? end : StepEnd::next_drifted, undo);
+}
+
+namespace {
+template <class T>
+void save_into(std::vector<std::vector<T>>& into, std::initializer_list<const std::vector<T>*> from, std::size_t n) {
+  into.resize(from.size());
+  std::size_t k = 0;
+  for (const auto* v : from) into[k++].assign(v->begin(), v->begin() + static_cast<std::ptrdiff_t>(n));
+}
+template <class T>
+void restore_from(const std::vector<std::vector<T>>& from, std::initializer_list<std::vector<T>*> into) {
+  std::size_t k = 0;
+  for (auto* v : into) std::copy(from[k].begin(), from[k].end(), v->begin()), ++k;
+}
+}  // namespace
+
+void Simulation::undo_block(BlockUndo& u) {
+  if (!u.valid) throw std::logic_error("Simulation::undo_block without a block to take back");
+  ParticleStore& s = particles_;
+  restore_from(u.pebbles, {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz});
+  restore_from(u.springs, {&pairs_.shear_x, &pairs_.shear_y, &pairs_.shear_z});
+  restore_from(u.wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z});
+  for (std::size_t w = 0; w < walls_.size(); ++w) walls_[w].offset = u.wall_offsets[w];
+  wall_loads_ = u.wall_loads;
+  time_ = u.time, max_displacement2_ = u.max_displacement2, block_accel2_ = u.block_accel2;
+  steps_ = u.steps, blocks_ = u.blocks, block_steps_ = u.block_steps;
+  all_finite_ = u.all_finite, last_step_in_block_ = u.last_step_in_block;
+  drifted_ahead_ = false, begun_ = true, u.valid = false;
+}
+
+std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo* undo) {
   // The acceleration to look ahead with: the store's forces after a settled step, the last
   // block's own after one that drifted ahead; after a plain step that drifted ahead, none (that
   // step's forces were not kept), and a settled step first.
@@ -99,6 +143,21 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end) {
     pair_constants_.compute(particles_, pairs_);
     pair_constants_valid_ = true;
     times_.neighbor_s += omp_get_wtime() - start;
+  }
+  if (undo) {
+    // The start of the block's first step, its first half done: what undo_block goes back to.
+    ParticleStore& p = particles_;
+    save_into(undo->pebbles, {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz},
+              p.size());
+    save_into(undo->springs, {&pairs_.shear_x, &pairs_.shear_y, &pairs_.shear_z}, pairs_.size());
+    save_into(undo->wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z},
+              wall_contacts_.size());
+    undo->wall_offsets.resize(walls_.size());
+    for (std::size_t w = 0; w < walls_.size(); ++w) undo->wall_offsets[w] = walls_[w].offset;
+    undo->wall_loads = wall_loads_;
+    undo->time = time_, undo->max_displacement2 = max_displacement2_, undo->block_accel2 = block_accel2_;
+    undo->steps = steps_, undo->blocks = blocks_, undo->block_steps = block_steps_;
+    undo->all_finite = all_finite_, undo->last_step_in_block = last_step_in_block_, undo->valid = true;
   }
   run_block(levels, levels == steps ? end : StepEnd::next_drifted);
   return levels;

@@ -208,6 +208,7 @@ std::vector<SectionSpec> build_schema() {
                    integer("grid_y", K::count, closed(0, 1'000'000), PEBBLEDEM_FIELD(parallel.grid_y)),
                    integer("grid_z", K::count, closed(0, 1'000'000), PEBBLEDEM_FIELD(parallel.grid_z)),
                    boolean("split_periodic", PEBBLEDEM_FIELD(parallel.split_periodic)),
+                   integer("time_blocks", K::count, closed(0, 4096), PEBBLEDEM_FIELD(parallel.time_blocks)),
                }});
   return s;
 }

@@ -42,6 +42,7 @@ CompressionSetup make_compression(const RunConfig& config, dem::ParticleStore pa
   if (reduce) reduce->sum(radii, count);
   const double mean_radius = radii[0].value() / static_cast<double>(std::max<std::uint64_t>(1, count[0]));
   settings.skin_m = config.time.skin_fraction * mean_radius;
+  settings.time_block_steps = config.parallel.time_blocks;
   if (reduce) {
     // The check the construction makes on its part of the bed, on the whole bed's largest pebble,
     // so that every rank fails together or none does.
@@ -258,9 +259,14 @@ bool CompressionRun::reads_pebbles_after(std::uint64_t k) const {
 void CompressionRun::step(dem::Simulation::StepEnd next) {
   if (state_.finished) return;
   CompressionState& st = state_;
-  const LoadConfig& load = config_.load;
   const std::uint64_t k = ++st.iteration;
   sim_.step(reads_pebbles_after(k) ? dem::Simulation::StepEnd::settled : next);
+  after_step(k);
+}
+
+void CompressionRun::after_step(std::uint64_t k) {
+  CompressionState& st = state_;
+  const LoadConfig& load = config_.load;
   // The whole bed's pebbles this step, not this rank's part of a split run: those at the start
   // (summed over the ranks) less the crushed ones removed (every rank knows their count).
   const bool removing = config_.strength.during_loading == CrushResponse::remove;
@@ -442,7 +448,7 @@ CompressionResult CompressionRun::finish() {
 CompressionResult run_compression(CompressionSetup& setup, const RunConfig& config, CompressionObserver& observer,
                                   ProgressReporter& progress) {
   CompressionRun run(setup, config, observer, progress);
-  while (!run.finished()) run.step(dem::Simulation::StepEnd::next_drifted);  // nothing here reads between steps
+  while (!run.finished()) run.advance(UINT64_MAX, dem::Simulation::StepEnd::next_drifted);  // nothing here reads between steps
   return run.finish();
 }
 

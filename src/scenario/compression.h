@@ -141,6 +141,16 @@ class CompressionRun {
   // a step, are taken at the end of the next (always settled) one, with or without the look-ahead,
   // so that the outputs do not depend on it (a step later: 1e-8 s, a strain of ~1e-9).
   void step(dem::Simulation::StepEnd next = dem::Simulation::StepEnd::settled);
+  // At most `max_steps` steps (at least one unless finished), as many calls of step() would take
+  // them, the last allowed one with `next` and the others with next_drifted, but in time blocks
+  // (dem/time_blocks.h) wherever the programme reads nothing: between its rows, guards, checks
+  // and snapshots, and where the stress calls for nothing. A block in which the stress would have
+  // called for something (a row, the peak, the seating, the end of the unloading) is taken back
+  // and its steps taken one at a time, so the run's outputs are those of plain steps, to the bit.
+  // Returns the steps taken. compression_blocks.cpp.
+  std::uint64_t advance(std::uint64_t max_steps, dem::Simulation::StepEnd next = dem::Simulation::StepEnd::settled);
+  // Blocks taken and taken back so far by advance (not state).
+  std::uint64_t blocks_taken_back() const { return blocks_taken_back_; }
   CompressionResult finish();
   static constexpr std::uint8_t kRowDue = 1, kPeakDue = 2, kUnloadedDue = 4, kHoldEndDue = 8;
 
@@ -186,6 +196,19 @@ class CompressionRun {
   // Derived from the config and the state's constants (not saved).
   double servo_gain_ = 0, max_travel_ = 0, stress_quantum_ = 0, travel_quantum_ = 0;
   GuardLimits limits_;
+  // The time blocks of advance(): the undo of the last, and the largest excursion of the platen
+  // stress from its start over the last block and that block's steps (the look-ahead to the
+  // stress's next threshold).
+  dem::BlockUndo block_undo_;
+  double stress_excursion_Pa_ = 0;
+  std::uint64_t excursion_steps_ = 1;
+  std::uint64_t blocks_taken_back_ = 0;
+  // What step() does after the simulation's step k.
+  void after_step(std::uint64_t k);
+  // For advance: whether the stress of a block's intermediate step calls for anything; the
+  // steps a block may take before the stress is expected to.
+  bool stress_calls_at(double stress, double platen_z, std::size_t platen_contacts) const;
+  std::uint64_t steps_before_stress_calls(double stress) const;
   bool warned_unstable_ = false;  // the user's fixed step was found unstable (warned once)
   dem::NetworkStabilityWorkspace stability_workspace_;  // the network check's buffers, reused
   // The guards' last good state (buffers reused from check to check).

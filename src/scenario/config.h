@@ -144,6 +144,9 @@ struct ParallelConfig {
   // Whether a periodic axis may be split when the grid is chosen (a periodic axis given in grid_*
   // is split as asked).
   bool split_periodic = true;
+  // Steps per time block (dem/time_blocks.h: a bed larger than the caches stepped several steps
+  // per sweep; one thread, no split): 0 = auto (16 from 40,000 pebbles, none below), 1 = none.
+  std::size_t time_blocks = 0;
 };
 
 struct RunConfig {

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstring>
 #include <map>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -214,6 +215,26 @@ TEST(TimeBlocks, EveryStepsWallLoadsOfABlockAreThoseOfItsPlainStep) {
       EXPECT_GT(loads[k][w].contacts, 0u);
     }
   }
+}
+
+TEST(TimeBlocks, ABlockTakenBackLeavesThePlainStepsPath) {
+  // CompressionRun::advance takes a block back when a step inside it called for a row: after
+  // undo_block, plain steps from the block's start give the plain run's bits.
+  const Bed bed = strip(4, 30, 3, 0.3);
+  const std::uint64_t steps = 60;
+  dem::Simulation plain = make(bed, 1), blocked = make(bed, 8);
+  for (std::uint64_t k = 0; k < steps; ++k) plain.step(k + 1 < steps ? StepEnd::next_drifted : StepEnd::settled);
+  blocked.advance(20, StepEnd::settled);  // settled: the next block looks ahead from its forces
+  dem::BlockUndo undo;
+  const std::uint64_t before = blocked.step_count();
+  const std::uint64_t taken = blocked.advance_block(8, StepEnd::next_drifted, &undo);
+  ASSERT_GE(taken, 2u);
+  ASSERT_TRUE(undo.valid);
+  blocked.undo_block(undo);
+  EXPECT_EQ(blocked.step_count(), before);
+  EXPECT_THROW(blocked.undo_block(undo), std::logic_error);  // once only
+  for (std::uint64_t k = before; k < steps; ++k) blocked.step(k + 1 < steps ? StepEnd::next_drifted : StepEnd::settled);
+  EXPECT_EQ(differing_bits(state_of(blocked), state_of(plain)), 0u);
 }
 
 TEST(TimeBlocks, ALineOfSlabsABoxTooShortAndTwoThreadsGiveThePlainBits) {
