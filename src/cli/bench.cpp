@@ -343,10 +343,11 @@ int bench_command() {
   const double rss_loaded = current_rss_bytes();
 
   std::cout << fmt::format("pebbledem bench: {} pebbles ({} x {} tiles of {}), box {:.4g} x {:.4g} mm, {} steps after {} warm-up, "
-                           "{} repeats, platen {:.4g} mm/s, a stress row every {} steps, time blocks of {}\n",
+                           "{} repeats, platen {:.4g} mm/s, a stress row every {} steps, time blocks: {}\n",
                            packing.size(), tile[0], tile[1], start_state.csv.string(), 2e3 * config.bed.half_width_x_m,
                            2e3 * config.bed.half_width_y_m, bench_options.steps, bench_options.warmup, bench_options.repeats,
-                           config.load.platen_velocity_m_s * 1e3, bench_options.sample_every, bench_options.time_blocks);
+                           config.load.platen_velocity_m_s * 1e3, bench_options.sample_every,
+                           bench_options.time_blocks == 0 ? std::string("auto") : std::to_string(bench_options.time_blocks));
 
   std::ofstream trace_stream;
   if (!bench_options.trace_path.empty()) {

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# A loading cycle of bed A.1 tiled along its periodic axis, through `pebbledem run` (the loading
+# programme itself: rows, guards, crushing checks, checkpoints), once without time blocks and once
+# with them ([parallel] time_blocks = 1, then 0: auto), on one thread: the wall time of each and
+# whether every output file is the same bytes (the blocks change only the speed).
+#
+#   bench/tiled_run.sh [BUILD_DIR] [TILES] [MAX_STRESS_MPA]
+# e.g. bench/tiled_run.sh build-perf 8 0.5: 64,000 pebbles to 0.5 MPa and back.
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build-perf}
+tiles=${2:-8}
+stress=${3:-0.5}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cd "$here"
+# The packing `pebbledem bench` caches for bed A.1 (packed by the first call if it is not there yet).
+bench_once() { "$build/pebbledem" bench examples/paper/A1.toml --steps 1 --warmup 0 --repeats 1 --threads 1 --time-blocks 1 2>&1 >/dev/null; }
+bench_once > /dev/null
+packing=$(bench_once | sed -n 's/^bench: cached packing //p' | head -1)
+[[ -f $packing ]] || { echo "tiled_run.sh: no cached packing of examples/paper/A1.toml (got '$packing')" >&2; exit 1; }
+half_y_mm=$(python3 - "$packing" "$tiles" "$tmp/packing.csv" <<'PY'
+import csv, sys
+src, tiles, out = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+rows = list(csv.DictReader(open(src)))
+half_y = 15 * 0.25e-3  # bed A.1: periodic y = +-15 R
+with open(out, "w", newline="") as f:
+    w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+    w.writeheader()
+    n = 0
+    for t in range(tiles):
+        shift = (2 * t - (tiles - 1)) * half_y
+        for r in rows:
+            r = dict(r)
+            r["id"] = str(n)
+            r["y_m"] = repr(float(r["y_m"]) + shift)
+            w.writerow(r)
+            n += 1
+print(f"{1e3 * tiles * half_y!r}")
+PY
+)
+pebbles=$(( $(wc -l < "$tmp/packing.csv") - 1 ))
+echo "== $pebbles pebbles ($tiles tiles of $packing along y), to $stress MPa and back, 1 thread; load: $(uptime | sed 's/.*load average: //')"
+for blocks in 1 0; do
+  cat examples/paper/A1.toml > "$tmp/bed$blocks.toml"
+  cat >> "$tmp/bed$blocks.toml" <<TOML
+[output]
+vtu_snapshots = 2
+checkpoint_interval_s = 0
+TOML
+  # The bed's size and the stress, set in the sections A1.toml already has.
+  python3 - "$tmp/bed$blocks.toml" "$pebbles" "$half_y_mm" "$stress" "$blocks" <<'PY'
+import sys
+path, pebbles, half_y, stress, blocks = sys.argv[1:]
+text = open(path).read()
+text = text.replace("[bed]\n", f"[bed]\nn_pebbles = {pebbles}\nhalf_width_y_mm = {half_y}\n", 1)
+text = text.replace("[load]\n", f"[load]\nmax_stress_MPa = {stress}\n", 1)
+text += f"\n[parallel]\ntime_blocks = {blocks}\n"
+open(path, "w").write(text)
+PY
+  start=$(date +%s.%N)
+  "$build/pebbledem" run "$tmp/bed$blocks.toml" --packing "$tmp/packing.csv" --threads 1 --out "$tmp/out$blocks" -q
+  end=$(date +%s.%N)
+  python3 -c "import json,sys; s=json.load(open('$tmp/out$blocks/summary.json')); print(f'time_blocks = $blocks: {float(\"$end\") - float(\"$start\"):.1f} s wall, {s.get(\"steps\", \"?\")} steps')" 2>/dev/null ||
+    echo "time_blocks = $blocks: $(python3 -c "print(f'{$end - $start:.1f}')") s wall"
+done
+same=0 differ=0
+for f in $(cd "$tmp/out1" && find . -type f ! -name summary.json ! -name '*.log' | sort); do
+  if cmp -s "$tmp/out1/$f" "$tmp/out0/$f"; then same=$((same + 1)); else differ=$((differ + 1)); echo "differs: $f"; fi
+done
+echo "outputs: $same files the same bytes, $differ differ (summary.json left out: it holds the wall time)"
