@@ -134,6 +134,11 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   append_periodic_ghosts(particles_, domain_, cutoff + skin, ghost_offsets_);
   search_.build(particles_, domain_, walls_, skin, settings_.forces.rolling_friction > 0.0, history, pairs_, wall_contacts_);
   if (slabs_.valid()) slabs_.index(particles_, pairs_, wall_contacts_);
+  if (slabs_.valid()) {
+    const double slab_bytes = static_cast<double>(memory_bytes()) / static_cast<double>(slabs_.count);
+    const double fit = std::floor(static_cast<double>(SimulationSettings::kAutoBlockBytes) / (2.0 * slab_bytes));
+    auto_block_steps_ = static_cast<std::size_t>(std::clamp(fit, 2.0, static_cast<double>(SimulationSettings::kAutoBlockSteps)));
+  }
   force_rebuild_ = false;
   pair_constants_valid_ = false;
   if (keep_reference) {

@@ -30,6 +30,9 @@ struct SimulationSettings {
   // every list build.
   std::size_t time_block_steps = 1;
   static constexpr std::size_t kAutoBlockSteps = 16, kAutoBlockPebbles = 40'000;
+  // Auto blocks keep about this many bytes of slabs in cache: a wavefront holds some 2 x steps
+  // slabs at once (docs/performance.md, "Time blocks").
+  static constexpr std::size_t kAutoBlockBytes = std::size_t{16} << 20;
 };
 
 // Morton (Z-order) key of a cell (the low 21 bits of each index, z most significant): the
@@ -96,9 +99,9 @@ class Simulation {
   // start of its first step, whose first half (kick and drift, the walls' travel, a list build)
   // is done; the next step() does its second half, and the steps go on as plain steps would.
   void undo_block(BlockUndo& undo);
-  // The steps a block would take now (settings().time_block_steps, or for 0, "auto", 16 on beds
-  // of at least 40,000 pebbles and none below) where blocks are possible at all (one thread, no
-  // split between ranks); 1 where not.
+  // The steps a block would take now (settings().time_block_steps, or for 0, "auto", none below
+  // 40,000 pebbles and above as many as keep 2 x steps slabs within kAutoBlockBytes, 2 to 16)
+  // where blocks are possible at all (one thread, no split between ranks); 1 where not.
   std::size_t block_length() const;
   // Steps taken inside time blocks so far, and the blocks (not state).
   std::uint64_t block_step_count() const { return block_steps_; }
@@ -232,6 +235,7 @@ class Simulation {
   // Time blocks (dem/time_blocks.h): not state, made again at every list build.
   SlabLayout slabs_;
   bool slabs_tried_ = false;  // a build since the last list build was made for the slabs
+  std::size_t auto_block_steps_ = SimulationSettings::kAutoBlockSteps;  // from the last layout
   bool last_step_in_block_ = false;
   bool begun_ = false;  // undo_block left the step's first half done
   double block_accel2_ = 0;  // the last block's largest |F|^2 / m^2

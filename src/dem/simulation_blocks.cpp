@@ -36,7 +36,7 @@ double max_accel2(const ParticleStore& s) {
 std::size_t Simulation::block_length() const {
   if (exchange_ != nullptr || omp_get_max_threads() != 1) return 1;
   if (settings_.time_block_steps == 0)
-    return particles_.size() >= SimulationSettings::kAutoBlockPebbles ? SimulationSettings::kAutoBlockSteps : 1;
+    return particles_.size() >= SimulationSettings::kAutoBlockPebbles ? auto_block_steps_ : 1;
   return settings_.time_block_steps;
 }
 
