@@ -46,8 +46,9 @@ struct PhaseTimes {
 struct SimulationState;  // dem/simulation_state.h
 
 // What a time block changes, saved before it (Simulation::advance_block) so that the block can be
-// taken back (Simulation::undo_block): the pebbles' motion and loads, the springs, the walls and
-// the clock. Reused between blocks (no allocation in the time loop).
+// taken back (Simulation::undo_block): the pebbles' positions, velocities and spins, the springs,
+// the walls and the clock (about 160 B a pebble). Reused between blocks (no allocation in the
+// time loop).
 struct BlockUndo {
   std::vector<std::vector<double>> pebbles, springs, wall_springs;
   std::vector<double> wall_offsets;
@@ -241,6 +242,7 @@ class Simulation {
   double block_accel2_ = 0;  // the last block's largest |F|^2 / m^2
   std::vector<std::vector<WallLoad>> level_wall_loads_;
   std::vector<std::vector<PlaneWall>> level_walls_;
+  mutable std::vector<PlaneWall> lookahead_walls_;  // affordable_levels' scratch
   std::vector<std::vector<double>> level_wall_terms_;
   std::vector<std::vector<ExactSum>> level_sums_;
   std::vector<std::vector<std::uint64_t>> level_counts_;

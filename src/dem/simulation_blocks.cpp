@@ -67,7 +67,8 @@ std::size_t Simulation::affordable_levels(std::size_t want, double accel2) const
   const double dt = settings_.timestep_s, speed = kMargin * std::sqrt(v2), accel = kMargin * std::sqrt(accel2);
   // The criterion at the block's last level with every pebble having moved as fast as the margins
   // allow since (the walls move as they will: at their velocities).
-  std::vector<PlaneWall> walls = walls_;
+  std::vector<PlaneWall>& walls = lookahead_walls_;  // kept: no allocation in the time loop
+  walls = walls_;
   for (std::size_t levels = want; levels >= 2; --levels) {
     const double ahead = static_cast<double>(levels - 1) * dt;
     for (std::size_t w = 0; w < walls.size(); ++w) walls[w].offset = walls_[w].offset + ahead * walls_[w].velocity;
@@ -104,7 +105,7 @@ void restore_from(const std::vector<std::vector<T>>& from, std::initializer_list
 void Simulation::undo_block(BlockUndo& u) {
   if (!u.valid) throw std::logic_error("Simulation::undo_block without a block to take back");
   ParticleStore& s = particles_;
-  restore_from(u.pebbles, {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz});
+  restore_from(u.pebbles, {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz});
   restore_from(u.springs, {&pairs_.shear_x, &pairs_.shear_y, &pairs_.shear_z});
   restore_from(u.wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z});
   for (std::size_t w = 0; w < walls_.size(); ++w) walls_[w].offset = u.wall_offsets[w];
@@ -147,8 +148,9 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
   if (undo) {
     // The start of the block's first step, its first half done: what undo_block goes back to.
     ParticleStore& p = particles_;
-    save_into(undo->pebbles, {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz},
-              p.size());
+    // Not the forces and torques: the step's second half overwrites them before anything reads
+    // them (its first half, done, has used them), and after a look-ahead step nothing may.
+    save_into(undo->pebbles, {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}, p.size());
     save_into(undo->springs, {&pairs_.shear_x, &pairs_.shear_y, &pairs_.shear_z}, pairs_.size());
     save_into(undo->wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z},
               wall_contacts_.size());
