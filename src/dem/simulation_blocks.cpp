@@ -35,6 +35,9 @@ double max_accel2(const ParticleStore& s) {
 
 std::size_t Simulation::block_length() const {
   if (exchange_ != nullptr || omp_get_max_threads() != 1) return 1;
+  // This list's layout failed (a box too short for three slabs, a pair across two): plain steps,
+  // with their look-ahead, until the next build tries again.
+  if (slabs_tried_ && !slabs_.valid()) return 1;
   if (settings_.time_block_steps == 0)
     return particles_.size() >= SimulationSettings::kAutoBlockPebbles ? auto_block_steps_ : 1;
   return settings_.time_block_steps;
@@ -135,8 +138,8 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
   slabs_tried_ = true;
   const std::size_t levels = accel2 < 0 ? 0 : affordable_levels(static_cast<std::size_t>(steps), accel2);
   if (levels < 2) {
-    // Settled unless it is the last: the next block looks ahead from its forces.
-    finish_step(steps == 1 ? end : StepEnd::settled);
+    // Settled (steps >= 2: it is not the last): the next block looks ahead from its forces.
+    finish_step(StepEnd::settled);
     return 1;
   }
   if (!pair_constants_valid_ || pair_constants_.size() != pairs_.size()) {
