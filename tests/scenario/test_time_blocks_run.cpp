@@ -11,6 +11,7 @@
 
 #include "scenario/compression.h"
 #include "scenario/packing.h"
+#include "cycle_values.h"
 #include "small_bed.h"
 
 // A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
@@ -20,21 +21,9 @@ namespace scenario_time_blocks_run_test {
 using namespace pebbledem;
 using StepEnd = dem::Simulation::StepEnd;
 
-struct Values : scenario::CompressionObserver {
-  std::vector<double> v;
-  void add(const scenario::CompressionSample& s) {
-    const auto& b = s.bed;
-    v.insert(v.end(), {b.time_s, b.platen_position_m, b.platen_stress_Pa, b.bottom_stress_Pa, b.side_wall_stress_Pa,
-                       b.packing_fraction, b.coordination_number, b.mean_contact_force_N, b.max_contact_force_N,
-                       b.kinetic_energy_J, s.strain, s.crushed_fraction});
-    v.insert(v.end(), b.stress_Pa.begin(), b.stress_Pa.end());
-  }
-  void on_sample(const scenario::CompressionSample& s) override { add(s); }
-  void on_peak(const dem::Simulation&, const scenario::CompressionSample& s) override { add(s); }
-};
 
 struct Outcome {
-  Values values;
+  scenes::CycleValues values;
   std::uint64_t steps = 0, block_steps = 0, taken_back = 0, timestep_changes = 0;
   std::size_t crushed = 0, rows = 0;
 };
@@ -54,12 +43,7 @@ Outcome compress(scenario::RunConfig config, const dem::ParticleStore& packing, 
   out.timestep_changes = result.timestep_changes;
   out.block_steps = setup.simulation.block_step_count(), out.taken_back = run.blocks_taken_back();
   out.values.v.push_back(result.peak_stress_Pa), out.values.v.push_back(result.residual_strain);
-  const auto& s = setup.simulation.particles();
-  std::vector<std::size_t> at(s.size());
-  for (std::size_t i = 0; i < s.size(); ++i) at[s.id[i]] = i;
-  for (std::size_t id = 0; id < s.size(); ++id)
-    for (const auto* a : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.fx, &s.fz, &s.tx})
-      out.values.v.push_back((*a)[at[id]]);
+  out.values.add_pebbles(setup.simulation.particles());
   return out;
 }
 
@@ -90,9 +74,7 @@ TEST(TimeBlocksRun, ALoadingCycleGivesThePlainStepsBits) {
   EXPECT_EQ(blocked.steps, plain.steps);
   EXPECT_EQ(blocked.rows, plain.rows);
   ASSERT_EQ(blocked.values.v.size(), plain.values.v.size());
-  std::size_t differing = 0;
-  for (std::size_t k = 0; k < blocked.values.v.size(); ++k)
-    differing += std::memcmp(&blocked.values.v[k], &plain.values.v[k], sizeof(double)) != 0;
+  const std::size_t differing = scenes::differing_bits(blocked.values.v, plain.values.v);
   EXPECT_EQ(differing, 0u) << differing << " of " << blocked.values.v.size() << " values differ";
 }
 
