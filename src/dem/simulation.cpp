@@ -80,7 +80,8 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   // the pebbles sorted by slab at every build (dem/time_blocks.h).
   slabs_ = SlabLayout{}, slabs_tried_ = false;
   if (blocks_wanted() && particles_.size() > 1) {
-    const double max_radius = *std::max_element(particles_.radius.begin(), particles_.radius.begin() + static_cast<std::ptrdiff_t>(particles_.size()));
+    const auto owned_end = particles_.radius.begin() + static_cast<std::ptrdiff_t>(particles_.size());
+    const double max_radius = *std::max_element(particles_.radius.begin(), owned_end);
     const double build_skin = settings_.skin_m + (keep_reference ? 2.0 * std::sqrt(max_displacement2_) : 0.0);
     slabs_ = SlabLayout::choose(domain_, 2.0 * max_radius + build_skin);
   }
@@ -134,7 +135,8 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   append_periodic_ghosts(particles_, domain_, cutoff + skin, ghost_offsets_);
   search_.build(particles_, domain_, walls_, skin, settings_.forces.rolling_friction > 0.0, history, pairs_, wall_contacts_);
   if (slabs_.valid()) slabs_.index(particles_, pairs_, wall_contacts_);
-  if (slabs_.valid()) {
+  if (slabs_.valid()) {  // still: the layout fits this list
+    // Auto block length: 2 x K slabs within kAutoBlockBytes.
     const double slab_bytes = static_cast<double>(memory_bytes()) / static_cast<double>(slabs_.count);
     const double fit = std::floor(static_cast<double>(SimulationSettings::kAutoBlockBytes) / (2.0 * slab_bytes));
     auto_block_steps_ = static_cast<std::size_t>(std::clamp(fit, 2.0, static_cast<double>(SimulationSettings::kAutoBlockSteps)));
@@ -236,6 +238,8 @@ void Simulation::require_settled(const char* what) const {
   if (drifted_ahead_)
     throw std::logic_error(std::string(what) + " after a step that drifted ahead (Simulation::StepEnd::next_drifted): the "
                            "pebbles are half a step on; only step() may follow");
+  if (begun_)
+    throw std::logic_error(std::string(what) + " after Simulation::undo_block: the step is half done; only step() may follow");
 }
 
 void Simulation::step(StepEnd end) {

@@ -99,6 +99,8 @@ class Simulation {
   // Takes back the block advance_block just took with `undo`: the simulation is again at the
   // start of its first step, whose first half (kick and drift, the walls' travel, a list build)
   // is done; the next step() does its second half, and the steps go on as plain steps would.
+  // Until that step(), whatever needs the settled state throws std::logic_error (as after a
+  // look-ahead step).
   void undo_block(BlockUndo& undo);
   // The steps a block would take now (settings().time_block_steps, or for 0, "auto", none below
   // 40,000 pebbles and above as many as keep 2 x steps slabs within kAutoBlockBytes, 2 to 16)

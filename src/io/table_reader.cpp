@@ -10,14 +10,16 @@
 namespace pebbledem::io {
 namespace {
 
-std::string_view trim(std::string_view s) {
+// Named apart from packing_csv.cpp's helpers, which trim and detect otherwise: the library's
+// unity build may put the two files in one translation unit.
+std::string_view trim_blanks(std::string_view s) {
   const auto first = s.find_first_not_of(" \t\r\n");
   if (first == std::string_view::npos) return {};
   const auto last = s.find_last_not_of(" \t\r\n");
   return s.substr(first, last - first + 1);
 }
 
-char detect_separator(std::string_view header) {
+char table_separator(std::string_view header) {
   for (char c : {'\t', ';', ','})
     if (header.find(c) != std::string_view::npos) return c;
   return ',';
@@ -31,13 +33,13 @@ std::vector<std::string> split_cells(std::string_view line, char sep) {
     if (c == '"') {
       quoted = !quoted;
     } else if (c == sep && !quoted) {
-      cells.emplace_back(trim(cell));
+      cells.emplace_back(trim_blanks(cell));
       cell.clear();
     } else {
       cell.push_back(c);
     }
   }
-  cells.emplace_back(trim(cell));
+  cells.emplace_back(trim_blanks(cell));
   return cells;
 }
 
@@ -64,7 +66,7 @@ double Table::number(const TableRow& row, std::size_t column) const {
 }
 
 std::optional<double> parse_double(std::string_view cell, bool allow_decimal_comma) {
-  std::string text(trim(cell));
+  std::string text(trim_blanks(cell));
   if (text.empty()) return std::nullopt;
   if (allow_decimal_comma)
     for (char& c : text)
@@ -106,13 +108,13 @@ Table parse_table(std::string_view text, std::string source) {
     std::string_view line = text.substr(pos, end - pos);
     pos = end + 1;
     ++line_number;
-    const std::string_view content = trim(line);
+    const std::string_view content = trim_blanks(line);
     if (content.empty() || content.front() == '#') {
       if (pos > text.size()) break;
       continue;
     }
     if (table.columns.empty()) {
-      sep = detect_separator(content);
+      sep = table_separator(content);
       table.columns = split_cells(content, sep);
       for (const auto& column : table.columns)
         if (column.empty()) throw InputError(table.source + ":" + std::to_string(line_number) + ": empty column name in header");

@@ -232,7 +232,8 @@ TEST(TimeBlocks, ABlockTakenBackLeavesThePlainStepsPath) {
   ASSERT_TRUE(undo.valid);
   blocked.undo_block(undo);
   EXPECT_EQ(blocked.step_count(), before);
-  EXPECT_THROW(blocked.undo_block(undo), std::logic_error);  // once only
+  EXPECT_THROW(blocked.undo_block(undo), std::logic_error);   // once only
+  EXPECT_THROW(blocked.recompute_forces(), std::logic_error);  // the step is half done: only step()
   for (std::uint64_t k = before; k < steps; ++k) blocked.step(k + 1 < steps ? StepEnd::next_drifted : StepEnd::settled);
   EXPECT_EQ(differing_bits(state_of(blocked), state_of(plain)), 0u);
 }
