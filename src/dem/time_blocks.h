@@ -11,7 +11,7 @@
 // neighbour has drifted on), its sums need every pair it shares to be computed for that step (each
 // neighbour has done its kernel, and no neighbour's next kernel has overwritten them). Every pair,
 // sum and drift is then the very computation a plain step would do, so a block gives the bits of
-// its steps taken one at a time (tests/dem/time_blocks_test.cpp), for any block length.
+// its steps taken one at a time (tests/dem/test_time_blocks.cpp), for any block length.
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
