@@ -65,7 +65,7 @@ std::size_t Simulation::affordable_levels(std::size_t want, double accel2) const
   const double* vx = particles_.vx.data();
   const double* vy = particles_.vy.data();
   const double* vz = particles_.vz.data();
-#pragma omp simd reduction(max : v2)
+  // (A plain loop: one pass a block, and clang's fuzz build cannot vectorise a max reduction.)
   for (std::size_t p = 0; p < n; ++p) v2 = std::max(v2, vx[p] * vx[p] + vy[p] * vy[p] + vz[p] * vz[p]);
   const double dt = settings_.timestep_s, speed = kMargin * std::sqrt(v2), accel = kMargin * std::sqrt(accel2);
   // The criterion at the block's last level with every pebble having moved as fast as the margins
