@@ -184,12 +184,7 @@ void Simulation::compute_forces(double kick_dt, NextDrift* next) {
     exchange_->refresh_halo(particles_);
     times_.neighbor_s += omp_get_wtime() - start;
   }
-  if (!pair_constants_valid_ || pair_constants_.size() != pairs_.size()) {
-    const double start = omp_get_wtime();
-    pair_constants_.compute(particles_, pairs_);
-    pair_constants_valid_ = true;
-    times_.neighbor_s += omp_get_wtime() - start;
-  }
+  ensure_pair_constants();
   ForcePhaseTimes t;
   // The reference of the displacements, as the rebuild above may just have reset it.
   if (next) next->x0 = x0_.data(), next->y0 = y0_.data(), next->z0 = z0_.data();
@@ -212,6 +207,14 @@ void Simulation::compute_forces(double kick_dt, NextDrift* next) {
     return;
   }
   all_finite_ = sum_wall_loads_exactly(walls_, wall_contacts_, exchange_, wall_loads_, finite);
+}
+
+void Simulation::ensure_pair_constants() {
+  if (pair_constants_valid_ && pair_constants_.size() == pairs_.size()) return;
+  const double start = omp_get_wtime();
+  pair_constants_.compute(particles_, pairs_);
+  pair_constants_valid_ = true;
+  times_.neighbor_s += omp_get_wtime() - start;
 }
 
 std::vector<Vec3> Simulation::wall_shear_loads() const {

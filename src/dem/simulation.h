@@ -53,7 +53,7 @@ struct BlockUndo {
   std::vector<std::vector<double>> pebbles, springs, wall_springs;
   std::vector<double> wall_offsets;
   std::vector<WallLoad> wall_loads;
-  double time = 0, max_displacement2 = 0, block_accel2 = 0;
+  double time = 0, max_displacement2 = 0, block_accel2 = 0, block_speed2 = 0;
   std::uint64_t steps = 0, blocks = 0, block_steps = 0;
   bool all_finite = true, last_step_in_block = false, valid = false;
 };
@@ -195,8 +195,10 @@ class Simulation {
   std::uint64_t try_block(std::uint64_t steps, StepEnd end, BlockUndo* undo = nullptr);
   void run_block(std::size_t levels, StepEnd end);
   // Levels of a block that the rebuild criterion allows from here, at most `want`, with the
-  // largest |F|^2 / m^2 `accel2` (0 where none is possible).
-  std::size_t affordable_levels(std::size_t want, double accel2) const;
+  // largest |v|^2 `speed2` and |F|^2 / m^2 `accel2` (0 where none is possible).
+  std::size_t affordable_levels(std::size_t want, double speed2, double accel2) const;
+  // The per-pair material terms, computed again if the lists changed.
+  void ensure_pair_constants();
 
   ParticleStore particles_;
   Domain domain_;
@@ -241,7 +243,7 @@ class Simulation {
   std::size_t auto_block_steps_ = SimulationSettings::kAutoBlockSteps;  // from the last layout
   bool last_step_in_block_ = false;
   bool begun_ = false;  // undo_block left the step's first half done
-  double block_accel2_ = 0;  // the last block's largest |F|^2 / m^2
+  double block_accel2_ = 0, block_speed2_ = 0;  // the last block's largest |F|^2 / m^2, last |v|^2
   std::vector<std::vector<WallLoad>> level_wall_loads_;
   std::vector<std::vector<PlaneWall>> level_walls_;
   mutable std::vector<PlaneWall> lookahead_walls_;  // affordable_levels' scratch

@@ -21,6 +21,13 @@ namespace {
 // that moved them farther than the criterion allowed is reported (run_block), never silently taken.
 constexpr double kMargin = 4.0;
 
+// The largest |v|^2 of owned pebbles [begin, end).
+double max_speed2(const ParticleStore& s, std::size_t begin, std::size_t end) {
+  double v2 = 0;
+  for (std::size_t p = begin; p < end; ++p) v2 = std::max(v2, s.vx[p] * s.vx[p] + s.vy[p] * s.vy[p] + s.vz[p] * s.vz[p]);
+  return v2;
+}
+
 // The largest |F|^2 / m^2 of the owned pebbles from the store's forces.
 double max_accel2(const ParticleStore& s) {
   double a2 = 0;
@@ -58,16 +65,9 @@ void Simulation::advance(std::uint64_t steps, StepEnd end) {
   }
 }
 
-std::size_t Simulation::affordable_levels(std::size_t want, double accel2) const {
+std::size_t Simulation::affordable_levels(std::size_t want, double speed2, double accel2) const {
   if (!slabs_.valid()) return 0;
-  double v2 = 0;
-  const std::size_t n = particles_.size();
-  const double* vx = particles_.vx.data();
-  const double* vy = particles_.vy.data();
-  const double* vz = particles_.vz.data();
-  // (A plain loop: one pass a block, and clang's fuzz build cannot vectorise a max reduction.)
-  for (std::size_t p = 0; p < n; ++p) v2 = std::max(v2, vx[p] * vx[p] + vy[p] * vy[p] + vz[p] * vz[p]);
-  const double dt = settings_.timestep_s, speed = kMargin * std::sqrt(v2), accel = kMargin * std::sqrt(accel2);
+  const double dt = settings_.timestep_s, speed = kMargin * std::sqrt(speed2), accel = kMargin * std::sqrt(accel2);
   // The criterion at the block's last level with every pebble having moved as fast as the margins
   // allow since (the walls move as they will: at their velocities).
   std::vector<PlaneWall>& walls = lookahead_walls_;  // kept: no allocation in the time loop
@@ -113,7 +113,7 @@ void Simulation::undo_block(BlockUndo& u) {
   restore_from(u.wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z});
   for (std::size_t w = 0; w < walls_.size(); ++w) walls_[w].offset = u.wall_offsets[w];
   wall_loads_ = u.wall_loads;
-  time_ = u.time, max_displacement2_ = u.max_displacement2, block_accel2_ = u.block_accel2;
+  time_ = u.time, max_displacement2_ = u.max_displacement2, block_accel2_ = u.block_accel2, block_speed2_ = u.block_speed2;
   steps_ = u.steps, blocks_ = u.blocks, block_steps_ = u.block_steps;
   all_finite_ = u.all_finite, last_step_in_block_ = u.last_step_in_block;
   drifted_ahead_ = false, begun_ = true, u.valid = false;
@@ -126,6 +126,9 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
   double accel2 = -1;
   if (!drifted_ahead_) accel2 = max_accel2(particles_);
   else if (last_step_in_block_) accel2 = block_accel2_;
+  // The speed likewise: the last block's sums took it while its slabs were in cache (the
+  // speeds at a block's end are those after this first half); otherwise a pass of its own.
+  const bool speed_known = drifted_ahead_ && last_step_in_block_;
   begin_step();
   if (needs_rebuild()) {
     rebuild_neighbors();
@@ -136,18 +139,14 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
     rebuild_neighbors(true);
   }
   slabs_tried_ = true;
-  const std::size_t levels = accel2 < 0 ? 0 : affordable_levels(static_cast<std::size_t>(steps), accel2);
+  const double speed2 = speed_known ? block_speed2_ : max_speed2(particles_, 0, particles_.size());
+  const std::size_t levels = accel2 < 0 ? 0 : affordable_levels(static_cast<std::size_t>(steps), speed2, accel2);
   if (levels < 2) {
     // Settled (steps >= 2: it is not the last): the next block looks ahead from its forces.
     finish_step(StepEnd::settled);
     return 1;
   }
-  if (!pair_constants_valid_ || pair_constants_.size() != pairs_.size()) {
-    const double start = omp_get_wtime();
-    pair_constants_.compute(particles_, pairs_);
-    pair_constants_valid_ = true;
-    times_.neighbor_s += omp_get_wtime() - start;
-  }
+  ensure_pair_constants();
   if (undo) {
     // The start of the block's first step, its first half done: what undo_block goes back to.
     ParticleStore& p = particles_;
@@ -161,6 +160,7 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
     for (std::size_t w = 0; w < walls_.size(); ++w) undo->wall_offsets[w] = walls_[w].offset;
     undo->wall_loads = wall_loads_;
     undo->time = time_, undo->max_displacement2 = max_displacement2_, undo->block_accel2 = block_accel2_;
+    undo->block_speed2 = block_speed2_;
     undo->steps = steps_, undo->blocks = blocks_, undo->block_steps = block_steps_;
     undo->all_finite = all_finite_, undo->last_step_in_block = last_step_in_block_, undo->valid = true;
   }
@@ -193,7 +193,7 @@ void Simulation::run_block(std::size_t levels, StepEnd end) {
   fill_kinematics_range(s, 0, m, kin);
   const std::uint32_t* first_start = pair_constants_.first_start.data();
   const ForceSettings& forces = settings_.forces;
-  double accel2 = 0;  // the largest |F|^2 / m^2 of the block, for the next one's look-ahead
+  double accel2 = 0, speed2 = 0;  // the block's largest |F|^2 / m^2 and last |v|^2, for the next one
   NextDrift next;
   next.dt = dt, next.x0 = x0_.data(), next.y0 = y0_.data(), next.z0 = z0_.data();
 
@@ -211,6 +211,7 @@ void Simulation::run_block(std::size_t levels, StepEnd end) {
     const double max_d2 = sum_forces_range(p0, p1, s, pairs_, wall_contacts_, pair_constants_, forces, dt,
                                            drift ? &next : nullptr, false, check, &accel2);
     level_max_displacement2_[k + 1] = std::max(level_max_displacement2_[k + 1], max_d2);
+    if (k + 1 == levels) speed2 = std::max(speed2, max_speed2(s, p0, p1));  // for the next block
     if (!std::isfinite(check)) level_finite_[k] = 0;
     if (k + 1 == levels) return;
     // The slab has drifted to the next step: its copies and images follow.
@@ -245,7 +246,7 @@ void Simulation::run_block(std::size_t levels, StepEnd end) {
   }
   for (std::size_t k = 0; k < levels; ++k) time_ += dt;  // as step() adds it, step by step
   steps_ += levels, block_steps_ += levels, ++blocks_;
-  block_accel2_ = accel2, last_step_in_block_ = true;
+  block_accel2_ = accel2, block_speed2_ = speed2, last_step_in_block_ = true;
   times_.forces_s += omp_get_wtime() - start;
 }
 

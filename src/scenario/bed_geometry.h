@@ -23,5 +23,11 @@ BedBox make_bed_box(const RunConfig& config, double top_z, double half_width_y, 
 // The platen's z position from its wall (normal -z, plane -z = offset).
 inline double platen_z(const dem::PlaneWall& platen) { return -platen.offset; }
 inline void set_platen_z(dem::PlaneWall& platen, double z) { platen.offset = -z; }
+// The platen's stress [Pa] from the walls' loads of a step (0 without a platen).
+inline double platen_stress(const std::vector<dem::WallLoad>& loads, const analysis::OedometerFrame& frame) {
+  return frame.platen >= 0 && frame.platen < static_cast<int>(loads.size())
+             ? loads[static_cast<std::size_t>(frame.platen)].normal / frame.area_m2
+             : 0.0;
+}
 
 }  // namespace pebbledem::scenario

@@ -60,9 +60,7 @@ namespace {
 constexpr std::uint64_t kCrushCheckEvery = 50;
 
 double platen_stress(const dem::Simulation& sim, const analysis::OedometerFrame& frame) {
-  return frame.platen >= 0 && frame.platen < static_cast<int>(sim.wall_loads().size())
-             ? sim.wall_loads()[frame.platen].normal / frame.area_m2
-             : 0.0;
+  return scenario::platen_stress(sim.wall_loads(), frame);
 }
 
 }  // namespace
@@ -264,15 +262,20 @@ void CompressionRun::step(dem::Simulation::StepEnd next) {
   after_step(k);
 }
 
-void CompressionRun::after_step(std::uint64_t k) {
+void CompressionRun::account_step(const std::vector<dem::WallLoad>& loads, const std::vector<dem::PlaneWall>& walls) {
   CompressionState& st = state_;
-  const LoadConfig& load = config_.load;
   // The whole bed's pebbles this step, not this rank's part of a split run: those at the start
   // (summed over the ranks) less the crushed ones removed (every rank knows their count).
   const bool removing = config_.strength.during_loading == CrushResponse::remove;
   particle_steps_ += static_cast<double>(st.initial_pebbles - (removing ? st.crushed_count : 0));
-  for (std::size_t w = 0; w < sim_.walls().size() && w < sim_.wall_loads().size(); ++w)
-    st.wall_work_J += std::fabs(sim_.wall_loads()[w].normal * sim_.walls()[w].velocity) * sim_.settings().timestep_s;
+  for (std::size_t w = 0; w < walls.size() && w < loads.size(); ++w)
+    st.wall_work_J += std::fabs(loads[w].normal * walls[w].velocity) * sim_.settings().timestep_s;
+}
+
+void CompressionRun::after_step(std::uint64_t k) {
+  CompressionState& st = state_;
+  const LoadConfig& load = config_.load;
+  account_step(sim_.wall_loads(), sim_.walls());
   // The network check before the crushing: it reads the contacts of the forces just evaluated,
   // which a crush step empties (removed pebbles) or outdates (softened ones, whose halo copies on
   // other ranks keep the old modulus until the rebuild that crushing asks for: a check after it

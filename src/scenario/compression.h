@@ -203,8 +203,10 @@ class CompressionRun {
   double stress_excursion_Pa_ = 0;
   std::uint64_t excursion_steps_ = 1;
   std::uint64_t blocks_taken_back_ = 0;
-  // What step() does after the simulation's step k.
+  // What step() does after the simulation's step k; its first part, the particle-steps and the
+  // work of the walls from a step's loads and walls (a block's steps too).
   void after_step(std::uint64_t k);
+  void account_step(const std::vector<dem::WallLoad>& loads, const std::vector<dem::PlaneWall>& walls);
   // For advance: whether the stress of a block's intermediate step calls for anything; the
   // steps a block may take before the stress is expected to.
   bool stress_calls_at(double stress, double platen_z, std::size_t platen_contacts) const;

@@ -16,13 +16,6 @@
 #include "scenario/compression.h"
 
 namespace pebbledem::scenario {
-namespace {
-// The platen's stress from a step's wall loads (as compression.cpp's platen_stress from the last).
-double platen_stress_of(const std::vector<dem::WallLoad>& loads, const analysis::OedometerFrame& frame) {
-  return frame.platen >= 0 && frame.platen < static_cast<int>(loads.size()) ? loads[static_cast<std::size_t>(frame.platen)].normal / frame.area_m2
-                                                                             : 0.0;
-}
-}  // namespace
 
 bool CompressionRun::stress_calls_at(double stress, double platen_z_m, std::size_t platen_contacts) const {
   const CompressionState& st = state_;
@@ -89,7 +82,7 @@ std::uint64_t CompressionRun::advance(std::uint64_t max_steps, dem::Simulation::
   // Even blocks over them (50 steps between guards: 17, 17, 16 rather than 16, 16, 16, 2), and
   // none past the step where the stress is expected to call for something.
   const std::uint64_t blocks = (m + length - 1) / length;
-  const double stress_before = platen_stress_of(sim_.wall_loads(), frame_);
+  const double stress_before = platen_stress(sim_.wall_loads(), frame_);
   std::uint64_t steps = std::min<std::uint64_t>((m + blocks - 1) / blocks, steps_before_stress_calls(stress_before) + 1);
   if (steps < 2) return plain();
   const bool reads = steps == m && reads_pebbles_after(k + m);
@@ -108,7 +101,7 @@ std::uint64_t CompressionRun::advance(std::uint64_t max_steps, dem::Simulation::
   double excursion = 0;
   std::uint64_t calls = taken;
   for (std::uint64_t j = 0; j < taken; ++j) {
-    const double stress = platen_stress_of(loads[j], frame_);
+    const double stress = platen_stress(loads[j], frame_);
     excursion = std::max(excursion, std::fabs(stress - stress_before));
     if (j + 1 == taken) break;
     const double z = frame_.platen >= 0 ? platen_z(walls[j][platen]) : 0.0;
@@ -127,14 +120,10 @@ std::uint64_t CompressionRun::advance(std::uint64_t max_steps, dem::Simulation::
   }
   // What after_step does at a step that reads nothing and calls for nothing, for all but the
   // last; after_step itself for the last (the simulation is at its end).
-  const bool removing = config_.strength.during_loading == CrushResponse::remove;
-  const double pebbles = static_cast<double>(st.initial_pebbles - (removing ? st.crushed_count : 0));
   for (std::uint64_t j = 0; j + 1 < taken; ++j) {
     ++st.iteration;
-    particle_steps_ += pebbles;
-    for (std::size_t w = 0; w < walls[j].size() && w < loads[j].size(); ++w)
-      st.wall_work_J += std::fabs(loads[j][w].normal * walls[j][w].velocity) * sim_.settings().timestep_s;
-    if (st.iteration % 500 == 0) report_progress(platen_stress_of(loads[j], frame_));
+    account_step(loads[j], walls[j]);
+    if (st.iteration % 500 == 0) report_progress(platen_stress(loads[j], frame_));
   }
   ++st.iteration;
   after_step(k + taken);
