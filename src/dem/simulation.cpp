@@ -140,6 +140,8 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
     const double slab_bytes = static_cast<double>(memory_bytes()) / static_cast<double>(slabs_.count);
     const double fit = std::floor(static_cast<double>(SimulationSettings::kAutoBlockBytes) / (2.0 * slab_bytes));
     auto_block_steps_ = static_cast<std::size_t>(std::clamp(fit, 2.0, static_cast<double>(SimulationSettings::kAutoBlockSteps)));
+    const double tile = std::floor(static_cast<double>(SimulationSettings::kBlockTileBytes) / slab_bytes);
+    block_tile_ = static_cast<std::size_t>(std::clamp(tile, 1.0, static_cast<double>(BlockSchedule::kDefaultTile)));
   }
   force_rebuild_ = false;
   pair_constants_valid_ = false;

@@ -33,6 +33,9 @@ struct SimulationSettings {
   // Auto blocks keep about this many bytes of slabs in cache: a wavefront holds some 2 x steps
   // slabs at once (docs/performance.md, "Time blocks").
   static constexpr std::size_t kAutoBlockBytes = std::size_t{16} << 20;
+  // A wavefront's tile (BlockSchedule) takes as many slabs in a row as fit in about this many
+  // bytes (1 to BlockSchedule::kDefaultTile): one run of memory a level, about an L2's worth.
+  static constexpr std::size_t kBlockTileBytes = std::size_t{3} << 19;
 };
 
 // Morton (Z-order) key of a cell (the low 21 bits of each index, z most significant): the
@@ -193,7 +196,7 @@ class Simulation {
   // the steps taken (a plain step, 1, where no block is possible now).
   bool blocks_wanted() const;
   std::uint64_t try_block(std::uint64_t steps, StepEnd end, BlockUndo* undo = nullptr);
-  void run_block(std::size_t levels, StepEnd end);
+  void run_block(std::size_t levels, StepEnd end, BlockUndo* undo);
   // Levels of a block that the rebuild criterion allows from here, at most `want`, with the
   // largest |v|^2 `speed2` and |F|^2 / m^2 `accel2` (0 where none is possible).
   std::size_t affordable_levels(std::size_t want, double speed2, double accel2) const;
@@ -241,6 +244,7 @@ class Simulation {
   SlabLayout slabs_;
   bool slabs_tried_ = false;  // a build since the last list build was made for the slabs
   std::size_t auto_block_steps_ = SimulationSettings::kAutoBlockSteps;  // from the last layout
+  std::size_t block_tile_ = 1;                                          // slabs a tile, likewise
   bool last_step_in_block_ = false;
   bool begun_ = false;  // undo_block left the step's first half done
   double block_accel2_ = 0, block_speed2_ = 0;  // the last block's largest |F|^2 / m^2, last |v|^2
@@ -252,6 +256,7 @@ class Simulation {
   std::vector<std::vector<std::uint64_t>> level_counts_;
   std::vector<double> level_max_displacement2_;
   std::vector<char> level_finite_;
+  std::vector<char> slab_staged_;  // run_block: the slab's kinematics copy holds the block's first step
   std::uint64_t blocks_ = 0, block_steps_ = 0;
 };
 

@@ -92,11 +92,19 @@ std::uint64_t Simulation::advance_block(std::uint64_t steps, StepEnd end, BlockU
 }
 
 namespace {
+// Sizes the undo's copies of `from` (n values each); run_block fills them slab by slab.
 template <class T>
-void save_into(std::vector<std::vector<T>>& into, std::initializer_list<const std::vector<T>*> from, std::size_t n) {
+void size_copies(std::vector<std::vector<T>>& into, std::initializer_list<const std::vector<T>*> from, std::size_t n) {
   into.resize(from.size());
+  for (auto& copy : into) copy.resize(n);
+}
+// Copies values [begin, end) of `from` into the undo's copies.
+template <class T>
+void save_range(std::vector<std::vector<T>>& into, std::initializer_list<const std::vector<T>*> from, std::size_t begin,
+                std::size_t end) {
   std::size_t k = 0;
-  for (const auto* v : from) into[k++].assign(v->begin(), v->begin() + static_cast<std::ptrdiff_t>(n));
+  for (const auto* v : from) std::copy(v->begin() + static_cast<std::ptrdiff_t>(begin), v->begin() + static_cast<std::ptrdiff_t>(end),
+                                       into[k++].begin() + static_cast<std::ptrdiff_t>(begin));
 }
 template <class T>
 void restore_from(const std::vector<std::vector<T>>& from, std::initializer_list<std::vector<T>*> into) {
@@ -148,14 +156,13 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
   }
   ensure_pair_constants();
   if (undo) {
-    // The start of the block's first step, its first half done: what undo_block goes back to.
+    // The start of the block's first step, its first half done: what undo_block goes back to. The
+    // pebbles and springs are copied slab by slab as the block reaches them (run_block).
     ParticleStore& p = particles_;
-    // Not the forces and torques: the step's second half overwrites them before anything reads
-    // them (its first half, done, has used them), and after a look-ahead step nothing may.
-    save_into(undo->pebbles, {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}, p.size());
-    save_into(undo->springs, {&pairs_.shear_x, &pairs_.shear_y, &pairs_.shear_z}, pairs_.size());
-    save_into(undo->wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z},
-              wall_contacts_.size());
+    size_copies(undo->pebbles, {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}, p.size());
+    size_copies(undo->springs, {&pairs_.shear_x, &pairs_.shear_y, &pairs_.shear_z}, pairs_.size());
+    size_copies(undo->wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z},
+                wall_contacts_.size());
     undo->wall_offsets.resize(walls_.size());
     for (std::size_t w = 0; w < walls_.size(); ++w) undo->wall_offsets[w] = walls_[w].offset;
     undo->wall_loads = wall_loads_;
@@ -164,15 +171,15 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
     undo->steps = steps_, undo->blocks = blocks_, undo->block_steps = block_steps_;
     undo->all_finite = all_finite_, undo->last_step_in_block = last_step_in_block_, undo->valid = true;
   }
-  run_block(levels, levels == steps ? end : StepEnd::next_drifted);
+  run_block(levels, levels == steps ? end : StepEnd::next_drifted, undo);
   return levels;
 }
 
-void Simulation::run_block(std::size_t levels, StepEnd end) {
+void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
   const double start = omp_get_wtime();
   const double dt = settings_.timestep_s;
   ParticleStore& s = particles_;
-  const std::size_t n = s.size(), m = s.extended_size(), n_walls = walls_.size();
+  const std::size_t m = s.extended_size(), n_walls = walls_.size();
   // The walls of every step of the block, moved as step() moves them (level 0 is this step's).
   level_walls_.resize(levels), level_wall_terms_.resize(levels);
   level_sums_.resize(levels), level_counts_.resize(levels), level_wall_loads_.resize(levels);
@@ -186,18 +193,54 @@ void Simulation::run_block(std::size_t levels, StepEnd end) {
   }
   level_max_displacement2_.assign(levels + 1, 0.0);
   level_finite_.assign(levels, 1);
-  // The kernel's copy of every entry at the block's first step (the images refreshed first, as
-  // evaluate_forces does; right after a list build they are already current, the same values).
+  // The block's first step of a slab, taken as the wavefront first reaches it (by its own kernel
+  // or a neighbour's) rather than in passes over the bed before the block, so that a bed larger
+  // than the caches is read from memory once a block, not two or three times, and the kernel
+  // reads a copy just written, in cache (docs/performance-levers.md):
+  // - the kernel's copy of the slab's entries and images (refreshed first, as evaluate_forces
+  //   does; right after a list build they are already current, the same values);
+  // - the undo's copy of its pebbles (not the forces and torques: the step's second half
+  //   overwrites them before anything reads them, its first half, done, has used them, and after
+  //   a look-ahead step nothing may), of the springs of its pairs as first and of its wall
+  //   contacts' springs (the lists are in slab order: SlabLayout::index).
+  // A slab's kernel comes before its neighbours' sums can drift it on or its own kernel change
+  // its springs, so each copy is of the block's start.
   double* kin = KinematicsCopy::aligned(pair_constants_.kinematics, m);
-  refresh_ghost_range(s, domain_, ghost_offsets_, 0, m - n);
-  fill_kinematics_range(s, 0, m, kin);
   const std::uint32_t* first_start = pair_constants_.first_start.data();
+  slab_staged_.assign(slabs_.count, 0);
+  const auto stage_first_step = [&](std::size_t slab) {
+    if (slab_staged_[slab]) return;
+    slab_staged_[slab] = 1;
+    const std::size_t p0 = slabs_.pebble_start[slab], p1 = slabs_.pebble_start[slab + 1];
+    if (undo) {
+      save_range(undo->pebbles, {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz}, p0, p1);
+      save_range(undo->springs, {&pairs_.shear_x, &pairs_.shear_y, &pairs_.shear_z}, first_start[p0], first_start[p1]);
+      const std::size_t w0 = wall_contacts_.gather_start[p0], w1 = wall_contacts_.gather_start[p1];
+      save_range(undo->wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z}, w0, w1);
+    }
+    const std::uint32_t* g = slabs_.ghosts.data() + slabs_.ghost_start[slab];
+    const std::size_t images = slabs_.ghost_start[slab + 1] - slabs_.ghost_start[slab];
+    refresh_ghost_list(s, domain_, ghost_offsets_, g, images);
+    fill_kinematics_range(s, p0, p1, kin);
+    fill_kinematics_entries(s, g, images, kin);
+  };
   const ForceSettings& forces = settings_.forces;
   double accel2 = 0, speed2 = 0;  // the block's largest |F|^2 / m^2 and last |v|^2, for the next one
   NextDrift next;
   next.dt = dt, next.x0 = x0_.data(), next.y0 = y0_.data(), next.z0 = z0_.data();
 
+  const std::size_t slab_count = slabs_.count;
   const auto kernel = [&](std::size_t slab, std::size_t k) {
+    if (k == 0) {
+      // Its pairs read its own and its neighbours' entries (SlabLayout::index checked it).
+      stage_first_step(slab);
+      if (slabs_.ring) {
+        stage_first_step((slab + 1) % slab_count), stage_first_step((slab + slab_count - 1) % slab_count);
+      } else {
+        if (slab > 0) stage_first_step(slab - 1);
+        if (slab + 1 < slab_count) stage_first_step(slab + 1);
+      }
+    }
     const std::size_t p0 = slabs_.pebble_start[slab], p1 = slabs_.pebble_start[slab + 1];
     pair_forces_range(first_start[p0], first_start[p1], s, kin, forces, dt, pairs_, pair_constants_, 0);
     const std::size_t w0 = wall_contacts_.gather_start[p0], w1 = wall_contacts_.gather_start[p1];
@@ -221,7 +264,7 @@ void Simulation::run_block(std::size_t levels, StepEnd end) {
     fill_kinematics_range(s, p0, p1, kin);
     fill_kinematics_entries(s, g, images, kin);
   };
-  BlockSchedule(slabs_.count, slabs_.ring, levels).run(kernel, sums);
+  BlockSchedule(slabs_.count, slabs_.ring, levels, block_tile_).run(kernel, sums);
 
   // Every step of the block must have passed the rebuild criterion that plain steps check: the
   // look-ahead of affordable_levels promised it.

@@ -57,15 +57,17 @@ void SlabLayout::index(const ParticleStore& store, const PairContacts& pairs, co
   };
   for (std::size_t k = 0; k < pairs.size(); ++k)
     if (pairs.first[k] >= n || !neighbours(slab[pairs.first[k]], slab[pairs.second[k]])) return void(*this = SlabLayout{});
-  // The kernel of a slab takes its pebbles' wall contacts as one run of the list.
-  if (walls.gather_start.size() != n + 1) return void(*this = SlabLayout{});
+  // The kernel of a slab takes its pebbles' wall contacts as one run of the list (and the runs
+  // are the whole list).
+  if (walls.gather_start.size() != n + 1 || walls.gather_start[n] != walls.size()) return void(*this = SlabLayout{});
   for (std::size_t p = 0; p < n; ++p)
     for (std::uint32_t e = walls.gather_start[p]; e < walls.gather_start[p + 1]; ++e)
       if (walls.gather_index[e] != e || walls.pebble[e] != p) return void(*this = SlabLayout{});
 }
 
-BlockSchedule::BlockSchedule(std::size_t slabs, bool ring, std::size_t levels)
-    : slabs_(slabs), levels_(levels), ring_(ring), level_(slabs, 0), kernel_done_(slabs, false) {}
+BlockSchedule::BlockSchedule(std::size_t slabs, bool ring, std::size_t levels, std::size_t tile)
+    : slabs_(slabs), levels_(levels), tile_(std::max<std::size_t>(tile, 1)), ring_(ring), level_(slabs, 0),
+      kernel_done_(slabs, false) {}
 
 bool BlockSchedule::can_kernel(std::size_t s) const {
   if (kernel_done_[s] || level_[s] >= levels_) return false;

@@ -12,6 +12,7 @@
 // neighbour has done its kernel, and no neighbour's next kernel has overwritten them). Every pair,
 // sum and drift is then the very computation a plain step would do, so a block gives the bits of
 // its steps taken one at a time (tests/dem/test_time_blocks.cpp), for any block length.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -46,10 +47,20 @@ struct SlabLayout {
 // The order of a block's actions over `slabs` slabs and `levels` steps: a wavefront that takes
 // each slab two slabs behind the one before it a step further (about 2 x levels slabs in cache at
 // once), then sweeps that finish what the wavefront had to leave (around the seam of a ring).
-// Every action is checked against the rules above before it is taken.
+// The wavefront goes in tiles of `tile` front positions, each taken level by level: so a level's
+// actions run over `tile` neighbouring slabs in a row (one run of memory, which the prefetchers
+// follow, instead of one slab's worth per jump), and a slab takes about two steps per tile. Every
+// order of the tiles' levels is valid (all the wavefront's dependences point forward in both the
+// front position and the level); every action is checked against the rules above before it is
+// taken all the same.
 class BlockSchedule {
  public:
-  BlockSchedule(std::size_t slabs, bool ring, std::size_t levels);
+  // 4 front positions a tile: the fastest of 1-6 on the 512,000-pebble strip (slabs of about
+  // 360 KB; 1-6 % over 1), where the 8 x 8 square's 2 MB slabs run best in tiles of 1 (4 % over
+  // 4): Simulation takes as many as fit SimulationSettings::kBlockTileBytes, at most this
+  // (docs/performance-levers.md, session 21).
+  static constexpr std::size_t kDefaultTile = 4;
+  BlockSchedule(std::size_t slabs, bool ring, std::size_t levels, std::size_t tile = kDefaultTile);
   // kernel(s, level) and sums(s, level) for every slab and level, each once, in a valid order.
   template <class Kernel, class Sums>
   void run(Kernel&& kernel, Sums&& sums);
@@ -59,7 +70,7 @@ class BlockSchedule {
   std::size_t level(std::size_t s) const { return level_[s]; }
 
  private:
-  std::size_t slabs_, levels_;
+  std::size_t slabs_, levels_, tile_;
   bool ring_;
   std::vector<std::size_t> level_;
   std::vector<bool> kernel_done_;
@@ -90,13 +101,15 @@ void BlockSchedule::run(Kernel&& kernel, Sums&& sums) {
     return true;
   };
   // The wavefront: at front position j, step k of slab j - 2k (its kernel), then of slab
-  // j - 2k - 1 (its sums, which need the kernel just done beside it).
-  for (std::size_t j = 0; j < slabs_ + 2 * levels_; ++j)
-    for (std::size_t k = 0; k < levels_ && 2 * k <= j; ++k) {
-      const std::size_t s = j - 2 * k;
-      if (s < slabs_ && level_[s] == k) try_kernel(s);
-      if (s >= 1 && s - 1 < slabs_ && level_[s - 1] == k) try_sum(s - 1);
-    }
+  // j - 2k - 1 (its sums, which need the kernel just done beside it); front positions in tiles.
+  const std::size_t fronts = slabs_ + 2 * levels_;
+  for (std::size_t j0 = 0; j0 < fronts; j0 += tile_)
+    for (std::size_t k = 0; k < levels_; ++k)
+      for (std::size_t j = std::max(j0, 2 * k); j < std::min(fronts, j0 + tile_); ++j) {
+        const std::size_t s = j - 2 * k;
+        if (s < slabs_ && level_[s] == k) try_kernel(s);
+        if (s >= 1 && s - 1 < slabs_ && level_[s - 1] == k) try_sum(s - 1);
+      }
   // What is left: the slowest slab can always go on (its neighbours are at least as far), so
   // every sweep takes at least one action.
   while (remaining > 0) {

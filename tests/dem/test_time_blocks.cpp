@@ -64,11 +64,12 @@ struct Referee {
 TEST(TimeBlocks, TheScheduleTakesEveryActionOnceAndOnlyWhenAllowed) {
   for (bool ring : {true, false})
     for (std::size_t slabs : {3, 4, 5, 7, 20, 33, 160})
-      for (std::size_t levels : {1, 2, 3, 8, 16}) {
+      for (std::size_t levels : {1, 2, 3, 8, 16})
+        for (std::size_t tile : {std::size_t{1}, std::size_t{3}, dem::BlockSchedule::kDefaultTile, slabs}) {
         Referee referee(slabs, ring, levels);
-        dem::BlockSchedule(slabs, ring, levels)
+        dem::BlockSchedule(slabs, ring, levels, tile)
             .run([&](std::size_t s, std::size_t k) { referee.kernel(s, k); }, [&](std::size_t s, std::size_t k) { referee.sum(s, k); });
-        SCOPED_TRACE(::testing::Message() << slabs << " slabs, ring " << ring << ", " << levels << " levels");
+        SCOPED_TRACE(::testing::Message() << slabs << " slabs, ring " << ring << ", " << levels << " levels, tiles of " << tile);
         EXPECT_EQ(referee.broken, 0u);
         EXPECT_EQ(referee.kernels.size(), slabs * levels);
         EXPECT_EQ(referee.sums.size(), slabs * levels);
@@ -78,22 +79,34 @@ TEST(TimeBlocks, TheScheduleTakesEveryActionOnceAndOnlyWhenAllowed) {
       }
 }
 
+// The share of a slab's steps whose kernel comes within `within` actions of its kernel of the step
+// before.
+double near_share(std::size_t slabs, std::size_t levels, std::size_t tile, std::size_t within) {
+  std::vector<std::size_t> last(slabs, SIZE_MAX);
+  std::size_t action = 0, near = 0, far = 0;
+  dem::BlockSchedule(slabs, true, levels, tile)
+      .run(
+          [&](std::size_t s, std::size_t) {
+            if (last[s] != SIZE_MAX) (action - last[s] <= within ? near : far) += 1;
+            last[s] = action++;
+          },
+          [&](std::size_t, std::size_t) { ++action; });
+  std::printf("[ measured ] tiles of %zu: %zu of %zu steps' kernels within %zu actions\n", tile, near, near + far, within);
+  return static_cast<double>(near) / static_cast<double>(near + far);
+}
+
 TEST(TimeBlocks, TheWavefrontKeepsASlabsStepsCloseTogether) {
   // What the blocks are for: between two actions on one slab, few other slabs are touched, so its
-  // data is still in cache. In the wavefront 2 x levels slabs; around a ring's seam more.
+  // data is still in cache. In the wavefront two fronts of 2 x levels actions come between a
+  // slab's kernels; in tiles of T front positions, the next tile's T fronts at every level
+  // (2 x levels x T actions); around a ring's seam more.
   const std::size_t slabs = 400, levels = 8;
-  std::vector<std::size_t> order;
-  dem::BlockSchedule(slabs, true, levels)
-      .run([&](std::size_t s, std::size_t) { order.push_back(s); }, [&](std::size_t s, std::size_t) { order.push_back(s); });
-  std::vector<std::size_t> last(slabs, SIZE_MAX);
-  std::size_t near = 0, far = 0;
-  for (std::size_t a = 0; a < order.size(); ++a) {
-    const std::size_t s = order[a];
-    if (last[s] != SIZE_MAX) (a - last[s] <= 4 * levels + 4 ? near : far) += 1;
-    last[s] = a;
+  for (std::size_t tile : {std::size_t{1}, dem::BlockSchedule::kDefaultTile}) {
+    const std::size_t within = 2 * levels * std::max<std::size_t>(tile, 2) + 4;
+    EXPECT_GT(near_share(slabs, levels, tile, within), 0.9) << "tiles of " << tile;
+    // Taken level by level over the whole bed (plain steps' order), every visit comes a bed later.
+    EXPECT_LT(near_share(slabs, levels, slabs, within), 0.1);
   }
-  std::printf("[ measured ] %zu of %zu repeat visits within %zu actions\n", near, near + far, 4 * levels + 4);
-  EXPECT_GT(near, (near + far) * 9 / 10);
 }
 
 // --- The engine ---
