@@ -33,9 +33,10 @@ struct SimulationSettings {
   // Auto blocks keep about this many bytes of slabs in cache: a wavefront holds some 2 x steps
   // slabs at once (docs/performance.md, "Time blocks").
   static constexpr std::size_t kAutoBlockBytes = std::size_t{16} << 20;
-  // A wavefront's tile (BlockSchedule) takes as many slabs in a row as fit in about this many
-  // bytes (1 to BlockSchedule::kDefaultTile): one run of memory a level, about an L2's worth.
-  static constexpr std::size_t kBlockTileBytes = std::size_t{3} << 19;
+  // A wavefront's tile (BlockSchedule) takes as many slabs in a row as fit in this many bytes
+  // (1 to BlockSchedule::kDefaultTile): 4 on the paper's bed tiled along y (450 KB slabs), 1 on
+  // the 8 x 8 square (2.7 MB slabs).
+  static constexpr std::size_t kBlockTileBytes = std::size_t{2} << 20;
 };
 
 // Morton (Z-order) key of a cell (the low 21 bits of each index, z most significant): the

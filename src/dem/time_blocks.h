@@ -56,7 +56,7 @@ struct SlabLayout {
 class BlockSchedule {
  public:
   // 4 front positions a tile: the fastest of 1-6 on the 512,000-pebble strip (slabs of about
-  // 360 KB; 1-6 % over 1), where the 8 x 8 square's 2 MB slabs run best in tiles of 1 (4 % over
+  // 450 KB; 1-6 % over 1), where the 8 x 8 square's 2.7 MB slabs run best in tiles of 1 (4 % over
   // 4): Simulation takes as many as fit SimulationSettings::kBlockTileBytes, at most this
   // (docs/performance-levers.md, session 21).
   static constexpr std::size_t kDefaultTile = 4;
