@@ -257,7 +257,7 @@ class Simulation {
   std::vector<std::vector<std::uint64_t>> level_counts_;
   std::vector<double> level_max_displacement2_;
   std::vector<char> level_finite_;
-  std::vector<char> slab_staged_;  // run_block: the slab's kinematics copy holds the block's first step
+  std::vector<char> slab_staged_;  // run_block: the slab's first step (its copies) is taken
   std::uint64_t blocks_ = 0, block_steps_ = 0;
 };
 

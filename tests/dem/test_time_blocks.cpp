@@ -66,17 +66,17 @@ TEST(TimeBlocks, TheScheduleTakesEveryActionOnceAndOnlyWhenAllowed) {
     for (std::size_t slabs : {3, 4, 5, 7, 20, 33, 160})
       for (std::size_t levels : {1, 2, 3, 8, 16})
         for (std::size_t tile : {std::size_t{1}, std::size_t{3}, dem::BlockSchedule::kDefaultTile, slabs}) {
-        Referee referee(slabs, ring, levels);
-        dem::BlockSchedule(slabs, ring, levels, tile)
-            .run([&](std::size_t s, std::size_t k) { referee.kernel(s, k); }, [&](std::size_t s, std::size_t k) { referee.sum(s, k); });
-        SCOPED_TRACE(::testing::Message() << slabs << " slabs, ring " << ring << ", " << levels << " levels, tiles of " << tile);
-        EXPECT_EQ(referee.broken, 0u);
-        EXPECT_EQ(referee.kernels.size(), slabs * levels);
-        EXPECT_EQ(referee.sums.size(), slabs * levels);
-        for (const auto& [key, count] : referee.kernels) EXPECT_EQ(count, 1);
-        for (const auto& [key, count] : referee.sums) EXPECT_EQ(count, 1);
-        for (std::size_t s = 0; s < slabs; ++s) EXPECT_EQ(referee.level[s], levels);
-      }
+          Referee referee(slabs, ring, levels);
+          dem::BlockSchedule(slabs, ring, levels, tile)
+              .run([&](std::size_t s, std::size_t k) { referee.kernel(s, k); }, [&](std::size_t s, std::size_t k) { referee.sum(s, k); });
+          SCOPED_TRACE(::testing::Message() << slabs << " slabs, ring " << ring << ", " << levels << " levels, tiles of " << tile);
+          EXPECT_EQ(referee.broken, 0u);
+          EXPECT_EQ(referee.kernels.size(), slabs * levels);
+          EXPECT_EQ(referee.sums.size(), slabs * levels);
+          for (const auto& [key, count] : referee.kernels) EXPECT_EQ(count, 1);
+          for (const auto& [key, count] : referee.sums) EXPECT_EQ(count, 1);
+          for (std::size_t s = 0; s < slabs; ++s) EXPECT_EQ(referee.level[s], levels);
+        }
 }
 
 // The share of a slab's steps whose kernel comes within `within` actions of its kernel of the step
