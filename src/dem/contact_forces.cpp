@@ -163,7 +163,6 @@ void first_runs(const PairContacts& pairs, std::size_t n, std::vector<std::uint3
 
 }  // namespace
 
-
 void PairConstants::compute(const ParticleStore& s, const PairContacts& pairs) {
   const std::size_t count = pairs.size();
   for (auto* v : {&E_star, &G_star, &sqrt_m_star}) resize_with_headroom(*v, count);

@@ -9,22 +9,14 @@
 #include <immintrin.h>
 #endif
 
-namespace pebbledem::dem {
-namespace {
-
-// The staging's slowest loads are the seconds' copies: near in the sort but not in order, so no
-// hardware prefetcher sees them coming. Out of L2 they wait on L3 or memory, and a prefetch this
-// many pairs ahead hides that.
-constexpr std::size_t kPrefetchStage = 64;  // pairs
-
-// Pebble p (owned or ghost) at kin + 12 p: [x y z r] [vx vy vz 0] [wx wy wz 0], each group 32-byte
-// aligned, so that one 256-bit load brings a group.
-
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(PEBBLEDEM_NO_CLONES)
 #define PEBBLEDEM_STAGE_AVX512 1
 #endif
 
-}  // namespace
+// Pebble p (owned or ghost) at kin + 12 p: [x y z r] [vx vy vz 0] [wx wy wz 0], each group 32-byte
+// aligned, so that one 256-bit load brings a group.
+
+namespace pebbledem::dem {
 
 // Scalar forms (any CPU).
 void fill_kinematics_scalar(const ParticleStore& s, std::size_t begin, std::size_t end, double* __restrict kin) {
@@ -36,6 +28,11 @@ void fill_kinematics_scalar(const ParticleStore& s, std::size_t begin, std::size
   }
 }
 namespace {
+
+// The staging's slowest loads are the seconds' copies: near in the sort but not in order, so no
+// hardware prefetcher sees them coming. Out of L2 they wait on L3 or memory, and a prefetch this
+// many pairs ahead hides that.
+constexpr std::size_t kPrefetchStage = 64;  // pairs
 
 void stage_scalar(const double* __restrict kin, const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
                   std::size_t from, std::size_t to, std::size_t base, double* __restrict out) {

@@ -207,6 +207,14 @@ void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
   // its springs, so each copy is of the block's start.
   double* kin = KinematicsCopy::aligned(pair_constants_.kinematics, m);
   const std::uint32_t* first_start = pair_constants_.first_start.data();
+  // The kernel's copy of a slab's pebbles and images, its images refreshed first.
+  const auto copy_slab = [&](std::size_t slab, std::size_t p0, std::size_t p1) {
+    const std::uint32_t* g = slabs_.ghosts.data() + slabs_.ghost_start[slab];
+    const std::size_t images = slabs_.ghost_start[slab + 1] - slabs_.ghost_start[slab];
+    refresh_ghost_list(s, domain_, ghost_offsets_, g, images);
+    fill_kinematics_range(s, p0, p1, kin);
+    fill_kinematics_entries(s, g, images, kin);
+  };
   slab_staged_.assign(slabs_.count, 0);
   const auto stage_first_step = [&](std::size_t slab) {
     if (slab_staged_[slab]) return;
@@ -218,28 +226,18 @@ void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
       const std::size_t w0 = wall_contacts_.gather_start[p0], w1 = wall_contacts_.gather_start[p1];
       save_range(undo->wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z}, w0, w1);
     }
-    const std::uint32_t* g = slabs_.ghosts.data() + slabs_.ghost_start[slab];
-    const std::size_t images = slabs_.ghost_start[slab + 1] - slabs_.ghost_start[slab];
-    refresh_ghost_list(s, domain_, ghost_offsets_, g, images);
-    fill_kinematics_range(s, p0, p1, kin);
-    fill_kinematics_entries(s, g, images, kin);
+    copy_slab(slab, p0, p1);
   };
   const ForceSettings& forces = settings_.forces;
   double accel2 = 0, speed2 = 0;  // the block's largest |F|^2 / m^2 and last |v|^2, for the next one
   NextDrift next;
   next.dt = dt, next.x0 = x0_.data(), next.y0 = y0_.data(), next.z0 = z0_.data();
 
-  const std::size_t slab_count = slabs_.count;
   const auto kernel = [&](std::size_t slab, std::size_t k) {
     if (k == 0) {
       // Its pairs read its own and its neighbours' entries (SlabLayout::index checked it).
       stage_first_step(slab);
-      if (slabs_.ring) {
-        stage_first_step((slab + 1) % slab_count), stage_first_step((slab + slab_count - 1) % slab_count);
-      } else {
-        if (slab > 0) stage_first_step(slab - 1);
-        if (slab + 1 < slab_count) stage_first_step(slab + 1);
-      }
+      for_slab_neighbours(slab, slabs_.count, slabs_.ring, stage_first_step);
     }
     const std::size_t p0 = slabs_.pebble_start[slab], p1 = slabs_.pebble_start[slab + 1];
     pair_forces_range(first_start[p0], first_start[p1], s, kin, forces, dt, pairs_, pair_constants_, 0);
@@ -258,11 +256,7 @@ void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
     if (!std::isfinite(check)) level_finite_[k] = 0;
     if (k + 1 == levels) return;
     // The slab has drifted to the next step: its copies and images follow.
-    const std::uint32_t* g = slabs_.ghosts.data() + slabs_.ghost_start[slab];
-    const std::size_t images = slabs_.ghost_start[slab + 1] - slabs_.ghost_start[slab];
-    refresh_ghost_list(s, domain_, ghost_offsets_, g, images);
-    fill_kinematics_range(s, p0, p1, kin);
-    fill_kinematics_entries(s, g, images, kin);
+    copy_slab(slab, p0, p1);
   };
   BlockSchedule(slabs_.count, slabs_.ring, levels, block_tile_).run(kernel, sums);
 

@@ -44,6 +44,17 @@ struct SlabLayout {
   void index(const ParticleStore& store, const PairContacts& pairs, const WallContacts& walls);
 };
 
+// f(b) for each neighbour b of slab s of `slabs` (around the ring, or along the line).
+template <class F>
+void for_slab_neighbours(std::size_t s, std::size_t slabs, bool ring, F f) {
+  if (ring) {
+    f((s + slabs - 1) % slabs), f((s + 1) % slabs);
+    return;
+  }
+  if (s > 0) f(s - 1);
+  if (s + 1 < slabs) f(s + 1);
+}
+
 // The order of a block's actions over `slabs` slabs and `levels` steps: a wavefront that takes
 // each slab two slabs behind the one before it a step further (about 2 x levels slabs in cache at
 // once), then sweeps that finish what the wavefront had to leave (around the seam of a ring).
@@ -76,12 +87,7 @@ class BlockSchedule {
   std::vector<bool> kernel_done_;
   template <class F>
   void for_neighbours(std::size_t s, F f) const {
-    if (ring_) {
-      f((s + slabs_ - 1) % slabs_), f((s + 1) % slabs_);
-      return;
-    }
-    if (s > 0) f(s - 1);
-    if (s + 1 < slabs_) f(s + 1);
+    for_slab_neighbours(s, slabs_, ring_, f);
   }
 };
 
