@@ -1,11 +1,12 @@
 #pragma once
 // Candidate contacts from the Verlet list, with their history and last forces, in flat arrays.
-// Pebble-pebble pairs form a half list: each physical pair once, `first` the pebble of lower id
-// (owned, or a halo copy of another rank's pebble: those pairs come last), `second` the other or
-// its periodic image. Forces are computed per pair, stored, then summed per pebble in a fixed
-// order (its `gather` list of pairs it is second of, then its run of pairs as first, both by
-// partner id: dem/gather_table.h): parallel, no atomics, and the same result for any number of
-// threads, any memory order and any split between MPI ranks.
+// Pebble-pebble pairs form a half list: each physical pair once, `first` the lower pebble along
+// the orientation axis (dem/pair_orientation.h; owned, or a halo copy of another rank's pebble:
+// those pairs come last), `second` the other or its periodic image. Forces are computed per pair,
+// stored, then summed per pebble in a fixed order (its `gather` list of pairs it is second of,
+// then its run of pairs as first, both by partner id: dem/gather_table.h): parallel, no atomics,
+// and the same result for any number of threads, any memory order and any split between MPI
+// ranks.
 // The stored forces also feed statistics and crushing.
 #include <cstdint>
 #include <vector>

@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "common/error.h"
 #include "dem/gather_table.h"
+#include "dem/pair_orientation.h"
 
 namespace pebbledem::dem {
 namespace {
@@ -198,6 +200,9 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
       const int x_lo = std::max(cx - 1, 0), x_hi = std::min(cx + 1, cells_[0] - 1);
       const std::uint32_t id_p = s.id[p];
       const double xp = s.x[p], yp = s.y[p], zp = s.z[p], rp = s.radius[p];
+      const double* along = listed_along_;
+      const double cp = along[p];
+      const std::int8_t* image = image_along_.data();
       std::size_t count = 0;
       for (int dz = -1; dz <= 1; ++dz) {
         const int z = cz + dz;
@@ -211,14 +216,15 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
           std::uint32_t* out = kept.data();
           for (std::uint32_t e = e0; e < e1; ++e) {
             const std::uint32_t q = cell_items_[e];
-            // Each physical pair once, from its lower-id pebble, raw (`first`), to the other or
-            // the image of it near (`second`): the frame of a pair across a periodic face and
-            // the side of every pair are then fixed by ids, not by memory order or by the split
-            // between ranks (pairs whose lower-id pebble is a halo copy: append_halo_first_pairs).
+            // Each physical pair once, from its lower pebble along the orientation axis, raw
+            // (`first`), to the other or the image of it near (`second`): the frame of a pair
+            // across a periodic face and the side of every pair are then fixed by positions and
+            // ids, not by memory order or by the split between ranks (pairs whose first is a halo
+            // copy: append_halo_first_pairs).
             const std::uint32_t id_q = q < n ? s.id[q] : s.ghost_id[q - n];
             const double ddx = xp - s.x[q], ddy = yp - s.y[q], ddz = zp - s.z[q];
             const double reach = rp + s.radius[q] + skin;
-            const bool keep = (id_q > id_p) & (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach);
+            const bool keep = listed_from(id_p, cp, id_q, along[q], image[q]) & (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach);
             out[count] = q;
             count += keep;
           }
@@ -251,13 +257,15 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
   build_gather_table(s, pairs);
 }
 
-// Pairs whose lower-id pebble is a halo copy h of another rank's pebble and whose other pebble is
-// local (owned, or an image of an owned one): `first` is h, so that they are in the frame and the
-// orientation the serial run and h's own rank use. The owned pebbles' scan above leaves them out.
+// Pairs listed from a halo copy h of another rank's pebble (dem/pair_orientation.h) whose other
+// pebble is local (owned, or an image of an owned one): `first` is h, so that they are in the frame
+// and the orientation the serial run and h's own rank use. The owned pebbles' scan above leaves
+// them out.
 // Appended after the owned pebbles' runs (the list stays sorted by first). None in a serial run.
 void NeighborSearch::append_halo_first_pairs(const ParticleStore& s, double skin, PairContacts& pairs) {
   const std::size_t n = s.size(), m = s.extended_size();
   std::vector<std::uint32_t> first, second;
+  const double* along = listed_along_;
   for (std::size_t h = n; h < m; ++h) {
     if (s.owner[h] != h) continue;
     const std::uint32_t c = cell_of_[h];
@@ -270,7 +278,7 @@ void NeighborSearch::append_halo_first_pairs(const ParticleStore& s, double skin
           const std::size_t cell = (static_cast<std::size_t>(z) * cells_[1] + y) * cells_[0] + x;
           for (std::uint32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) {
             const std::uint32_t q = cell_items_[e];
-            if (s.owner[q] >= n || s.pebble_id(q) <= s.ghost_id[h - n]) continue;
+            if (s.owner[q] >= n || !listed_from(s.ghost_id[h - n], along[h], s.pebble_id(q), along[q], image_along_[q])) continue;
             const double ddx = s.x[h] - s.x[q], ddy = s.y[h] - s.y[q], ddz = s.z[h] - s.z[q];
             const double reach = s.radius[h] + s.radius[q] + skin;
             if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) first.push_back(static_cast<std::uint32_t>(h)), second.push_back(q);
@@ -302,16 +310,26 @@ void NeighborSearch::build_wall_contacts(const ParticleStore& s, const std::vect
   for (std::uint32_t k = 0; k < wc.size(); ++k) wc.gather_index[k] = k;  // already grouped by pebble
 }
 
-void NeighborSearch::build(const ParticleStore& s, const Domain& domain, const std::vector<PlaneWall>& walls, double skin, bool rolling,
-                           const HistorySnapshot& history, PairContacts& pairs, WallContacts& wall_contacts) {
+void NeighborSearch::build(const ParticleStore& s, const Domain& domain, const std::vector<ImageOffset>& image_offsets,
+                           const std::vector<double>& listed_along, const std::vector<PlaneWall>& walls, double skin, bool rolling, const HistorySnapshot& history,
+                           PairContacts& pairs, WallContacts& wall_contacts) {
   double max_radius = 0.0;  // over ghosts too: a halo copy may be larger than any owned pebble
   for (std::size_t i = 0; i < s.extended_size(); ++i) max_radius = std::max(max_radius, s.radius[i]);
   rolling_ = rolling;
+  const std::size_t n = s.size(), m = s.extended_size();
+  if (image_offsets.size() != m - n || listed_along.size() != m)
+    throw std::logic_error("NeighborSearch::build: an image offset per ghost and a listed coordinate per entry expected");
+  const auto axis = static_cast<std::size_t>(orientation_axis(domain));
+  listed_along_ = listed_along.data();
+  image_along_.assign(m, 0);
+  for (std::size_t g = n; g < m; ++g) image_along_[g] = image_offsets[g - n][axis];
   bin(s, domain, 2.0 * max_radius + skin);
   build_pairs(s, skin, pairs);
   build_wall_contacts(s, walls, skin, wall_contacts);
   // The grid is needed only here: give its ~16 B a pebble back until the next build.
   for (auto* v : {&cell_start_, &cell_items_, &cell_of_}) std::vector<std::uint32_t>().swap(*v);
+  std::vector<std::int8_t>().swap(image_along_);
+  listed_along_ = nullptr;
 
   // Restore history: look the pair up under its first pebble's id, or flipped under the other's.
   if (!history.pair_start.empty()) {
@@ -348,6 +366,14 @@ void NeighborSearch::build(const ParticleStore& s, const Domain& domain, const s
         }
     }
   }
+}
+
+std::vector<double> listed_along_now(const ParticleStore& s, const Domain& domain) {
+  const int axis = orientation_axis(domain);
+  const std::vector<double>& c = axis == 0 ? s.x : axis == 1 ? s.y : s.z;
+  std::vector<double> along(s.extended_size());
+  for (std::size_t e = 0; e < along.size(); ++e) along[e] = c[s.owner[e] < e ? s.owner[e] : e];
+  return along;
 }
 
 std::size_t NeighborSearch::memory_bytes() const {

@@ -10,6 +10,7 @@
 #include "dem/contact_list.h"
 #include "dem/domain.h"
 #include "dem/particles.h"
+#include "dem/periodic_images.h"
 #include "dem/walls.h"
 
 namespace pebbledem::dem {
@@ -29,13 +30,22 @@ struct HistorySnapshot {
 HistorySnapshot take_history_snapshot(const ParticleStore& store, const PairContacts& pairs,
                                       const WallContacts& wall_contacts);
 
+// Per store entry its coordinate now along the orientation axis of `domain`, an image's that of
+// its pebble: the `listed_along` of a fresh build (for tests and benchmarks).
+std::vector<double> listed_along_now(const ParticleStore& store, const Domain& domain);
+
 class NeighborSearch {
  public:
   // Rebuilds both candidate lists for the current positions (ghosts included) with Verlet skin
   // `skin`, then restores the tangential history of contacts present in `history`. `domain` gives
-  // the periodic lengths (the grid folds an empty gap along a periodic axis, bin()).
-  void build(const ParticleStore& store, const Domain& domain, const std::vector<PlaneWall>& walls, double skin, bool rolling,
-             const HistorySnapshot& history, PairContacts& pairs, WallContacts& wall_contacts);
+  // the periodic lengths (the grid folds an empty gap along a periodic axis, bin()) and the axis
+  // the pairs point up (dem/pair_orientation.h); `image_offsets` the ghosts' periodic offsets
+  // (one per ghost, as append_periodic_ghosts makes them; zero for halo copies); `listed_along`
+  // per store entry the coordinate along that axis the pairs are listed by (an image's: its
+  // pebble's; listed_along_now gives the positions').
+  void build(const ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& image_offsets,
+             const std::vector<double>& listed_along, const std::vector<PlaneWall>& walls, double skin, bool rolling, const HistorySnapshot& history, PairContacts& pairs,
+             WallContacts& wall_contacts);
   // Cells per axis of the last build's grid (for tests and diagnostics).
   std::array<int, 3> grid_cells() const { return {cells_[0], cells_[1], cells_[2]}; }
   // Bytes held by the cell grid and the per-thread scratch lists (capacity).
@@ -58,6 +68,11 @@ class NeighborSearch {
   double period_[3] = {0, 0, 0};
   double folded(int axis, double c) const { return c >= fold_at_[axis] ? c - period_[axis] : c; }
   std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;
+  // During a build, per store entry (dem/pair_orientation.h): the coordinate the pairs are listed
+  // by, and how many periods along the orientation axis the entry is an image (0 for owned
+  // pebbles and halo copies).
+  const double* listed_along_ = nullptr;
+  std::vector<std::int8_t> image_along_;
   std::vector<std::vector<std::uint32_t>> thread_first_, thread_second_;
   std::size_t last_total_ = 0;  // pairs in the last list
 };

@@ -30,7 +30,7 @@ struct SimulationSettings {
   // every list build.
   std::size_t time_block_steps = 1;
   static constexpr std::size_t kAutoBlockSteps = 16, kAutoBlockPebbles = 40'000;
-  // Auto blocks keep about this many bytes of slabs in cache: a wavefront holds some 2 x steps
+  // Auto blocks keep about this many bytes of slabs in cache: a wavefront holds some `steps`
   // slabs at once (docs/performance.md, "Time blocks").
   static constexpr std::size_t kAutoBlockBytes = std::size_t{16} << 20;
   // A wavefront's tile (BlockSchedule) takes as many slabs in a row as fit in this many bytes
@@ -107,7 +107,7 @@ class Simulation {
   // look-ahead step).
   void undo_block(BlockUndo& undo);
   // The steps a block would take now (settings().time_block_steps, or for 0, "auto", none below
-  // 40,000 pebbles and above as many as keep 2 x steps slabs within kAutoBlockBytes, 2 to 16)
+  // 40,000 pebbles and above as many as keep `steps` slabs within kAutoBlockBytes, 2 to 16)
   // where blocks are possible at all (one thread, no split between ranks); 1 where not.
   std::size_t block_length() const;
   // Steps taken inside time blocks so far, and the blocks (not state).
@@ -220,6 +220,8 @@ class Simulation {
   std::optional<HistorySnapshot> pending_history_;
   // Reference state at the last rebuild, for the displacement criterion.
   std::vector<double> x0_, y0_, z0_;
+  // During a build: per store entry the coordinate its pairs are listed by (rebuild_neighbors).
+  std::vector<double> listed_along_;
   std::vector<double> wall_offset0_;
   std::array<double, 3> length0_{};
   double max_displacement2_ = 0;

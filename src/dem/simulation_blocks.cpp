@@ -194,7 +194,7 @@ void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
   level_max_displacement2_.assign(levels + 1, 0.0);
   level_finite_.assign(levels, 1);
   // The block's first step of a slab, taken as the wavefront first reaches it (by its own kernel
-  // or a neighbour's) rather than in passes over the bed before the block, so that a bed larger
+  // or that of the slab below) rather than in passes over the bed before the block, so that a bed larger
   // than the caches is read from memory once a block, not two or three times, and the kernel
   // reads a copy just written, in cache (docs/performance-levers.md):
   // - the kernel's copy of the slab's entries and images (refreshed first, as evaluate_forces
@@ -203,8 +203,8 @@ void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
   //   overwrites them before anything reads them, its first half, done, has used them, and after
   //   a look-ahead step nothing may), of the springs of its pairs as first and of its wall
   //   contacts' springs (the lists are in slab order: SlabLayout::index).
-  // A slab's kernel comes before its neighbours' sums can drift it on or its own kernel change
-  // its springs, so each copy is of the block's start.
+  // A slab's kernel comes before its own sums can drift it on or its own kernel change its
+  // springs, so each copy is of the block's start.
   double* kin = KinematicsCopy::aligned(pair_constants_.kinematics, m);
   const std::uint32_t* first_start = pair_constants_.first_start.data();
   // The kernel's copy of a slab's pebbles and images, its images refreshed first.
@@ -235,9 +235,9 @@ void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
 
   const auto kernel = [&](std::size_t slab, std::size_t k) {
     if (k == 0) {
-      // Its pairs read its own and its neighbours' entries (SlabLayout::index checked it).
+      // Its pairs read its own entries and those of the slab above (SlabLayout::index checked it).
       stage_first_step(slab);
-      for_slab_neighbours(slab, slabs_.count, slabs_.ring, stage_first_step);
+      if (const std::size_t above = slab_above(slab, slabs_.count, slabs_.ring); above < slabs_.count) stage_first_step(above);
     }
     const std::size_t p0 = slabs_.pebble_start[slab], p1 = slabs_.pebble_start[slab + 1];
     pair_forces_range(first_start[p0], first_start[p1], s, kin, forces, dt, pairs_, pair_constants_, 0);

@@ -7,8 +7,9 @@
 // The contract that makes a decomposed run give the same bits as a serial one (docs/scaling.md):
 // each rank computes every pair that touches one of its pebbles (both ranks of a pair across a
 // sub-domain face compute it, with the same inputs, so with the same result), a pebble's force is
-// summed over its pairs in the order of the partners' ids, a pair across a periodic face is always
-// computed in the frame of its lower-id pebble, and every reduction is exact (common/exact_sum.h).
+// summed over its pairs in an order fixed by positions and ids (dem/gather_table.h), a pair is
+// always listed the same way round and a pair across a periodic face computed in the same frame
+// (dem/pair_orientation.h), and every reduction is exact (common/exact_sum.h).
 #include <cstdint>
 #include <span>
 #include <string>

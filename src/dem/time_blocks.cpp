@@ -3,23 +3,23 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dem/pair_orientation.h"
+
 namespace pebbledem::dem {
 
 SlabLayout SlabLayout::choose(const Domain& domain, double reach) {
   SlabLayout layout;
-  std::size_t best = 0;
-  for (int a = 0; a < 3; ++a) {
-    const double length = domain.length(a);
-    if (!(length > 0) || !(reach > 0)) continue;
-    const auto slabs = static_cast<std::size_t>(std::floor(length / reach));
-    if (slabs > best) best = slabs, layout.axis = a;
-  }
+  const int axis = orientation_axis(domain);
+  const double length = domain.length(axis);
+  if (!(length > 0) || !(reach > 0)) return layout;
+  const double slabs = std::floor(length / reach);
   // A ring of two slabs would make one slab both neighbours of the other.
-  if (best < 3) return SlabLayout{};
-  layout.count = best;
-  layout.ring = domain.periodic[layout.axis];
-  layout.lo = domain.lo[layout.axis];
-  layout.width = domain.length(layout.axis) / static_cast<double>(best);
+  if (!(slabs >= 3)) return layout;
+  layout.axis = axis;
+  layout.count = static_cast<std::size_t>(slabs);
+  layout.ring = domain.periodic[axis];
+  layout.lo = domain.lo[axis];
+  layout.width = length / slabs;
   return layout;
 }
 
@@ -29,8 +29,9 @@ std::size_t SlabLayout::slab_of(double coordinate) const {
   return std::min(count - 1, static_cast<std::size_t>(at));
 }
 
-void SlabLayout::index(const ParticleStore& store, const PairContacts& pairs, const WallContacts& walls) {
-  const std::vector<double>& c = axis == 0 ? store.x : axis == 1 ? store.y : store.z;
+void SlabLayout::index(const ParticleStore& store, const std::vector<double>& listed_along, const PairContacts& pairs,
+                       const WallContacts& walls) {
+  const std::vector<double>& c = listed_along;
   const std::size_t n = store.size(), m = store.extended_size();
   std::vector<std::uint32_t> slab(m);
   for (std::size_t i = 0; i < n; ++i) slab[i] = static_cast<std::uint32_t>(slab_of(c[i]));
@@ -51,12 +52,13 @@ void SlabLayout::index(const ParticleStore& store, const PairContacts& pairs, co
   ghosts.resize(m - n);
   std::vector<std::uint32_t> fill(ghost_start.begin(), ghost_start.end() - 1);
   for (std::size_t g = n; g < m; ++g) ghosts[fill[slab[g]]++] = static_cast<std::uint32_t>(g);
-  const auto neighbours = [&](std::uint32_t a, std::uint32_t b) {
-    const std::uint32_t d = a > b ? a - b : b - a;
-    return d <= 1 || (ring && d == count - 1);
+  // Every pair within a slab or from it to the slab above (its pebbles listed in order along the
+  // axis: dem/pair_orientation.h).
+  const auto in_reach = [&](std::uint32_t first, std::uint32_t second) {
+    return second == first || second == slab_above(first, count, ring);
   };
   for (std::size_t k = 0; k < pairs.size(); ++k)
-    if (pairs.first[k] >= n || !neighbours(slab[pairs.first[k]], slab[pairs.second[k]])) return void(*this = SlabLayout{});
+    if (pairs.first[k] >= n || !in_reach(slab[pairs.first[k]], slab[pairs.second[k]])) return void(*this = SlabLayout{});
   // The kernel of a slab takes its pebbles' wall contacts as one run of the list (and the runs
   // are the whole list).
   if (walls.gather_start.size() != n + 1 || walls.gather_start[n] != walls.size()) return void(*this = SlabLayout{});
@@ -71,20 +73,17 @@ BlockSchedule::BlockSchedule(std::size_t slabs, bool ring, std::size_t levels, s
 
 bool BlockSchedule::can_kernel(std::size_t s) const {
   if (kernel_done_[s] || level_[s] >= levels_) return false;
-  bool ok = true;
-  // Its pairs read the neighbours' positions of this step: none may have drifted on.
-  for_neighbours(s, [&](std::size_t b) { ok = ok && level_[b] == level_[s]; });
-  return ok;
+  // Its pairs read the positions of this step of the slab above: it must not have drifted on.
+  const std::size_t above = slab_above(s, slabs_, ring_);
+  return above == slabs_ || level_[above] == level_[s];
 }
 
 bool BlockSchedule::can_sum(std::size_t s) const {
   if (!kernel_done_[s]) return false;
-  bool ok = true;
-  // Every pair it shares computed for this step, and not yet for the next.
-  for_neighbours(s, [&](std::size_t b) {
-    ok = ok && ((level_[b] == level_[s] && kernel_done_[b]) || (level_[b] == level_[s] + 1 && !kernel_done_[b]));
-  });
-  return ok;
+  // Its pairs with the slab below computed for this step (that slab's kernel of the next step
+  // cannot come before this sum: it waits for this slab to drift on).
+  const std::size_t below = slab_below(s, slabs_, ring_);
+  return below == slabs_ || level_[below] + (kernel_done_[below] ? 1 : 0) > level_[s];
 }
 
 }  // namespace pebbledem::dem

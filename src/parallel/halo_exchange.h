@@ -8,7 +8,7 @@
 // boundaries to quantiles of the ranks' measured time per pebble (or of the pebble count) when the
 // largest rank passes max_imbalance x the mean (decomposition.h: LoadBalance); exact reductions. Along a split periodic axis the end sub-domains are neighbours across the wrap, and
 // the copies cross it raw (unshifted): the receiving rank's periodic images (dem/periodic_images)
-// then put every pair across the face in the frame of its lower-id pebble, as in a serial run.
+// then put every pair across the face in the frame the serial run uses (dem/pair_orientation.h).
 // A serial run never makes one; thread ranks need no MPI build.
 #include <cstdint>
 #include <memory>

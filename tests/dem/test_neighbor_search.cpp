@@ -4,6 +4,7 @@
 // period long; a bed that fills the period is never folded. Tolerance: none (sets of pairs).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 #include <utility>
 
@@ -40,7 +41,11 @@ dem::ParticleStore pebbles_in_bands(const std::vector<std::pair<double, double>>
 
 std::set<std::pair<std::uint32_t, std::uint32_t>> listed_pairs(const dem::ParticleStore& s, const dem::PairContacts& pairs) {
   std::set<std::pair<std::uint32_t, std::uint32_t>> out;
-  for (std::size_t k = 0; k < pairs.size(); ++k) out.insert({s.id[pairs.first[k]], s.id[pairs.second[k]]});
+  // By ids, lower first (the list holds each pair lower along y first: dem/pair_orientation.h).
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const std::uint32_t a = s.id[pairs.first[k]], b = s.id[pairs.second[k]];
+    out.insert({std::min(a, b), std::max(a, b)});
+  }
   return out;
 }
 
@@ -66,7 +71,7 @@ TEST(NeighborSearch, AFoldedGridAlongAPeriodicAxisFindsEveryPair) {
   dem::NeighborSearch search;
   dem::PairContacts pairs;
   dem::WallContacts walls;
-  search.build(s, box, {}, kSkin, false, {}, pairs, walls);
+  search.build(s, box, {}, dem::listed_along_now(s, box), {}, kSkin, false, {}, pairs, walls);
   const auto expected = brute_force_pairs(s);
   EXPECT_EQ(listed_pairs(s, pairs), expected);
   EXPECT_EQ(pairs.size(), expected.size()) << "a pair listed twice";
@@ -83,7 +88,7 @@ TEST(NeighborSearch, ABedThatFillsThePeriodIsNotFolded) {
   dem::NeighborSearch search;
   dem::PairContacts pairs;
   dem::WallContacts walls;
-  search.build(s, box, {}, kSkin, false, {}, pairs, walls);
+  search.build(s, box, {}, dem::listed_along_now(s, box), {}, kSkin, false, {}, pairs, walls);
   EXPECT_EQ(listed_pairs(s, pairs), brute_force_pairs(s));
   EXPECT_GE(search.grid_cells()[1], 70);
 }

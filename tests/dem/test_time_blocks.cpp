@@ -29,7 +29,9 @@ using StepEnd = dem::Simulation::StepEnd;
 
 // --- The schedule ---
 
-// Replays a schedule's actions against the rules, kept here apart from BlockSchedule's own.
+// Replays a schedule's actions against the rules, kept here apart from BlockSchedule's own: every
+// pair joins a slab and itself or the slab above (the pairs point up the axis), a kernel computes
+// its slab's pairs (as first), and the sums read every pair of the slab and then drift it on.
 struct Referee {
   std::size_t slabs, levels;
   bool ring;
@@ -37,26 +39,25 @@ struct Referee {
   std::vector<bool> kernel_done;
   std::map<std::pair<std::size_t, std::size_t>, int> kernels, sums;
   std::size_t broken = 0;
+  static constexpr std::size_t kNone = SIZE_MAX;
   Referee(std::size_t s, bool r, std::size_t l) : slabs(s), levels(l), ring(r), level(s, 0), kernel_done(s, false) {}
-  std::vector<std::size_t> neighbours(std::size_t s) const {
-    std::vector<std::size_t> b;
-    if (ring) return {(s + slabs - 1) % slabs, (s + 1) % slabs};
-    if (s > 0) b.push_back(s - 1);
-    if (s + 1 < slabs) b.push_back(s + 1);
-    return b;
-  }
+  std::size_t above(std::size_t s) const { return s + 1 < slabs ? s + 1 : ring ? 0 : kNone; }
+  std::size_t below(std::size_t s) const { return s > 0 ? s - 1 : ring ? slabs - 1 : kNone; }
   void kernel(std::size_t s, std::size_t k) {
     ++kernels[{s, k}];
     if (k != level[s] || kernel_done[s]) ++broken;
-    for (std::size_t b : neighbours(s))
-      if (level[b] != k) ++broken;  // a neighbour drifted on (or is behind)
+    // It reads the slab above at step k (not drifted on, not behind), and overwrites the pairs'
+    // results of step k - 1, which that slab's sums (and its own) have read.
+    if (above(s) != kNone && level[above(s)] != k) ++broken;
     kernel_done[s] = true;
   }
   void sum(std::size_t s, std::size_t k) {
     ++sums[{s, k}];
     if (k != level[s] || !kernel_done[s]) ++broken;
-    for (std::size_t b : neighbours(s))
-      if (!((level[b] == k && kernel_done[b]) || (level[b] == k + 1 && !kernel_done[b]))) ++broken;
+    // The pairs with the slab below computed for step k and not yet for k + 1; its kernel, which
+    // reads this slab, done before this slab drifts on.
+    if (const std::size_t b = below(s); b != kNone && !((level[b] == k && kernel_done[b]) || (level[b] == k + 1 && !kernel_done[b])))
+      ++broken;
     kernel_done[s] = false, ++level[s];
   }
 };
@@ -97,12 +98,13 @@ double near_share(std::size_t slabs, std::size_t levels, std::size_t tile, std::
 
 TEST(TimeBlocks, TheWavefrontKeepsASlabsStepsCloseTogether) {
   // What the blocks are for: between two actions on one slab, few other slabs are touched, so its
-  // data is still in cache. In the wavefront two fronts of 2 x levels actions come between a
-  // slab's kernels; in tiles of T front positions, the next tile's T fronts at every level
-  // (2 x levels x T actions); around a ring's seam more.
+  // data is still in cache. In the wavefront one front of 2 x levels actions comes between a
+  // slab's kernels (a wavefront two slabs a step, as pairs pointing both ways would need, puts
+  // two); in tiles of T front positions, the next tile's T fronts at every level (2 x levels x T
+  // actions); around a ring's seam more.
   const std::size_t slabs = 400, levels = 8;
   for (std::size_t tile : {std::size_t{1}, dem::BlockSchedule::kDefaultTile}) {
-    const std::size_t within = 2 * levels * std::max<std::size_t>(tile, 2) + 4;
+    const std::size_t within = 2 * levels * tile + 4;
     EXPECT_GT(near_share(slabs, levels, tile, within), 0.9) << "tiles of " << tile;
     // Taken level by level over the whole bed (plain steps' order), every visit comes a bed later.
     EXPECT_LT(near_share(slabs, levels, slabs, within), 0.1);

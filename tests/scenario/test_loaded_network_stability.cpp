@@ -1,12 +1,19 @@
 // The contact-network time-step check on a loaded bed (docs/physics.md 3.2): the small bed (600
 // pebbles) taken to the paper's 6 MPa and back at the paper's platen speed, once with the
-// a-priori step kept ([time] stability_check_steps = 0) and once with the default check.
+// a-priori step kept ([time] stability_check_steps = 0), once with the default check, and once
+// with the check at half its step (stability_safety_factor 0.4): the reference of a step small
+// enough not to matter.
 //
-// Measured (Release, one thread, 28 s CPU): with the a-priori step 4.41e-8 s the rotations of
-// the most loaded pebbles go unstable on unloading, and the largest kinetic energy on unloading
-// is 50x that of the bed's own affine motion at 1 MPa (about 6e-9 J); with the check the step
-// drops to 2.7e-8 s under load and the ratio is 1.5. Bounds: above 15x without the check (the bed
-// is loaded enough for the instability to matter), below 4x with it.
+// Measured (Release, one thread, about 50 s CPU): with the a-priori step 4.41e-8 s the rotations
+// of the most loaded pebbles go unstable on unloading, and the largest kinetic energy on unloading
+// is 703x that of the bed's own affine motion at 1 MPa (about 6e-9 J); with the check the step
+// drops to 2.9e-8 s under load and the ratio is 4.8, at half that step 5.7: what is left is the
+// bed's own unloading (pebbles slipping as the load comes off), which the step does not change.
+// That level depends on the packing: 1.5 with the packing of the lists by id (before session 22),
+// 1.8 to 4.8 for others (packing seeds 1 to 3, and the pairs listed the other way along y), while
+// without the check 30x to 1,035x. Bounds: above 15x without the check (the bed is loaded enough
+// for the instability to matter), with it within 1.5x of the half-step reference (the step no
+// longer matters) and below 10x.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -61,14 +68,20 @@ TEST(LoadedNetworkStability, CheckKeepsTheUnloadingBedCalm) {
   fixed.time.stability_check_steps = 0;
   const Outcome without = cycle(fixed, packed.particles);
   const Outcome with = cycle(config, packed.particles);
+  auto halved = config;
+  halved.time.stability_safety_factor = 0.5 * config.time.stability_safety_factor;
+  const Outcome reference = cycle(halved, packed.particles);
   std::printf("[ measured ] unloading kinetic energy / affine level: %.1f with the a-priori step, %.1f with the check "
-              "(step %.3g to %.3g s, %llu changes, smallest critical %.3g s); strain at 6 MPa %.4f %% vs %.4f %%\n",
+              "(step %.3g to %.3g s, %llu changes, smallest critical %.3g s), %.1f at half its step; strain at 6 MPa "
+              "%.4f %% vs %.4f %% and %.4f %%\n",
               without.energy_ratio, with.energy_ratio, with.result.min_timestep_s, with.result.max_timestep_s,
               static_cast<unsigned long long>(with.result.timestep_changes), with.result.min_critical_timestep_s,
-              100 * without.result.strain_at_peak, 100 * with.result.strain_at_peak);
-  ASSERT_TRUE(without.result.reached_peak && with.result.reached_peak && with.result.unloaded);
+              reference.energy_ratio, 100 * without.result.strain_at_peak, 100 * with.result.strain_at_peak,
+              100 * reference.result.strain_at_peak);
+  ASSERT_TRUE(without.result.reached_peak && with.result.reached_peak && with.result.unloaded && reference.result.unloaded);
   EXPECT_GT(without.energy_ratio, 15.0);
-  EXPECT_LT(with.energy_ratio, 4.0);
+  EXPECT_LT(with.energy_ratio, 1.5 * reference.energy_ratio);
+  EXPECT_LT(with.energy_ratio, 10.0);
   // The check lowers the step under load and never raises it above the a-priori one.
   EXPECT_GT(with.result.timestep_changes, 0u);
   EXPECT_LT(with.result.min_timestep_s, 0.8 * with.result.max_timestep_s);
