@@ -1,4 +1,8 @@
 // pebbledem: one executable, one subcommand per src/cli/<name>.cpp.
+#if __has_include(<malloc.h>)
+#include <malloc.h>  // mallopt (glibc)
+#endif
+
 #include <algorithm>
 #include <exception>
 #include <iostream>
@@ -28,6 +32,15 @@ std::string one_line(const char* what) {
 
 int main(int argc, char** argv) {
   using namespace pebbledem;
+#if defined(M_MMAP_THRESHOLD)
+  // Allocations of 1 MiB and more (a large bed's lists and the list build's scratch) map their own
+  // pages and give them back when freed. glibc's default raises that bound to the largest block
+  // freed so far, after which the build's scratch is cut from the heap wherever it fits, and the
+  // peak memory of a run depends on the history of its allocations: the 512,000-pebble
+  // benchmark peaked at 965 to 1,020 B a pebble from one build to the next, and at 943 B in
+  // every build with the bound fixed (docs/performance.md, "Memory").
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
   // MPI only when mpirun (or srun) started the process: otherwise the same binary runs serially.
   parallel::MpiSession mpi(argc, argv);
   // Errors every rank meets together (a bad input, a guard of the simulation) are printed once;

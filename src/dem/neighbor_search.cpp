@@ -202,7 +202,6 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
       const double xp = s.x[p], yp = s.y[p], zp = s.z[p], rp = s.radius[p];
       const double* along = listed_along_;
       const double cp = along[p];
-      const std::int8_t* image = image_along_.data();
       std::size_t count = 0;
       for (int dz = -1; dz <= 1; ++dz) {
         const int z = cz + dz;
@@ -224,7 +223,7 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
             const std::uint32_t id_q = q < n ? s.id[q] : s.ghost_id[q - n];
             const double ddx = xp - s.x[q], ddy = yp - s.y[q], ddz = zp - s.z[q];
             const double reach = rp + s.radius[q] + skin;
-            const bool keep = listed_from(id_p, cp, id_q, along[q], image[q]) & (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach);
+            const bool keep = listed_from(id_p, cp, id_q, along[q], image_along(q, n)) & (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach);
             out[count] = q;
             count += keep;
           }
@@ -278,7 +277,7 @@ void NeighborSearch::append_halo_first_pairs(const ParticleStore& s, double skin
           const std::size_t cell = (static_cast<std::size_t>(z) * cells_[1] + y) * cells_[0] + x;
           for (std::uint32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) {
             const std::uint32_t q = cell_items_[e];
-            if (s.owner[q] >= n || !listed_from(s.ghost_id[h - n], along[h], s.pebble_id(q), along[q], image_along_[q])) continue;
+            if (s.owner[q] >= n || !listed_from(s.ghost_id[h - n], along[h], s.pebble_id(q), along[q], image_along(q, n))) continue;
             const double ddx = s.x[h] - s.x[q], ddy = s.y[h] - s.y[q], ddz = s.z[h] - s.z[q];
             const double reach = s.radius[h] + s.radius[q] + skin;
             if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) first.push_back(static_cast<std::uint32_t>(h)), second.push_back(q);
@@ -321,15 +320,14 @@ void NeighborSearch::build(const ParticleStore& s, const Domain& domain, const s
     throw std::logic_error("NeighborSearch::build: an image offset per ghost and a listed coordinate per entry expected");
   const auto axis = static_cast<std::size_t>(orientation_axis(domain));
   listed_along_ = listed_along.data();
-  image_along_.assign(m, 0);
-  for (std::size_t g = n; g < m; ++g) image_along_[g] = image_offsets[g - n][axis];
+  static_assert(sizeof(ImageOffset) == 3, "image offsets are read as three bytes a ghost");
+  image_offset_along_ = image_offsets.empty() ? nullptr : image_offsets.front().data() + axis;
   bin(s, domain, 2.0 * max_radius + skin);
   build_pairs(s, skin, pairs);
   build_wall_contacts(s, walls, skin, wall_contacts);
   // The grid is needed only here: give its ~16 B a pebble back until the next build.
   for (auto* v : {&cell_start_, &cell_items_, &cell_of_}) std::vector<std::uint32_t>().swap(*v);
-  std::vector<std::int8_t>().swap(image_along_);
-  listed_along_ = nullptr;
+  listed_along_ = nullptr, image_offset_along_ = nullptr;
 
   // Restore history: look the pair up under its first pebble's id, or flipped under the other's.
   if (!history.pair_start.empty()) {

@@ -68,11 +68,12 @@ class NeighborSearch {
   double period_[3] = {0, 0, 0};
   double folded(int axis, double c) const { return c >= fold_at_[axis] ? c - period_[axis] : c; }
   std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;
-  // During a build, per store entry (dem/pair_orientation.h): the coordinate the pairs are listed
-  // by, and how many periods along the orientation axis the entry is an image (0 for owned
-  // pebbles and halo copies).
+  // During a build (dem/pair_orientation.h): per store entry the coordinate the pairs are listed
+  // by; per ghost its periods along the orientation axis (every third byte of the image offsets).
   const double* listed_along_ = nullptr;
-  std::vector<std::int8_t> image_along_;
+  const std::int8_t* image_offset_along_ = nullptr;
+  // How many periods along the orientation axis entry e is an image (0: owned, a halo copy).
+  int image_along(std::size_t e, std::size_t owned) const { return e < owned ? 0 : image_offset_along_[3 * (e - owned)]; }
   std::vector<std::vector<std::uint32_t>> thread_first_, thread_second_;
   std::size_t last_total_ = 0;  // pairs in the last list
 };

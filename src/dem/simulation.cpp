@@ -81,15 +81,15 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   // pebbles' along the orientation axis at the last fresh build, that is, the reference. A build
   // that keeps it (a restored state, a split, a build for time blocks) then lists every pair the
   // way round the run it continues listed it, and so gives that run's bits; a fresh build takes
-  // the positions now.
-  {
-    const int axis = orientation_axis(domain_);
-    const std::vector<double>& now = axis == 0 ? particles_.x : axis == 1 ? particles_.y : particles_.z;
-    const std::vector<double>& reference = axis == 0 ? x0_ : axis == 1 ? y0_ : z0_;
-    const bool kept = keep_reference && reference.size() == particles_.size();
-    const std::vector<double>& from = kept ? reference : now;
-    listed_along_.assign(from.begin(), from.begin() + static_cast<std::ptrdiff_t>(particles_.size()));
-  }
+  // the positions now, the store's own coordinate (an image's there is its pebble's wherever it
+  // is compared: images across the other axes). A kept reference is lengthened for the build by
+  // the ghosts' values (a halo copy's from its rank, an image's its pebble's) and cut back after
+  // it: no copy of it.
+  const int listed_axis = orientation_axis(domain_);
+  std::vector<double>& reference = listed_axis == 0 ? x0_ : listed_axis == 1 ? y0_ : z0_;
+  const bool listed_by_reference = keep_reference && reference.size() == particles_.size();
+  const std::vector<double>& listed_along =
+      listed_by_reference ? reference : listed_axis == 0 ? particles_.x : listed_axis == 1 ? particles_.y : particles_.z;
   // Time blocks cut the bed into slabs one list reach thick (that of the build below) and need
   // the pebbles sorted by slab at every build (dem/time_blocks.h).
   slabs_ = SlabLayout{}, slabs_tried_ = false;
@@ -121,7 +121,7 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
       const auto cy = static_cast<std::uint64_t>(std::max(0.0, (particles_.y[i] - domain_.lo[1]) / cell + 1.0));
       const auto cz = static_cast<std::uint64_t>(std::max(0.0, (particles_.z[i] - domain_.lo[2]) / cell + 1.0));
       key[i] = morton_key(cx, cy, cz);
-      if (slabs_.valid()) slab[i] = static_cast<std::uint32_t>(slabs_.slab_of(listed_along_[i]));
+      if (slabs_.valid()) slab[i] = static_cast<std::uint32_t>(slabs_.slab_of(listed_along[i]));
     }
     std::vector<std::uint32_t> order(n);
     std::iota(order.begin(), order.end(), 0u);
@@ -133,7 +133,6 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
     particles_.permute(order);
     if (keep_reference && x0_.size() == n)  // the reference follows its pebbles
       for (std::vector<double>* ref : {&x0_, &y0_, &z0_}) permute_values(*ref, order);
-    permute_values(listed_along_, order);
   }
   double cutoff = 0;
   for (std::size_t i = 0; i < particles_.size(); ++i) cutoff = std::max(cutoff, 2.0 * particles_.radius[i]);
@@ -145,22 +144,19 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   // reference's lists held (the extra candidates are apart: exact zeros).
   const double skin = settings_.skin_m + (keep_reference ? 2.0 * std::sqrt(max_displacement2_) : 0.0);
   ghost_offsets_.clear();
-  if (exchange_) {
-    exchange_->build_halo(particles_, cutoff + skin, ghost_offsets_);
-    listed_along_.resize(particles_.extended_size());
-    exchange_->exchange_field(listed_along_, 1);  // the halo copies' from their ranks
-  }
+  if (exchange_) exchange_->build_halo(particles_, cutoff + skin, ghost_offsets_);
   append_periodic_ghosts(particles_, domain_, cutoff + skin, ghost_offsets_);
-  // An image is listed by its pebble's coordinate (compared only with images across the other
-  // axes, which share it).
-  for (std::size_t g = listed_along_.size(); g < particles_.extended_size(); ++g) {
-    const double of_pebble = listed_along_[particles_.owner[g]];
-    listed_along_.push_back(of_pebble);
+  if (listed_by_reference) {
+    const std::size_t m = particles_.extended_size();
+    reference.reserve(m), reference.resize(m);
+    if (exchange_) exchange_->exchange_field(reference, 1);  // the halo copies' from their ranks
+    for (std::size_t g = particles_.size(); g < m; ++g)
+      if (particles_.owner[g] != g) reference[g] = reference[particles_.owner[g]];  // an image: its pebble's
   }
-  search_.build(particles_, domain_, ghost_offsets_, listed_along_, walls_, skin, settings_.forces.rolling_friction > 0.0, history,
+  search_.build(particles_, domain_, ghost_offsets_, listed_along, walls_, skin, settings_.forces.rolling_friction > 0.0, history,
                 pairs_, wall_contacts_);
-  if (slabs_.valid()) slabs_.index(particles_, listed_along_, pairs_, wall_contacts_);
-  std::vector<double>().swap(listed_along_);  // needed again at the next build only
+  if (slabs_.valid()) slabs_.index(particles_, listed_along, pairs_, wall_contacts_);
+  if (listed_by_reference) reference.resize(particles_.size());
   if (slabs_.valid()) {  // still: the layout fits this list
     // Auto block length: K slabs within kAutoBlockBytes.
     const double slab_bytes = static_cast<double>(memory_bytes()) / static_cast<double>(slabs_.count);

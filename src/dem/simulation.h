@@ -220,8 +220,6 @@ class Simulation {
   std::optional<HistorySnapshot> pending_history_;
   // Reference state at the last rebuild, for the displacement criterion.
   std::vector<double> x0_, y0_, z0_;
-  // During a build: per store entry the coordinate its pairs are listed by (rebuild_neighbors).
-  std::vector<double> listed_along_;
   std::vector<double> wall_offset0_;
   std::array<double, 3> length0_{};
   double max_displacement2_ = 0;
