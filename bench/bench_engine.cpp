@@ -155,7 +155,8 @@ void BM_NeighborBuild(benchmark::State& state) {
   for (auto _ : state) {
     // What a rebuild does, but the spatial sort (every 20th) and the snapshot (below).
     const auto offsets = dem::build_periodic_ghosts(store, sim.domain(), cutoff);
-    search.build(store, sim.domain(), offsets, dem::listed_along_now(store, sim.domain()), sim.walls(), sim.settings().skin_m, false, history, pairs, walls);
+    search.build(store, sim.domain(), offsets, dem::listed_along_now(store, sim.domain()), sim.walls(), sim.settings().skin_m, false,
+                 history, pairs, walls);
     benchmark::DoNotOptimize(pairs.first.data());
     benchmark::ClobberMemory();
   }

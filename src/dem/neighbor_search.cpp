@@ -223,7 +223,8 @@ void NeighborSearch::build_pairs(const ParticleStore& s, double skin, PairContac
             const std::uint32_t id_q = q < n ? s.id[q] : s.ghost_id[q - n];
             const double ddx = xp - s.x[q], ddy = yp - s.y[q], ddz = zp - s.z[q];
             const double reach = rp + s.radius[q] + skin;
-            const bool keep = listed_from(id_p, cp, id_q, along[q], image_along(q, n)) & (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach);
+            const bool keep =
+                listed_from(id_p, cp, id_q, along[q], image_along(q, n)) & (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach);
             out[count] = q;
             count += keep;
           }
@@ -310,8 +311,8 @@ void NeighborSearch::build_wall_contacts(const ParticleStore& s, const std::vect
 }
 
 void NeighborSearch::build(const ParticleStore& s, const Domain& domain, const std::vector<ImageOffset>& image_offsets,
-                           const std::vector<double>& listed_along, const std::vector<PlaneWall>& walls, double skin, bool rolling, const HistorySnapshot& history,
-                           PairContacts& pairs, WallContacts& wall_contacts) {
+                           const std::vector<double>& listed_along, const std::vector<PlaneWall>& walls, double skin, bool rolling,
+                           const HistorySnapshot& history, PairContacts& pairs, WallContacts& wall_contacts) {
   double max_radius = 0.0;  // over ghosts too: a halo copy may be larger than any owned pebble
   for (std::size_t i = 0; i < s.extended_size(); ++i) max_radius = std::max(max_radius, s.radius[i]);
   rolling_ = rolling;

@@ -44,8 +44,8 @@ class NeighborSearch {
   // per store entry the coordinate along that axis the pairs are listed by (an image's: its
   // pebble's; listed_along_now gives the positions').
   void build(const ParticleStore& store, const Domain& domain, const std::vector<ImageOffset>& image_offsets,
-             const std::vector<double>& listed_along, const std::vector<PlaneWall>& walls, double skin, bool rolling, const HistorySnapshot& history, PairContacts& pairs,
-             WallContacts& wall_contacts);
+             const std::vector<double>& listed_along, const std::vector<PlaneWall>& walls, double skin, bool rolling,
+             const HistorySnapshot& history, PairContacts& pairs, WallContacts& wall_contacts);
   // Cells per axis of the last build's grid (for tests and diagnostics).
   std::array<int, 3> grid_cells() const { return {cells_[0], cells_[1], cells_[2]}; }
   // Bytes held by the cell grid and the per-thread scratch lists (capacity).
