@@ -265,9 +265,9 @@ PEBBLEDEM_ALWAYS_INLINE void prefetch_gathered(const PairContacts& pairs, std::s
 
 // Pebble p's force and torque: gravity, its pair terms (first the pairs whose second it owns,
 // through its gather list: the partners below it along the orientation axis, by id; then its own
-// run as first, the partners above, by id; dem/gather_table.h), its wall contacts; written to `to` at `slot` (the store's F and T
-// at p, or the look-ahead's block); then, when half > 0, the second half kick of velocity Verlet
-// (as dem::kick).
+// run as first, the partners above, by id; dem/gather_table.h), its wall contacts; written to
+// `to` at `slot` (the store's F and T at p, or the look-ahead's block); then, when half > 0, the
+// second half kick of velocity Verlet (as dem::kick).
 PEBBLEDEM_ALWAYS_INLINE void gather_one(std::size_t p, ParticleStore& s, const PairContacts& pairs, const std::uint32_t* first_start,
                                         const WallContacts& walls, const ForceSettings& settings, bool pair_rolling,
                                         bool wall_rolling, double half, const PebbleLoads& to, std::size_t slot) {

@@ -278,7 +278,8 @@ void NeighborSearch::append_halo_first_pairs(const ParticleStore& s, double skin
           const std::size_t cell = (static_cast<std::size_t>(z) * cells_[1] + y) * cells_[0] + x;
           for (std::uint32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) {
             const std::uint32_t q = cell_items_[e];
-            if (s.owner[q] >= n || !listed_from(s.ghost_id[h - n], along[h], s.pebble_id(q), along[q], image_along(q, n))) continue;
+            if (s.owner[q] >= n) continue;
+            if (!listed_from(s.ghost_id[h - n], along[h], s.pebble_id(q), along[q], image_along(q, n))) continue;
             const double ddx = s.x[h] - s.x[q], ddy = s.y[h] - s.y[q], ddz = s.z[h] - s.z[q];
             const double reach = s.radius[h] + s.radius[q] + skin;
             if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) first.push_back(static_cast<std::uint32_t>(h)), second.push_back(q);

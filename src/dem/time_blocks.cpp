@@ -31,10 +31,9 @@ std::size_t SlabLayout::slab_of(double coordinate) const {
 
 void SlabLayout::index(const ParticleStore& store, const std::vector<double>& listed_along, const PairContacts& pairs,
                        const WallContacts& walls) {
-  const std::vector<double>& c = listed_along;
   const std::size_t n = store.size(), m = store.extended_size();
   std::vector<std::uint32_t> slab(m);
-  for (std::size_t i = 0; i < n; ++i) slab[i] = static_cast<std::uint32_t>(slab_of(c[i]));
+  for (std::size_t i = 0; i < n; ++i) slab[i] = static_cast<std::uint32_t>(slab_of(listed_along[i]));
   pebble_start.assign(count + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (i > 0 && slab[i] < slab[i - 1]) return void(*this = SlabLayout{});  // not sorted by slab

@@ -115,8 +115,7 @@ void BlockSchedule::run(Kernel&& kernel, Sums&& sums) {
     for (std::size_t k = 0; k < levels_; ++k)
       for (std::size_t j = std::max(j0, k); j < std::min(fronts, j0 + tile_); ++j) {
         const std::size_t s = j - k;
-        if (s < slabs_ && level_[s] == k) try_kernel(s);
-        if (s < slabs_ && level_[s] == k) try_sum(s);
+        if (s < slabs_ && level_[s] == k && try_kernel(s)) try_sum(s);
       }
   // What is left: the slowest slab can always go on (its neighbours are at least as far), so
   // every sweep takes at least one action.

@@ -4,7 +4,7 @@
 // with the check at half its step (stability_safety_factor 0.4): the reference of a step small
 // enough not to matter.
 //
-// Measured (Release, one thread, about 50 s CPU): with the a-priori step 4.41e-8 s the rotations
+// Measured (Release, one thread, about 65 s CPU): with the a-priori step 4.41e-8 s the rotations
 // of the most loaded pebbles go unstable on unloading, and the largest kinetic energy on unloading
 // is 703x that of the bed's own affine motion at 1 MPa (about 6e-9 J); with the check the step
 // drops to 2.9e-8 s under load and the ratio is 4.8, at half that step 5.7: what is left is the
