@@ -60,17 +60,25 @@ void ExactSum::add_binned(std::size_t n, Term term_of) {
   constexpr int kBiasedLowest = kLowestBit + 1075;     // lowest biased exponent whose ulp fits
   constexpr int kBiasedHighest = kTopExponent + 1022;  // highest below the overflow sum's
   constexpr std::size_t kFlushEvery = 1024;
-  std::array<std::int64_t, 2048> bins{};
+  // Only the bins of [lowest, highest] are ever read, and each is zeroed as the range first takes
+  // it in: the terms of one call span a few exponents, and zeroing all 16 KB for every call was
+  // 1.7 % of a time block's step (six walls a slab a step; docs/performance-levers.md).
+  std::array<std::int64_t, 2048> bins;
   int lowest = 2048, highest = -1;
   std::size_t in_bins = 0;
+  const auto take_in = [&](int biased) {
+    const auto zero = [&](int from, int to) { std::fill(bins.begin() + from, bins.begin() + to + 1, 0); };
+    if (highest < lowest) zero(biased, biased), lowest = highest = biased;
+    else if (biased < lowest) zero(biased, lowest - 1), lowest = biased;
+    else zero(highest + 1, biased), highest = biased;
+  };
   const auto flush = [&] {
     for (int e = lowest; e <= highest; ++e) {
-      std::int64_t& bin = bins[static_cast<std::size_t>(e)];
+      const std::int64_t bin = bins[static_cast<std::size_t>(e)];
       if (bin == 0) continue;
       const bool negative = bin < 0;
       const std::uint64_t magnitude = negative ? 0 - static_cast<std::uint64_t>(bin) : static_cast<std::uint64_t>(bin);
       add_scaled(magnitude, negative, e - 1075);
-      bin = 0;
     }
     lowest = 2048, highest = -1, in_bins = 0;
   };
@@ -84,8 +92,8 @@ void ExactSum::add_binned(std::size_t n, Term term_of) {
     }
     const auto mantissa = static_cast<std::int64_t>((bits & ((std::uint64_t{1} << 52) - 1)) | (std::uint64_t{1} << 52));
     const std::int64_t sign = static_cast<std::int64_t>(bits) >> 63;  // 0 or -1
+    if (biased < lowest || biased > highest) take_in(biased);
     bins[static_cast<std::size_t>(biased)] += (mantissa ^ sign) - sign;
-    lowest = std::min(lowest, biased), highest = std::max(highest, biased);
     if (++in_bins == kFlushEvery) flush();
   }
   flush();
