@@ -4,12 +4,19 @@
 // which the clock the cores actually run at follows. Each benchmark reports ns per instruction
 // ("ns_per_op"); `chains` independent dependency chains hide the latency when there are enough.
 // And the bandwidth from memory when a loop reads many arrays at once, as the engine's per-pebble
-// sums do (about 35 arrays): the hardware prefetchers follow a limited number of streams.
+// sums do (about 35 arrays): the hardware prefetchers follow a limited number of streams. And
+// the time a cache line takes from one core to another and back (how far apart two threads are).
 #include <benchmark/benchmark.h>
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <thread>
 #include <vector>
+#if defined(__linux__)
+#include <pthread.h>
+#include <sched.h>
+#endif
 
 #if defined(__GNUC__) && defined(__x86_64__)
 #include <immintrin.h>
@@ -89,8 +96,64 @@ void BM_DramReadStreams(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * length * streams * sizeof(double)));
 }
 
+// One cache line passed back and forth between two threads, each waiting for the other's write:
+// the time of a round trip, which is what a thread pays to read a line the other thread has just
+// written (the partners across a share's boundary in the contact kernel and the sums). On one
+// L3 that is some 50-100 ns; between cores on different L3s (or sockets) several times that.
+// The two threads are pinned to the first two CPUs the process may use, where there are two.
+void BM_CoreToCoreRoundTrip(benchmark::State& state) {
+  // Taken once: after the first run this thread is pinned, and would see one CPU only.
+  static const std::vector<int> cpus = [] {
+    std::vector<int> found;
+#if defined(__linux__)
+    cpu_set_t allowed;
+    if (sched_getaffinity(0, sizeof allowed, &allowed) == 0)
+      for (int c = 0; c < CPU_SETSIZE && found.size() < 2; ++c)
+        if (CPU_ISSET(c, &allowed)) found.push_back(c);
+#endif
+    return found;
+  }();
+  const auto pin = [&](std::size_t k) {
+#if defined(__linux__)
+    if (cpus.size() < 2) return;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpus[k], &one);
+    pthread_setaffinity_np(pthread_self(), sizeof one, &one);
+#else
+    (void)k;
+#endif
+  };
+  constexpr std::int64_t kTrips = 100000;
+  alignas(64) std::atomic<std::int64_t> turn{0};
+  std::atomic<bool> stop{false};
+  // The partner answers every odd value with the next even one until told to stop.
+  std::thread partner([&] {
+    pin(1);
+    std::int64_t seen = 0;
+    while (!stop.load(std::memory_order_relaxed)) {
+      const std::int64_t v = turn.load(std::memory_order_acquire);
+      if (v != seen && (v & 1)) turn.store(v + 1, std::memory_order_release), seen = v + 1;
+    }
+  });
+  pin(0);
+  std::int64_t value = 0;
+  for (auto _ : state) {
+    for (std::int64_t k = 0; k < kTrips; ++k) {
+      turn.store(++value, std::memory_order_release);
+      ++value;
+      while (turn.load(std::memory_order_acquire) != value) {
+      }
+    }
+  }
+  stop.store(true), partner.join();
+  state.counters["ns_per_round_trip"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * kTrips), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 }  // namespace
 
+BENCHMARK(BM_CoreToCoreRoundTrip)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DramReadStreams)->Arg(1)->Arg(4)->Arg(8)->Arg(16)->Arg(24)->Arg(32)->Arg(48)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -35,7 +35,16 @@ if "$build/pebbledem" --version >/dev/null && command -v mpirun >/dev/null && gr
 fi
 config=${CONFIG:-$here/examples/paper/A1.toml}
 scale=("$build/pebbledem" scale "$config" --packing "$packing" --platen-z-m "$platen_z" --tile "$tile" --steps "$steps" --repeats 1 --warmup 10)
+# Where the two CPUs sit relative to each other (this VM moves them: 72-75 ns a cache line's
+# round trip when they behaved as two threads of one core, 420 ns when each had its own L3; docs/
+# performance.md, "Two cores: where the VM puts them"). Printed at the start and at the end.
+round_trip() {
+  [[ -x $build/bench/bench_machine ]] || { echo "n/a (no $build/bench/bench_machine)"; return; }
+  "$build/bench/bench_machine" --benchmark_filter=CoreToCore --benchmark_repetitions=3 2>/dev/null |
+    sed -n 's/.*_median.*ns_per_round_trip=\([0-9.]*\)\(.*\)s.*/\1 \2s/p'
+}
 echo "== $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; $(basename "$config"), tile $tile, $steps steps, $rounds rounds; OMP_WAIT_POLICY=$OMP_WAIT_POLICY; load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "== core-to-core round trip at the start: $(round_trip)"
 for r in $(seq 1 "$rounds"); do
   n=${#ways[@]}
   for k in $(seq 0 $((n - 1))); do
@@ -55,7 +64,7 @@ for r in $(seq 1 "$rounds"); do
     esac
   done
 done
-echo "load at the end $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "load at the end $(cut -d' ' -f1-3 /proc/loadavg); core-to-core round trip at the end: $(round_trip)"
 python3 - "$tmp" "$rounds" "${ways[@]}" <<'PY'
 import json, statistics, sys
 tmp, rounds, ways = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
