@@ -102,7 +102,7 @@ void BM_DramReadStreams(benchmark::State& state) {
 // L3 that is some 50-100 ns; between cores on different L3s (or sockets) several times that.
 // The two threads are pinned to the first two CPUs the process may use, where there are two.
 void BM_CoreToCoreRoundTrip(benchmark::State& state) {
-  // Taken once: after the first run this thread is pinned, and would see one CPU only.
+  // The first two CPUs this process may use.
   static const std::vector<int> cpus = [] {
     std::vector<int> found;
 #if defined(__linux__)
@@ -113,9 +113,17 @@ void BM_CoreToCoreRoundTrip(benchmark::State& state) {
 #endif
     return found;
   }();
+  if (cpus.size() < 2) {
+    // Two spinning threads on one CPU would take a time slice a trip.
+    state.SkipWithError("needs two CPUs");
+    return;
+  }
+#if defined(__linux__)
+  cpu_set_t before;
+  const bool had_affinity = pthread_getaffinity_np(pthread_self(), sizeof before, &before) == 0;
+#endif
   const auto pin = [&](std::size_t k) {
 #if defined(__linux__)
-    if (cpus.size() < 2) return;
     cpu_set_t one;
     CPU_ZERO(&one);
     CPU_SET(cpus[k], &one);
@@ -147,6 +155,9 @@ void BM_CoreToCoreRoundTrip(benchmark::State& state) {
     }
   }
   stop.store(true), partner.join();
+#if defined(__linux__)
+  if (had_affinity) pthread_setaffinity_np(pthread_self(), sizeof before, &before);  // the next benchmarks run unpinned
+#endif
   state.counters["ns_per_round_trip"] =
       benchmark::Counter(static_cast<double>(state.iterations() * kTrips), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
