@@ -158,8 +158,8 @@ void BM_CoreToCoreRoundTrip(benchmark::State& state) {
 #if defined(__linux__)
   if (had_affinity) pthread_setaffinity_np(pthread_self(), sizeof before, &before);  // the next benchmarks run unpinned
 #endif
-  state.counters["ns_per_round_trip"] =
-      benchmark::Counter(static_cast<double>(state.iterations() * kTrips), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  const auto trips = static_cast<double>(state.iterations() * kTrips);
+  state.counters["ns_per_round_trip"] = benchmark::Counter(trips, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 }  // namespace

@@ -6,10 +6,10 @@
 // its own and the next slab's positions, its sums its own and the previous slab's kernel, and the
 // wavefront that takes them moves one slab a step, not two, holding half the slabs in cache.
 //
-// The rule reads only what every run has alike, whatever its threads, memory order or split
-// between MPI ranks: the pebbles' positions at the last fresh list build (the rebuild reference,
-// which a restored or split run keeps: Simulation::rebuild_neighbors), their ids, and which
-// periodic image the partner is. So every run lists each pair the same way round and gets the same bits. The
+// The rule reads only what every run has alike, whatever its threads, memory order or split between
+// MPI ranks: the pebbles' positions at the last fresh list build (the rebuild reference, which a
+// restored or split run keeps: Simulation::rebuild_neighbors), their ids, and which periodic image
+// the partner is. So every run lists each pair the same way round and gets the same bits. The
 // decision of the two scans that see a pair (from each pebble, to the other or its image) must be
 // exactly opposite, or the pair would be listed twice or not at all; comparing the image's own
 // coordinate with the pebble's would not be (x_q - L - x_p and x_p + L - x_q round apart), so an

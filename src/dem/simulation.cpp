@@ -148,7 +148,7 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   append_periodic_ghosts(particles_, domain_, cutoff + skin, ghost_offsets_);
   if (listed_by_reference) {
     const std::size_t m = particles_.extended_size();
-    reference.reserve(m), reference.resize(m);
+    reference.resize(m);
     if (exchange_) exchange_->exchange_field(reference, 1);  // the halo copies' from their ranks
     for (std::size_t g = particles_.size(); g < m; ++g)
       if (particles_.owner[g] != g) reference[g] = reference[particles_.owner[g]];  // an image: its pebble's
