@@ -79,7 +79,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
     r.observer->commit_snapshot();  // the checkpoint counts the last snapshot: its .pvtu goes first
     dem::SimulationState local;
     if (good) local = *good;
-    else run.simulation().save_state(local);
+    else run.simulation().save_list_free_state(local);  // all that gather_state reads
     dem::SimulationState whole = parallel::gather_state(local);
     if (!r.files) return;  // not rank 0
     fill_checkpoint(checkpoint.refill(r.files->writer()), r, std::move(whole), programme);

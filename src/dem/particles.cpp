@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <initializer_list>
 #include <numbers>
 
 namespace pebbledem::dem {
@@ -45,6 +46,23 @@ void ParticleStore::clear_ghosts() {
     v->resize(n);
   owner.resize(n);
   ghost_id.clear();
+}
+
+void ParticleStore::assign_owned(const ParticleStore& from) {
+  const auto n = static_cast<std::ptrdiff_t>(from.size());
+  const std::initializer_list<std::vector<double> ParticleStore::*> extended = {
+      &ParticleStore::x,      &ParticleStore::y,      &ParticleStore::z,  &ParticleStore::vx,
+      &ParticleStore::vy,     &ParticleStore::vz,     &ParticleStore::wx, &ParticleStore::wy,
+      &ParticleStore::wz,     &ParticleStore::radius, &ParticleStore::elastic_compliance,
+      &ParticleStore::shear_compliance, &ParticleStore::mass};
+  for (auto member : extended) (this->*member).assign((from.*member).begin(), (from.*member).begin() + n);
+  owner.assign(from.owner.begin(), from.owner.begin() + n);  // an owned pebble is its own owner
+  ghost_id.clear();
+  id = from.id;
+  for (auto member : {&ParticleStore::fx, &ParticleStore::fy, &ParticleStore::fz, &ParticleStore::tx, &ParticleStore::ty,
+                      &ParticleStore::tz, &ParticleStore::density, &ParticleStore::youngs_modulus, &ParticleStore::poisson_ratio,
+                      &ParticleStore::crush_energy, &ParticleStore::inv_mass, &ParticleStore::inv_inertia})
+    this->*member = from.*member;
 }
 
 void ParticleStore::add_ghost(std::size_t of, const Vec3& shift) {

@@ -59,6 +59,9 @@ struct ParticleStore {
   void refresh_derived(std::size_t i);
   // Drops all ghosts (extended arrays shrink back to size()).
   void clear_ghosts();
+  // Becomes a copy of `from`'s owned pebbles, without its ghosts, in the capacity these arrays
+  // already hold (a state kept in memory and saved again and again: Simulation::save_list_free_state).
+  void assign_owned(const ParticleStore& from);
   // Appends a ghost image of entry `of` (owned pebble or halo copy) shifted by `shift`.
   void add_ghost(std::size_t of, const Vec3& shift);
   // Appends a halo copy of a pebble owned by another rank (its own source; mass > 0, radius > 0).

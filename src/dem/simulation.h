@@ -71,6 +71,11 @@ class Simulation {
   // A new member that carries state between steps must be added to SimulationState.
   explicit Simulation(SimulationState state);
   void save_state(SimulationState& into) const;
+  // save_state without the lists: the owned pebbles, the touching contacts' springs as the pending
+  // history, the rebuild reference (is_list_free, dem/simulation_state.h): about half the bytes.
+  // A Simulation made from it rebuilds the same lists and goes on bit for bit. Where none can be
+  // made (the reference of a state right after pebbles were removed) it is save_state's.
+  void save_list_free_state(SimulationState& into) const;
 
   // One velocity-Verlet step of length settings().timestep_s. With StepEnd::next_drifted (the
   // look-ahead) the step also does the next step's first half kick and drift, fused with its sums

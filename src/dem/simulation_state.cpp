@@ -86,6 +86,37 @@ void Simulation::save_state(SimulationState& s) const {
   s.times = times_;
 }
 
+void Simulation::save_list_free_state(SimulationState& s) const {
+  require_settled("Simulation::save_list_free_state");
+  const ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  const bool reference = x0_.size() == n && y0_.size() == n && z0_.size() == n;
+  if (!reference || p.ghost_id.size() != p.extended_size() - n) {
+    save_state(s);
+    make_list_free(s);  // the whole state where it cannot (the reference after a removal)
+    return;
+  }
+  s.particles.assign_owned(p);
+  s.domain = domain_;
+  s.walls = walls_;
+  s.settings = settings_;
+  s.pairs = PairContacts{};
+  s.wall_contacts = WallContacts{};
+  s.ghost_offsets.clear();
+  s.wall_loads = wall_loads_;
+  s.pending_history = pending_history_ ? *pending_history_ : take_history_snapshot(p, pairs_, wall_contacts_);
+  s.x0 = x0_, s.y0 = y0_, s.z0 = z0_;
+  s.wall_offset0 = wall_offset0_;
+  s.length0 = length0_;
+  s.max_displacement2 = max_displacement2_;
+  s.affine_closing_m = affine_closing_m_, s.list_reach_m = list_reach_m_;
+  s.force_rebuild = true;
+  s.time = time_;
+  s.steps = steps_;
+  s.rebuilds = rebuilds_;
+  s.times = times_;
+}
+
 namespace {
 
 // Coordinates beyond this are no pebble bed: the cell grid's sizing would not terminate at ~1e308.

@@ -9,6 +9,7 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -26,14 +27,22 @@ static_assert(std::endian::native == std::endian::little, "checkpoints are writt
 class ArchiveWriter {
  public:
   static constexpr bool reading = false;
+  // Keeps the bytes (bytes()).
+  ArchiveWriter() = default;
+  // Hands the bytes to `sink` in pieces of about `piece_bytes` instead, and an array of that size
+  // or more straight from its own memory, so that the encoding of a checkpoint is never held whole
+  // (for a large bed as much again as the state it encodes: docs/performance.md, "A run's memory").
+  // finish() hands over the rest.
+  explicit ArchiveWriter(std::function<void(std::string_view)> sink, std::size_t piece_bytes = std::size_t{1} << 20)
+      : sink_(std::move(sink)), piece_bytes_(piece_bytes) {}
   template <class T>
   void scalar(T& v) {
     static_assert(std::is_arithmetic_v<T>);
     if constexpr (std::is_same_v<T, bool>) {
       const std::uint8_t b = v ? 1 : 0;
-      out_.append(reinterpret_cast<const char*>(&b), 1);
+      append(reinterpret_cast<const char*>(&b), 1);
     } else {
-      out_.append(reinterpret_cast<const char*>(&v), sizeof v);
+      append(reinterpret_cast<const char*>(&v), sizeof v);
     }
   }
   void count(std::size_t& n) {
@@ -42,12 +51,27 @@ class ArchiveWriter {
   }
   template <class T>
   void array(T* data, std::size_t n) {
-    if (n) out_.append(reinterpret_cast<const char*>(data), n * sizeof(T));
+    if (n) append(reinterpret_cast<const char*>(data), n * sizeof(T));
   }
   std::string& bytes() { return out_; }
+  void finish() {
+    if (sink_ && !out_.empty()) sink_(out_), out_.clear();
+  }
 
  private:
+  void append(const char* data, std::size_t n) {
+    if (!sink_) return void(out_.append(data, n));
+    if (n >= piece_bytes_) {
+      finish();
+      sink_(std::string_view(data, n));
+      return;
+    }
+    out_.append(data, n);
+    if (out_.size() >= piece_bytes_) finish();
+  }
   std::string out_;
+  std::function<void(std::string_view)> sink_;
+  std::size_t piece_bytes_ = 0;
 };
 
 class ArchiveReader {

@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -251,19 +253,28 @@ std::uint64_t hash_packing_arrays(const Pebbles& p, std::size_t n) {
 std::uint64_t packing_hash(const dem::ParticleStore& p) { return hash_packing_arrays(p, p.size()); }
 std::uint64_t packing_hash(const Packing& p) { return hash_packing_arrays(p, p.size()); }
 
-std::string encode_checkpoint(const Checkpoint& checkpoint) {
-  Checkpoint& c = const_cast<Checkpoint&>(checkpoint);  // the writer only reads
-  ArchiveWriter payload;
-  serialize_payload(payload, c);
+namespace {
+// Magic, format, version, the hashes, and the payload's size and checksum: the same length for
+// any size and checksum, so a streamed file patches it in place once the payload is out.
+std::string checkpoint_header(Checkpoint& c, std::uint64_t size, std::uint64_t sum) {
   ArchiveWriter header;
   header.array(kMagic, sizeof kMagic);
   std::uint32_t format = kCheckpointFormat;
   serialize(header, format);
   serialize(header, c.pebbledem_version);
   serialize(header, c.config_hash), serialize(header, c.packing_hash);
-  std::uint64_t size = payload.bytes().size(), sum = fnv1a(payload.bytes());
   serialize(header, size), serialize(header, sum);
-  return header.bytes() + payload.bytes();
+  return std::move(header.bytes());
+}
+}  // namespace
+
+std::string encode_checkpoint(const Checkpoint& checkpoint) {
+  Checkpoint& c = const_cast<Checkpoint&>(checkpoint);  // the writer only reads
+  ArchiveWriter payload;
+  serialize_payload(payload, c);
+  std::string bytes = checkpoint_header(c, payload.bytes().size(), fnv1a(payload.bytes()));
+  bytes += payload.bytes();
+  return bytes;
 }
 
 Checkpoint decode_checkpoint(std::string_view bytes, const std::string& source) {
@@ -313,7 +324,25 @@ Checkpoint decode_checkpoint(std::string_view bytes, const std::string& source) 
 }
 
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& checkpoint) {
-  write_file_atomically(path, encode_checkpoint(checkpoint));
+  // The bytes of encode_checkpoint, streamed: the payload goes out in pieces, hashed and counted
+  // as it goes, and the header written first with a placeholder size and checksum is then
+  // patched (AtomicFile: the file only takes the final name once complete).
+  Checkpoint& c = const_cast<Checkpoint&>(checkpoint);  // the writer only reads
+  AtomicFile file(path);
+  std::ofstream& out = file.stream();
+  const std::string placeholder = checkpoint_header(c, 0, 0);
+  out.write(placeholder.data(), static_cast<std::streamsize>(placeholder.size()));
+  std::uint64_t size = 0, sum = fnv1a("");
+  ArchiveWriter payload([&](std::string_view piece) {
+    sum = fnv1a(piece, sum), size += piece.size();
+    out.write(piece.data(), static_cast<std::streamsize>(piece.size()));
+  });
+  serialize_payload(payload, c);
+  payload.finish();
+  const std::string header = checkpoint_header(c, size, sum);
+  out.seekp(0);
+  out.write(header.data(), static_cast<std::streamsize>(header.size()));
+  file.commit();
 }
 
 Checkpoint read_checkpoint(const std::filesystem::path& path) {

@@ -159,14 +159,14 @@ void CompressionFiles::finish(const dem::Simulation& sim, const scenario::Compre
   stress_strain_.close();
   fs::rename(partial_path_, dir_ / "stress_strain.csv");
   finished_ = true;
-  dem::ParticleStore final_state = sim.particles();
-  final_state.clear_ghosts();
-  // By id: the same file whatever the order of the pebbles in memory (or their split between ranks).
+  // By id: the same file whatever the order of the pebbles in memory (or their split between ranks),
+  // written from the engine's store through that order (a copy of the store would add some 200 B a
+  // pebble to the run's peak: docs/performance.md, "A run's memory").
+  const dem::ParticleStore& final_state = sim.particles();
   std::vector<std::uint32_t> by_id(final_state.size());
   std::iota(by_id.begin(), by_id.end(), 0u);
   std::sort(by_id.begin(), by_id.end(), [&](std::uint32_t a, std::uint32_t b) { return final_state.id[a] < final_state.id[b]; });
-  final_state.permute(by_id);
-  write_packing_csv(dir_ / "particles.csv", final_state);
+  write_packing_csv(dir_ / "particles.csv", final_state, by_id);
 
   // Stress-strain plot: platen and bottom stress against strain from seating.
   std::ifstream in(dir_ / "stress_strain.csv");

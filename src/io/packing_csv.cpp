@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <optional>
 #include <stdexcept>
 
@@ -314,11 +315,21 @@ PackingDefaults packing_defaults(const scenario::RunConfig& config) {
 }
 
 void write_packing_csv(const std::filesystem::path& path, const dem::ParticleStore& store) {
+  std::vector<std::uint32_t> order(store.size());
+  std::iota(order.begin(), order.end(), 0u);
+  write_packing_csv(path, store, order);
+}
+
+void write_packing_csv(const std::filesystem::path& path, const dem::ParticleStore& store,
+                       const std::vector<std::uint32_t>& order) {
   const std::size_t n = store.size();
-  for (const auto* v : {&store.x, &store.y, &store.z, &store.radius, &store.density, &store.youngs_modulus,
+  const auto columns = {&store.x, &store.y, &store.z, &store.radius, &store.density, &store.youngs_modulus,
                         &store.poisson_ratio, &store.crush_energy, &store.vx, &store.vy, &store.vz, &store.wx,
-                        &store.wy, &store.wz})
+                        &store.wy, &store.wz};
+  for (const auto* v : columns)
     if (v->size() < n) throw std::logic_error("write_packing_csv: particle store arrays shorter than its size");
+  for (const std::uint32_t i : order)
+    if (i >= n) throw std::logic_error("write_packing_csv: an order entry past the store's pebbles");
   AtomicFile file(path);
   std::string out = "id";
   for (const auto& spec : column_specs()) {
@@ -326,11 +337,9 @@ void write_packing_csv(const std::filesystem::path& path, const dem::ParticleSto
     out += canonical_name(spec);
   }
   out += '\n';
-  for (std::size_t i = 0; i < n; ++i) {
+  for (const std::uint32_t i : order) {
     out += std::to_string(store.id[i]);
-    for (const auto* v : {&store.x, &store.y, &store.z, &store.radius, &store.density, &store.youngs_modulus,
-                          &store.poisson_ratio, &store.crush_energy, &store.vx, &store.vy, &store.vz, &store.wx,
-                          &store.wy, &store.wz}) {
+    for (const auto* v : columns) {
       out += ',';
       append_number(out, (*v)[i]);
     }

@@ -45,6 +45,10 @@ struct Packing {
 
 // Writes the owned pebbles of `store` atomically (complete or absent).
 void write_packing_csv(const std::filesystem::path& path, const dem::ParticleStore& store);
+// The same file with the owned pebbles in `order` (store indices, each below store.size()): the
+// final state by id straight from the engine's store, without a copy of it (a run's outputs).
+void write_packing_csv(const std::filesystem::path& path, const dem::ParticleStore& store,
+                       const std::vector<std::uint32_t>& order);
 
 // Reads a packing. Required columns x, y, z and r (each as _m, _mm or _um); optional id, material
 // (density_kg_m3 or _g_cm3, E_Pa ... _GPa, poisson_ratio, crush_energy_J / _mJ / _uJ) and velocity

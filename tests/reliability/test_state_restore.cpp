@@ -120,6 +120,62 @@ TEST(StateRestore, AStateMadeListFreeContinuesBitForBit) {
   EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ after the restart";
 }
 
+// The numerical guards' last good state (scenario/compression.cpp): saved without the lists into
+// a state that held a whole one before, it is the state make_list_free makes of save_state's, to
+// every pebble array's bits, and a Simulation made from it goes on bit for bit.
+TEST(StateRestore, AListFreeSaveIsMakeListFreeOfTheWholeStateAndContinuesBitForBit) {
+  const ScopedThreads one(1);
+  auto original = lattice_scene();
+  for (int k = 0; k < 300; ++k) original.step();
+  dem::SimulationState kept;
+  original.save_state(kept);  // capacity and lists of an earlier, whole save
+  for (int k = 0; k < 400; ++k) original.step();
+  auto reference = dem::save_state(original);
+  ASSERT_TRUE(dem::make_list_free(reference));
+  original.save_list_free_state(kept);
+  ASSERT_TRUE(dem::is_list_free(kept));
+  ASSERT_GT(original.particles().extended_size(), original.particles().size()) << "no ghosts: the scene does not test it";
+
+  const auto& a = reference.particles;
+  const auto& b = kept.particles;
+  ASSERT_EQ(b.extended_size(), b.size());
+  for (auto member : {&dem::ParticleStore::x, &dem::ParticleStore::y, &dem::ParticleStore::z, &dem::ParticleStore::vx,
+                      &dem::ParticleStore::vy, &dem::ParticleStore::vz, &dem::ParticleStore::wx, &dem::ParticleStore::wy,
+                      &dem::ParticleStore::wz, &dem::ParticleStore::radius, &dem::ParticleStore::elastic_compliance,
+                      &dem::ParticleStore::shear_compliance, &dem::ParticleStore::mass, &dem::ParticleStore::fx,
+                      &dem::ParticleStore::fy, &dem::ParticleStore::fz, &dem::ParticleStore::tx, &dem::ParticleStore::ty,
+                      &dem::ParticleStore::tz, &dem::ParticleStore::density, &dem::ParticleStore::youngs_modulus,
+                      &dem::ParticleStore::poisson_ratio, &dem::ParticleStore::crush_energy, &dem::ParticleStore::inv_mass,
+                      &dem::ParticleStore::inv_inertia}) {
+    ASSERT_EQ((a.*member).size(), (b.*member).size());
+    EXPECT_EQ(differing_bits(a.*member, b.*member), 0u);
+  }
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(a.owner, b.owner);
+  EXPECT_TRUE(b.ghost_id.empty());
+  const auto& h = *reference.pending_history;
+  const auto& g = *kept.pending_history;
+  EXPECT_GT(h.pair_other.size(), 5u) << "no springs to carry: the scene does not test it";
+  EXPECT_EQ(h.pair_start, g.pair_start);
+  EXPECT_EQ(h.pair_other, g.pair_other);
+  EXPECT_EQ(differing_bits(h.pair_sx, g.pair_sx) + differing_bits(h.pair_sy, g.pair_sy) + differing_bits(h.pair_sz, g.pair_sz), 0u);
+  EXPECT_EQ(h.wall_start, g.wall_start);
+  EXPECT_EQ(h.wall_index, g.wall_index);
+  EXPECT_EQ(differing_bits(reference.x0, kept.x0) + differing_bits(reference.y0, kept.y0) + differing_bits(reference.z0, kept.z0), 0u);
+  EXPECT_EQ(kept.steps, reference.steps);
+  EXPECT_EQ(kept.pairs.size(), 0u);
+  EXPECT_EQ(kept.wall_contacts.size(), 0u);
+  EXPECT_TRUE(kept.ghost_offsets.empty());
+  EXPECT_TRUE(dem::validate_state(kept, 1000).empty()) << dem::validate_state(kept, 1000);
+
+  for (int k = 0; k < 900; ++k) original.step();
+  dem::Simulation restored(std::move(kept));
+  for (int k = 0; k < 900; ++k) restored.step();
+  const auto x = fingerprint(original, false), y = fingerprint(restored, false);
+  ASSERT_EQ(x.size(), y.size());
+  EXPECT_EQ(differing_bits(x, y), 0u) << differing_bits(x, y) << " of " << x.size() << " values differ after the restart";
+}
+
 TEST(StateRestore, ValidationRejectsInconsistentStates) {
   auto sim = lattice_scene();
   for (int k = 0; k < 50; ++k) sim.step();
