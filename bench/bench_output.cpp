@@ -91,15 +91,18 @@ void BM_WriteCheckpoint(benchmark::State& state) {
   std::filesystem::remove(path);
 }
 
-// What a checkpoint handed to the writer thread leaves in the loop: the state saved into the last
-// checkpoint's arrays (cli/checkpointed_run.cpp).
+// What a checkpoint handed to the writer thread leaves in the loop: the state saved into a fresh
+// checkpoint (cli/checkpointed_run.cpp), page faults included; the writer frees it, off the clock
+// here. Until session 24 the loop refilled the last checkpoint's arrays: 28 ms at 500,000 pebbles.
 void BM_CheckpointForWriter(benchmark::State& state) {
   auto& sim = crystal(static_cast<int>(state.range(0)));
-  io::Checkpoint c;
-  sim.save_state(c.simulation);  // the last checkpoint's arrays, whose memory the loop refills
   for (auto _ : state) {
-    sim.save_state(c.simulation);
-    benchmark::DoNotOptimize(c.simulation.particles.x.data());
+    auto c = std::make_unique<io::Checkpoint>();
+    sim.save_state(c->simulation);
+    benchmark::DoNotOptimize(c->simulation.particles.x.data());
+    state.PauseTiming();
+    c.reset();
+    state.ResumeTiming();
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.particles().size()));
 }

@@ -14,50 +14,13 @@ stress=${3:-0.5}
 tmp=$(mktemp -d)
 trap '[[ -n ${KEEP:-} ]] || rm -rf "$tmp"' EXIT
 cd "$here"
-# The packing `pebbledem bench` caches for bed A.1 (packed by the first call if it is not there yet).
-bench_once() { "$build/pebbledem" bench examples/paper/A1.toml --steps 1 --warmup 0 --repeats 1 --threads 1 --time-blocks 1 2>&1 >/dev/null; }
-bench_once > /dev/null
-packing=$(bench_once | sed -n 's/^bench: cached packing //p' | head -1)
-[[ -f $packing ]] || { echo "tiled_run.sh: no cached packing of examples/paper/A1.toml (got '$packing')" >&2; exit 1; }
-half_y_mm=$(python3 - "$packing" "$tiles" "$tmp/packing.csv" <<'PY'
-import csv, sys
-src, tiles, out = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-rows = list(csv.DictReader(open(src)))
-half_y = 15 * 0.25e-3  # bed A.1: periodic y = +-15 R
-with open(out, "w", newline="") as f:
-    w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-    w.writeheader()
-    n = 0
-    for t in range(tiles):
-        shift = (2 * t - (tiles - 1)) * half_y
-        for r in rows:
-            r = dict(r)
-            r["id"] = str(n)
-            r["y_m"] = repr(float(r["y_m"]) + shift)
-            w.writerow(r)
-            n += 1
-print(f"{1e3 * tiles * half_y!r}")
-PY
-)
-pebbles=$(( $(wc -l < "$tmp/packing.csv") - 1 ))
-echo "== $pebbles pebbles ($tiles tiles of $packing along y), to $stress MPa and back, 1 thread; load: $(uptime | sed 's/.*load average: //')"
+# shellcheck source=bench/tile_bed.sh
+source "$here/bench/tile_bed.sh"
+tile_bed "$build" "$tiles" "$stress" "$tmp"
+pebbles=$TILED_PEBBLES
+echo "== $pebbles pebbles ($tiles tiles of $TILED_FROM along y), to $stress MPa and back, 1 thread; load: $(uptime | sed 's/.*load average: //')"
 for blocks in 1 0; do
-  cat examples/paper/A1.toml > "$tmp/bed$blocks.toml"
-  cat >> "$tmp/bed$blocks.toml" <<TOML
-[output]
-vtu_snapshots = 2
-checkpoint_interval_s = 0
-TOML
-  # The bed's size and the stress, set in the sections A1.toml already has.
-  python3 - "$tmp/bed$blocks.toml" "$pebbles" "$half_y_mm" "$stress" "$blocks" <<'PY'
-import sys
-path, pebbles, half_y, stress, blocks = sys.argv[1:]
-text = open(path).read()
-text = text.replace("[bed]\n", f"[bed]\nn_pebbles = {pebbles}\nhalf_width_y_mm = {half_y}\n", 1)
-text = text.replace("[load]\n", f"[load]\nmax_stress_MPa = {stress}\n", 1)
-text += f"\n[parallel]\ntime_blocks = {blocks}\n"
-open(path, "w").write(text)
-PY
+  { cat "$tmp/bed.toml"; printf '\n[parallel]\ntime_blocks = %s\n' "$blocks"; } > "$tmp/bed$blocks.toml"
   start=$(date +%s.%N)
   "$build/pebbledem" run "$tmp/bed$blocks.toml" --packing "$tmp/packing.csv" --threads 1 --out "$tmp/out$blocks" -q
   end=$(date +%s.%N)

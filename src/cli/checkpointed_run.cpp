@@ -20,9 +20,11 @@ namespace {
 // Wall-clock checks cost a clock read; do them every few steps only.
 constexpr std::uint64_t kClockEvery = 100;  // a multiple of the guards' 50 steps: even time blocks between
 
-// Fills `c` in place: assigning into the last checkpoint's arrays reuses their memory, where a fresh
-// copy of a large bed's state costs its page faults in the loop (at 500,000 pebbles 0.8-1.2 s
-// fresh, 28 ms refilled: BM_CheckpointForWriter, bench/bench_output.cpp).
+// Fills a fresh checkpoint, which the writer frees once it is on disk. A copy kept and refilled
+// would cost the loop less (at 500,000 pebbles 28 ms against 0.8-1.2 s of page faults:
+// BM_CheckpointForWriter, bench/bench_output.cpp), but it holds a whole state (some 700 B a pebble)
+// through the run, on top of every later peak; checkpoints are minutes apart (600 s by default:
+// 0.2 % of the run's time at 500,000 pebbles). docs/performance.md, "A run's memory".
 void fill_checkpoint(io::Checkpoint& c, const CheckpointedRunInputs& in, const dem::SimulationState* sim,
                      const scenario::CompressionState& programme) {
   c.config_hash = io::config_hash(*in.config);
@@ -43,11 +45,11 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
   const double session_start = omp_get_wtime();
   // The loop copies the state and steps on; the output thread encodes and writes it, after the
   // rows it counts (CompressionFiles::write_after_rows). `wait`: on disk before save returns.
-  io::RefilledBuffer<io::Checkpoint> checkpoint;
   const auto save = [&](const dem::SimulationState* sim, scenario::CompressionState programme, bool wait) {
     programme.wall_time_s += omp_get_wtime() - session_start;
-    fill_checkpoint(checkpoint.refill(in.files->writer()), in, sim, programme);
-    in.files->write_after_rows([path, c = checkpoint.share()] { io::write_checkpoint(path, *c); });
+    auto checkpoint = std::make_shared<io::Checkpoint>();
+    fill_checkpoint(*checkpoint, in, sim, programme);
+    in.files->write_after_rows([path, c = std::shared_ptr<const io::Checkpoint>(std::move(checkpoint))] { io::write_checkpoint(path, *c); });
     if (wait) in.files->writer().drain();
   };
   run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {

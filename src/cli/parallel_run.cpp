@@ -73,7 +73,9 @@ void fill_checkpoint(io::Checkpoint& c, const ParallelRun& r, dem::SimulationSta
 int drive(scenario::CompressionRun& run, ParallelRun& r) {
   const std::filesystem::path path = r.dir / io::kCheckpointName;
   const double session_start = omp_get_wtime();
-  io::RefilledBuffer<io::Checkpoint> checkpoint;  // rank 0's
+  // Rank 0's last checkpoint: a fresh one for each save, freed once the writer has it on disk
+  // (the gathered state is fresh anyway; kept, it would hold a whole bed's state between saves).
+  std::shared_ptr<io::Checkpoint> checkpoint;
   const auto save = [&](const dem::SimulationState* good, scenario::CompressionState programme, bool wait) {
     programme.wall_time_s += omp_get_wtime() - session_start;
     r.observer->commit_snapshot();  // the checkpoint counts the last snapshot: its .pvtu goes first
@@ -82,15 +84,17 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
     else run.simulation().save_list_free_state(local);  // all that gather_state reads
     dem::SimulationState whole = parallel::gather_state(local);
     if (!r.files) return;  // not rank 0
-    fill_checkpoint(checkpoint.refill(r.files->writer()), r, std::move(whole), programme);
+    checkpoint = std::make_shared<io::Checkpoint>();
+    fill_checkpoint(*checkpoint, r, std::move(whole), programme);
     // After the rows it counts reach the disk (CompressionFiles::write_after_rows).
-    r.files->write_after_rows([path, c = checkpoint.share()] { io::write_checkpoint(path, *c); });
+    r.files->write_after_rows([path, c = std::shared_ptr<const io::Checkpoint>(checkpoint)] { io::write_checkpoint(path, *c); });
+    if (!wait) checkpoint.reset();  // the job's reference is the last
     if (wait) r.files->writer().drain();
   };
   run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {
     save(&good, programme, true);
     if (parallel::is_root_rank()) {
-      io::write_packing_csv(r.dir / "state_before_failure.csv", checkpoint.share()->simulation.particles);
+      io::write_packing_csv(r.dir / "state_before_failure.csv", checkpoint->simulation.particles);
       std::cerr << fmt::format("the last state that passed the guards (step {}) is in {} and state_before_failure.csv\n",
                                good.steps, path.string());
     }
