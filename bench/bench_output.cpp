@@ -65,7 +65,7 @@ void BM_WriteVtu(benchmark::State& state) {
 
 // What a snapshot handed to the writer thread leaves in the loop: io::fill_snapshot, the copy of
 // the fields it writes (the largest contact force per pebble included) into the arrays of the
-// last snapshot, as CompressionFiles::on_snapshot and a split run's ranks call it.
+// last snapshot, as a split run's ranks call it.
 void BM_SnapshotForWriter(benchmark::State& state) {
   const auto& sim = crystal(static_cast<int>(state.range(0)));
   io::PebbleSnapshot snapshot;
@@ -73,6 +73,21 @@ void BM_SnapshotForWriter(benchmark::State& state) {
   for (auto _ : state) {
     io::fill_snapshot(sim, snapshot);
     benchmark::DoNotOptimize(snapshot.x.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.particles().size()));
+}
+
+// The same into a fresh snapshot, page faults included, as CompressionFiles::on_snapshot does
+// since session 24 (the writer frees it, off the clock here).
+void BM_FreshSnapshotForWriter(benchmark::State& state) {
+  const auto& sim = crystal(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    auto snapshot = std::make_unique<io::PebbleSnapshot>();
+    io::fill_snapshot(sim, *snapshot);
+    benchmark::DoNotOptimize(snapshot->x.data());
+    state.PauseTiming();
+    snapshot.reset();
+    state.ResumeTiming();
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.particles().size()));
 }
@@ -92,8 +107,8 @@ void BM_WriteCheckpoint(benchmark::State& state) {
 }
 
 // What a checkpoint handed to the writer thread leaves in the loop: the state saved into a fresh
-// checkpoint (cli/checkpointed_run.cpp), page faults included; the writer frees it, off the clock
-// here. Until session 24 the loop refilled the last checkpoint's arrays: 28 ms at 500,000 pebbles.
+// checkpoint (cli/checkpointed_run.cpp since session 24), page faults included; the writer frees
+// it, off the clock here.
 void BM_CheckpointForWriter(benchmark::State& state) {
   auto& sim = crystal(static_cast<int>(state.range(0)));
   for (auto _ : state) {
@@ -107,11 +122,25 @@ void BM_CheckpointForWriter(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.particles().size()));
 }
 
+// The same into the last checkpoint's arrays, as `pebbledem pack` still does (cli/pack.cpp).
+void BM_RefilledCheckpointForWriter(benchmark::State& state) {
+  auto& sim = crystal(static_cast<int>(state.range(0)));
+  io::Checkpoint c;
+  sim.save_state(c.simulation);  // the last checkpoint's arrays, whose memory the loop refills
+  for (auto _ : state) {
+    sim.save_state(c.simulation);
+    benchmark::DoNotOptimize(c.simulation.particles.x.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.particles().size()));
+}
+
 }  // namespace
 
 // 4 n^3 pebbles: n = 12 is 6,912 (the paper's bed is 8,000), n = 50 is 500,000 (its 1 x 64 strip is 512,000).
 BENCHMARK(BM_WriteVtu)->Arg(12)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SnapshotForWriter)->Arg(12)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FreshSnapshotForWriter)->Arg(12)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_WriteCheckpoint)->Arg(12)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_CheckpointForWriter)->Arg(12)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RefilledCheckpointForWriter)->Arg(12)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();

@@ -140,11 +140,20 @@ void CompressionFiles::write_contacts_at_peak(std::vector<analysis::ContactRecor
 
 void CompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index) {
   if (!write_vtu_) return;
-  // The pebbles as they are now, copied for the writer thread into the buffer the last snapshot
-  // was written from, once no job holds it.
-  fill_snapshot(sim, snapshot_buffer_.refill(writer_));
+  // The pebbles as they are now, copied for the writer thread into a fresh buffer that the
+  // writer frees once the file is out: a buffer refilled for the next snapshot would stay through
+  // the run, on top of every later peak (124 B a pebble; docs/performance.md, "A run's memory").
+  // Snapshots are few (`vtu_snapshots`, 5 by default): the loop pays their page faults instead.
+  // One at a time, as with the refilled buffer: a snapshot due while the last is still being
+  // written waits for it (the queue's bound would make it wait anyway).
+  if (!snapshot_in_flight_.expired()) writer_.drain();
+  auto snapshot = std::make_shared<PebbleSnapshot>();
+  fill_snapshot(sim, *snapshot);
+  snapshot_in_flight_ = snapshot;
   const std::string name = fmt::format("particles_{:04d}.vtu", index);
-  writer_.submit([path = dir_ / name, buffer = snapshot_buffer_.share()] { write_particles_vtu(path, *buffer); });
+  writer_.submit([path = dir_ / name, buffer = std::shared_ptr<const PebbleSnapshot>(std::move(snapshot))] {
+    write_particles_vtu(path, *buffer);
+  });
   record_snapshot(sim.time(), name);  // the .pvd that lists the file, queued after it
 }
 

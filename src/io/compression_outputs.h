@@ -7,6 +7,7 @@
 // (io/background_writer.h): the loop pays only for the copy of what they write.
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -57,11 +58,7 @@ class CompressionFiles : public scenario::CompressionObserver {
   std::ofstream stress_strain_;
   std::vector<PvdEntry> snapshots_;
   bool finished_ = false;
-  // The copy of the pebbles the writer thread writes a snapshot from, refilled for the next one
-  // (108 B a pebble and the two extra fields' 16, held from the first snapshot on: the peak memory
-  // of a run that writes snapshots, docs/performance-output.md). One: a snapshot due while the
-  // last is still being written waits for it, as the queue's bound would make it wait anyway.
-  RefilledBuffer<PebbleSnapshot> snapshot_buffer_;
+  std::weak_ptr<const PebbleSnapshot> snapshot_in_flight_;  // the copy the writer has not yet freed
   BackgroundWriter writer_;  // last: its jobs write into the members above's files; joined first
 };
 
