@@ -186,6 +186,8 @@ class Simulation {
   bool all_forces_finite() const { return all_finite_; }
 
  private:
+  // What save_state and save_list_free_state copy alike: all but the pebbles, lists and history.
+  void save_state_besides_lists(SimulationState& into) const;
   // keep_reference: a rebuild of the lists only (redistribute), see there.
   void rebuild_neighbors(bool keep_reference = false, bool replicated = false);
   // Forces of the current positions; with kick_dt > 0 also the second half kick of a step of

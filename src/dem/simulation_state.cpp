@@ -66,24 +66,12 @@ bool make_list_free(SimulationState& s) {
 void Simulation::save_state(SimulationState& s) const {
   require_settled("Simulation::save_state");
   s.particles = particles_;
-  s.domain = domain_;
-  s.walls = walls_;
-  s.settings = settings_;
   s.pairs = pairs_;
   s.wall_contacts = wall_contacts_;
   s.ghost_offsets = ghost_offsets_;
-  s.wall_loads = wall_loads_;
   s.pending_history = pending_history_;
-  s.x0 = x0_, s.y0 = y0_, s.z0 = z0_;
-  s.wall_offset0 = wall_offset0_;
-  s.length0 = length0_;
-  s.max_displacement2 = max_displacement2_;
-  s.affine_closing_m = affine_closing_m_, s.list_reach_m = list_reach_m_;
   s.force_rebuild = force_rebuild_;
-  s.time = time_;
-  s.steps = steps_;
-  s.rebuilds = rebuilds_;
-  s.times = times_;
+  save_state_besides_lists(s);
 }
 
 void Simulation::save_list_free_state(SimulationState& s) const {
@@ -97,20 +85,24 @@ void Simulation::save_list_free_state(SimulationState& s) const {
     return;
   }
   s.particles.assign_owned(p);
-  s.domain = domain_;
-  s.walls = walls_;
-  s.settings = settings_;
   s.pairs = PairContacts{};
   s.wall_contacts = WallContacts{};
   s.ghost_offsets.clear();
-  s.wall_loads = wall_loads_;
   s.pending_history = pending_history_ ? *pending_history_ : take_history_snapshot(p, pairs_, wall_contacts_);
+  s.force_rebuild = true;
+  save_state_besides_lists(s);
+}
+
+void Simulation::save_state_besides_lists(SimulationState& s) const {
+  s.domain = domain_;
+  s.walls = walls_;
+  s.settings = settings_;
+  s.wall_loads = wall_loads_;
   s.x0 = x0_, s.y0 = y0_, s.z0 = z0_;
   s.wall_offset0 = wall_offset0_;
   s.length0 = length0_;
   s.max_displacement2 = max_displacement2_;
   s.affine_closing_m = affine_closing_m_, s.list_reach_m = list_reach_m_;
-  s.force_rebuild = true;
   s.time = time_;
   s.steps = steps_;
   s.rebuilds = rebuilds_;
