@@ -226,7 +226,7 @@ void CompressionRun::check_guards() {
   const std::string problem = check_numerics(sim_, limits_, state_.initial_energy_J + state_.wall_work_J);
   if (problem.empty()) {
     // Keep this state as the last good one, every good_state_every steps: a copy into reused
-    // buffers, without the lists (about 330 B a pebble against 610 for the whole state; the CLI
+    // buffers, without the lists (about 400 B a pebble against 610 for the whole state; the CLI
     // writes it as a checkpoint, which a run resumes bit for bit), under 1 % of the steps' time.
     if (!have_good_ || state_.iteration % good_state_every == 0) {
       sim_.save_list_free_state(good_sim_);
@@ -379,10 +379,6 @@ void CompressionRun::after_step(std::uint64_t k) {
 // changes by a fraction of a percent, which the safety factor covers.
 void CompressionRun::check_network_stability() {
   CompressionState& st = state_;
-  // The time blocks' undo (about 245 B a pebble) is not needed between blocks: given back here,
-  // the check's buffers (about 520 B a pebble) take its place rather than adding to it at a run's
-  // peak, and the next block sizes it again (a fraction of a per mille of the steps' time).
-  block_undo_ = dem::BlockUndo{};
   const auto est = dem::estimate_network_stability(sim_.particles(), sim_.pair_contacts(), sim_.wall_contacts(), sim_.walls(),
                                                    sim_.settings().forces, 25, sim_.exchange(), &stability_workspace_);
   if (!std::isfinite(est.critical_timestep_s)) return;
