@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <csignal>
 #include <iostream>
 #include <memory>
@@ -98,6 +99,11 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
   double height = 0, total = 0, bulk = 0;
   scenario::measure_packing(sim.particles(), in.setup->frame.area_m2, height, total, bulk);
   in.summary["final_packing_fraction_bulk"] = bulk;
+  // The process's peak so far (that of the last session of a resumed run): docs/performance.md,
+  // "A run's memory".
+  const double peak_rss = peak_rss_bytes();
+  in.summary["peak_rss_bytes"] = peak_rss;
+  in.summary["peak_rss_bytes_per_pebble"] = peak_rss / static_cast<double>(std::max<std::size_t>(1, sim.particles().size()));
   in.files->finish(sim, result, in.summary);
   if (in.progress) in.progress->finish(fmt::format("{} steps, {:.3g} particle-steps/s", result.steps, result.particle_steps_per_s));
   std::error_code ec;

@@ -1,4 +1,5 @@
 #include "cli/parallel_run.h"
+#include "cli/run_support.h"
 
 #include <omp.h>
 
@@ -167,6 +168,8 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
   r.summary["halo_copies_at_last_rebuild"] = halo;
   r.summary["rank0_halo_seconds"] = stats.halo_seconds;
   r.summary["rank0_reduction_seconds"] = stats.reduction_seconds;
+  // The process's peak so far: every thread rank's, or rank 0's alone under MPI.
+  r.summary["peak_rss_bytes"] = peak_rss_bytes();
   r.files->finish(gathered, result, r.summary);
   std::error_code ec;
   std::filesystem::remove(path, ec);  // the outputs are complete: nothing left to resume

@@ -59,6 +59,12 @@ TEST_F(BedCli, RunPacksCompressesAndWritesEveryOutput) {
   const auto summary = nlohmann::json::parse(slurp(dir / "out" / "summary.json"));
   EXPECT_TRUE(summary["reached_peak"].get<bool>());
   EXPECT_GT(summary["strain_at_peak"].get<double>(), 0.0);
+  // The process's peak RSS in bytes: at least the 4 MB a pebbledem process holds before any bed,
+  // and far below a GB for 300 pebbles (a count of KiB or of pages would fail one or the other).
+  const double peak = summary["peak_rss_bytes"].get<double>();
+  EXPECT_GT(peak, 4e6);
+  EXPECT_LT(peak, 1e9);
+  EXPECT_DOUBLE_EQ(summary["peak_rss_bytes_per_pebble"].get<double>(), peak / 300.0);
   EXPECT_NE(r.out.find("inertial number"), std::string::npos);
   const std::string header = slurp(dir / "out" / "contacts_at_peak.csv").substr(0, 40);
   EXPECT_EQ(header.rfind("i,j,wall,fn_N,ft_N,overlap_m,E_star_Pa", 0), 0u) << header;
