@@ -23,47 +23,55 @@ void csr_offsets(const std::vector<std::uint32_t>& keys, std::size_t n, std::vec
 
 }  // namespace
 
-HistorySnapshot take_history_snapshot(const ParticleStore& store, const PairContacts& pairs,
-                                      const WallContacts& wall_contacts) {
-  HistorySnapshot h;
+namespace {
+
+// The entries of a contact list whose spring is not zero, grouped by key(k) < n_ids through the
+// CSR offsets `start`, in list order within a group, with other(k) and the spring of each, into
+// the capacity these arrays already hold and without scratch: `start` counts the groups, serves
+// as each group's cursor while filling, then is shifted back one group.
+template <class Contacts, class Key, class Other>
+void group_springs(const Contacts& c, std::size_t n_ids, Key key, Other other, std::vector<std::uint32_t>& start,
+                   std::vector<std::uint32_t>& others, std::vector<double>& sx, std::vector<double>& sy, std::vector<double>& sz) {
+  const auto touching = [&c](std::size_t k) { return c.shear_x[k] != 0.0 || c.shear_y[k] != 0.0 || c.shear_z[k] != 0.0; };
+  start.assign(n_ids + 1, 0);
+  for (std::size_t k = 0; k < c.size(); ++k)
+    if (touching(k)) ++start[key(k) + 1];
+  for (std::size_t i = 0; i < n_ids; ++i) start[i + 1] += start[i];
+  const std::size_t total = start[n_ids];
+  others.resize(total), sx.resize(total), sy.resize(total), sz.resize(total);
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (!touching(k)) continue;
+    const std::uint32_t slot = start[key(k)]++;
+    others[slot] = other(k);
+    sx[slot] = c.shear_x[k], sy[slot] = c.shear_y[k], sz[slot] = c.shear_z[k];
+  }
+  for (std::size_t i = n_ids; i > 0; --i) start[i] = start[i - 1];  // each group's end back to its start
+  start[0] = 0;
+}
+
+}  // namespace
+
+void take_history_snapshot(const ParticleStore& store, const PairContacts& pairs, const WallContacts& wall_contacts,
+                           HistorySnapshot& h) {
   // Ids are stable but need not be dense (crushed pebbles may have been removed); halo copies of
   // other ranks' pebbles carry ids too.
   std::size_t n_ids = 0;
   for (auto id : store.id) n_ids = std::max<std::size_t>(n_ids, std::size_t{id} + 1);
   for (auto id : store.ghost_id) n_ids = std::max<std::size_t>(n_ids, std::size_t{id} + 1);
-  std::vector<std::uint32_t> keys, order;
   // Pairs that touch (non-zero spring) are the only history worth keeping.
-  for (std::size_t k = 0; k < pairs.size(); ++k)
-    if (pairs.shear_x[k] != 0.0 || pairs.shear_y[k] != 0.0 || pairs.shear_z[k] != 0.0) order.push_back(static_cast<std::uint32_t>(k));
-  keys.reserve(order.size());
-  for (auto k : order) keys.push_back(store.pebble_id(pairs.first[k]));
-  csr_offsets(keys, n_ids, h.pair_start);
-  std::vector<std::uint32_t> fill(h.pair_start.begin(), h.pair_start.end() - 1);
-  h.pair_other.resize(order.size());
-  h.pair_sx.resize(order.size()), h.pair_sy.resize(order.size()), h.pair_sz.resize(order.size());
-  for (std::size_t e = 0; e < order.size(); ++e) {
-    const auto k = order[e];
-    const auto slot = fill[keys[e]]++;
-    h.pair_other[slot] = store.pebble_id(pairs.second[k]);
-    h.pair_sx[slot] = pairs.shear_x[k], h.pair_sy[slot] = pairs.shear_y[k], h.pair_sz[slot] = pairs.shear_z[k];
-  }
+  group_springs(
+      pairs, n_ids, [&](std::size_t k) { return store.pebble_id(pairs.first[k]); },
+      [&](std::size_t k) { return store.pebble_id(pairs.second[k]); }, h.pair_start, h.pair_other, h.pair_sx, h.pair_sy,
+      h.pair_sz);
+  group_springs(
+      wall_contacts, n_ids, [&](std::size_t k) { return store.id[wall_contacts.pebble[k]]; },
+      [&](std::size_t k) { return wall_contacts.wall[k]; }, h.wall_start, h.wall_index, h.wall_sx, h.wall_sy, h.wall_sz);
+}
 
-  order.clear(), keys.clear();
-  for (std::size_t k = 0; k < wall_contacts.size(); ++k)
-    if (wall_contacts.shear_x[k] != 0.0 || wall_contacts.shear_y[k] != 0.0 || wall_contacts.shear_z[k] != 0.0)
-      order.push_back(static_cast<std::uint32_t>(k));
-  for (auto k : order) keys.push_back(store.id[wall_contacts.pebble[k]]);
-  csr_offsets(keys, n_ids, h.wall_start);
-  fill.assign(h.wall_start.begin(), h.wall_start.end() - 1);
-  h.wall_index.resize(order.size());
-  h.wall_sx.resize(order.size()), h.wall_sy.resize(order.size()), h.wall_sz.resize(order.size());
-  for (std::size_t e = 0; e < order.size(); ++e) {
-    const auto k = order[e];
-    const auto slot = fill[keys[e]]++;
-    h.wall_index[slot] = wall_contacts.wall[k];
-    h.wall_sx[slot] = wall_contacts.shear_x[k], h.wall_sy[slot] = wall_contacts.shear_y[k];
-    h.wall_sz[slot] = wall_contacts.shear_z[k];
-  }
+HistorySnapshot take_history_snapshot(const ParticleStore& store, const PairContacts& pairs,
+                                      const WallContacts& wall_contacts) {
+  HistorySnapshot h;
+  take_history_snapshot(store, pairs, wall_contacts, h);
   return h;
 }
 

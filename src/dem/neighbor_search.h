@@ -29,6 +29,10 @@ struct HistorySnapshot {
 
 HistorySnapshot take_history_snapshot(const ParticleStore& store, const PairContacts& pairs,
                                       const WallContacts& wall_contacts);
+// The same into `into`, in the capacity its arrays already hold (the guards' last good state,
+// saved every 200 steps: Simulation::save_list_free_state).
+void take_history_snapshot(const ParticleStore& store, const PairContacts& pairs, const WallContacts& wall_contacts,
+                           HistorySnapshot& into);
 
 // Per store entry its coordinate now along the orientation axis of `domain`, an image's that of
 // its pebble: the `listed_along` of a fresh build (for tests and benchmarks).

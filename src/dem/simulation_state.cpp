@@ -88,7 +88,12 @@ void Simulation::save_list_free_state(SimulationState& s) const {
   s.pairs = PairContacts{};
   s.wall_contacts = WallContacts{};
   s.ghost_offsets.clear();
-  s.pending_history = pending_history_ ? *pending_history_ : take_history_snapshot(p, pairs_, wall_contacts_);
+  if (pending_history_) {
+    s.pending_history = *pending_history_;
+  } else {
+    if (!s.pending_history) s.pending_history.emplace();
+    take_history_snapshot(p, pairs_, wall_contacts_, *s.pending_history);
+  }
   s.force_rebuild = true;
   save_state_besides_lists(s);
 }

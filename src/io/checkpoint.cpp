@@ -325,13 +325,14 @@ Checkpoint decode_checkpoint(std::string_view bytes, const std::string& source) 
 
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& checkpoint) {
   // The bytes of encode_checkpoint, streamed: the payload goes out in pieces, hashed and counted
-  // as it goes, and the header written first with a placeholder size and checksum is then
-  // patched (AtomicFile: the file only takes the final name once complete).
+  // as it goes. Its size and checksum are known only at its end, so the header goes first with
+  // both zero (the same length) and is written again over it once they are (AtomicFile: the
+  // file takes its final name only when complete).
   Checkpoint& c = const_cast<Checkpoint&>(checkpoint);  // the writer only reads
   AtomicFile file(path);
   std::ofstream& out = file.stream();
-  const std::string placeholder = checkpoint_header(c, 0, 0);
-  out.write(placeholder.data(), static_cast<std::streamsize>(placeholder.size()));
+  const std::string header_before_payload = checkpoint_header(c, 0, 0);
+  out.write(header_before_payload.data(), static_cast<std::streamsize>(header_before_payload.size()));
   std::uint64_t size = 0, sum = fnv1a("");
   ArchiveWriter payload([&](std::string_view piece) {
     sum = fnv1a(piece, sum), size += piece.size();
