@@ -115,7 +115,15 @@ template <class Take>
 std::vector<ContactRecord> contact_records(const dem::Simulation& sim, Take&& take) {
   const auto& s = sim.particles();
   const auto& pairs = sim.pair_contacts();
+  const auto& wc = sim.wall_contacts();
+  // Counted first: grown by doubling, the records (88 B a contact) held up to three times their
+  // size while the last growth copied them, the largest peak of a run's memory at the stress
+  // peak (docs/performance.md, "A run's memory").
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) count += pairs.normal_force[k] > 0.0 && take(pairs.first[k], pairs.second[k]);
+  for (std::size_t k = 0; k < wc.size(); ++k) count += wc.normal_force[k] > 0.0;
   std::vector<ContactRecord> out;
+  out.reserve(count);
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     if (!(pairs.normal_force[k] > 0.0)) continue;
     const std::size_t i = pairs.first[k], j = pairs.second[k];
@@ -135,7 +143,6 @@ std::vector<ContactRecord> contact_records(const dem::Simulation& sim, Take&& ta
     r.R_star_m = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
     out.push_back(std::move(r));
   }
-  const auto& wc = sim.wall_contacts();
   const auto& walls = sim.walls();
   for (std::size_t k = 0; k < wc.size(); ++k) {
     if (!(wc.normal_force[k] > 0.0)) continue;

@@ -30,25 +30,24 @@ inline Vec cross(const Vec& a, const Vec& b) { return {a.y * b.z - a.z * b.y, a.
 // The touching contacts, linearised and packed (the lists' candidates that are apart left out):
 // the bodies' entries in the iterate (`z`, 6 values an entry; the first body's owner for pairs,
 // the pebble for walls), the unit normal from the second body to the first, the lever arms to the
-// contact point, the normal and tangential coefficients of the stiffness and of the damping
-// operator, and each contact's load (3 + 3 values) of the current iteration.
+// contact point, the normal and tangential coefficients of the operator (the stiffness, then,
+// after to_damping, the damping) and each contact's load f (3 values) of the current iteration.
+// Its moment n x f is not stored: each body's sum takes it from f and n (the same bits).
 struct LinearContacts {
   std::vector<std::uint32_t> body_i, body_j;
-  std::vector<double> nx, ny, nz, arm_i, arm_j, stiffness_n, stiffness_t, damping_n, damping_t;
-  std::vector<double> f, nf;
+  std::vector<double> n, f;  // 3 values a contact, side by side (a pebble's sum reads both at once)
+  std::vector<double> arm_i, arm_j, coeff_n, coeff_t;
   // Empties the arrays, with room for `count` contacts (and their loads).
   void clear(std::size_t count) {
     for (auto* v : {&body_i, &body_j}) v->clear(), reserve_with_headroom(*v, count);
-    for (auto* v : {&nx, &ny, &nz, &arm_i, &arm_j, &stiffness_n, &stiffness_t, &damping_n, &damping_t})
-      v->clear(), reserve_with_headroom(*v, count);
-    for (auto* v : {&f, &nf}) reserve_with_headroom(*v, 3 * count);
+    for (auto* v : {&arm_i, &arm_j, &coeff_n, &coeff_t}) v->clear(), reserve_with_headroom(*v, count);
+    n.clear(), reserve_with_headroom(n, 3 * count), reserve_with_headroom(f, 3 * count);
   }
-  std::size_t size() const { return nx.size(); }
-  void push(std::uint32_t i, std::uint32_t j, double x, double y, double z, double ai, double aj, double S_n, double S_t, double g_n,
-            double g_t) {
+  std::size_t size() const { return arm_i.size(); }
+  void push(std::uint32_t i, std::uint32_t j, double x, double y, double z, double ai, double aj, double S_n, double S_t) {
     body_i.push_back(i), body_j.push_back(j);
-    nx.push_back(x), ny.push_back(y), nz.push_back(z), arm_i.push_back(ai), arm_j.push_back(aj);
-    stiffness_n.push_back(S_n), stiffness_t.push_back(S_t), damping_n.push_back(g_n), damping_t.push_back(g_t);
+    n.push_back(x), n.push_back(y), n.push_back(z), arm_i.push_back(ai), arm_j.push_back(aj);
+    coeff_n.push_back(S_n), coeff_t.push_back(S_t);
   }
 };
 
@@ -59,9 +58,8 @@ struct NetworkStabilityWorkspace::Impl {
   // order: the pairs it is second of, its run as first, its walls): the packed contact's index
   // times 4 plus the role (0: pair as first, 1: pair as second, 2: wall).
   std::vector<std::uint32_t> visit_start, visit;
-  std::vector<std::uint32_t> packed_of_pair;  // scratch: a pair's packed index (or kApart)
   std::vector<double> inv_sqrt_mass, inv_sqrt_inertia;
-  std::vector<double> w, y, z;  // the iterate, its image, the iterate scaled per entry
+  std::vector<double> w, z;  // the iterate (overwritten by its image), the iterate scaled per entry
 };
 
 NetworkStabilityWorkspace::NetworkStabilityWorkspace() : impl_(std::make_unique<Impl>()) {}
@@ -75,12 +73,10 @@ std::size_t NetworkStabilityWorkspace::bytes() const {
   const auto add = [&total](const auto& v) { total += v.capacity() * sizeof(v[0]); };
   for (const LinearContacts* c : {&m.pairs, &m.walls}) {
     add(c->body_i), add(c->body_j);
-    for (const auto* v : {&c->nx, &c->ny, &c->nz, &c->arm_i, &c->arm_j, &c->stiffness_n, &c->stiffness_t, &c->damping_n,
-                          &c->damping_t, &c->f, &c->nf})
-      add(*v);
+    for (const auto* v : {&c->n, &c->f, &c->arm_i, &c->arm_j, &c->coeff_n, &c->coeff_t}) add(*v);
   }
-  add(m.visit_start), add(m.visit), add(m.packed_of_pair);
-  for (const auto* v : {&m.inv_sqrt_mass, &m.inv_sqrt_inertia, &m.w, &m.y, &m.z}) add(*v);
+  add(m.visit_start), add(m.visit);
+  for (const auto* v : {&m.inv_sqrt_mass, &m.inv_sqrt_inertia, &m.w, &m.z}) add(*v);
   return total;
 }
 
@@ -88,19 +84,21 @@ namespace {
 
 using Work = NetworkStabilityWorkspace::Impl;
 constexpr std::uint32_t kApart = 0xFFFFFFFFu;
-// Buffers up to this size stay between checks (bed A.1: 5.0 MB; beds of up to about 50,000 pebbles).
-constexpr std::size_t kKeepBuffersBelowBytes = std::size_t{32} << 20;
+// Buffers up to this size stay between checks (bed A.1 at 6 MPa: 3.5 MB; beds of up to about
+// 15,000 pebbles). A larger bed's go back after each check: held between checks, they would sit
+// under every other peak of its run.
+constexpr std::size_t kKeepBuffersBelowBytes = std::size_t{8} << 20;
 enum Role : std::uint32_t { as_first = 0, as_second = 1, as_wall = 2 };
 
 void linearise(const ParticleStore& s, const PairContacts& pairs, const WallContacts& wc, const std::vector<PlaneWall>& walls,
-               const ForceSettings& settings, Work& out) {
+               Work& out) {
   std::size_t touching_pairs = 0, touching_walls = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) touching_pairs += pairs.overlap[k] > 0.0;
   for (std::size_t k = 0; k < wc.size(); ++k) touching_walls += wc.overlap[k] > 0.0;
   out.pairs.clear(touching_pairs), out.walls.clear(touching_walls);
   out.touching = 0;
-  out.packed_of_pair.assign(pairs.size(), kApart);
-  const double D = settings.damping_factor;
+  // A pair's packed index (or kApart), for the visits below: scratch, freed before the iterations.
+  std::vector<std::uint32_t> packed_of_pair(pairs.size(), kApart);
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const double delta = pairs.overlap[k];
     if (!(delta > 0.0)) continue;
@@ -111,12 +109,10 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
     const double R_star = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
     const double E_star = 1.0 / (s.elastic_compliance[i] + s.elastic_compliance[j]);
     const double G_star = 1.0 / (s.shear_compliance[i] + s.shear_compliance[j]);
-    const double m_star = s.mass[i] * s.mass[j] / (s.mass[i] + s.mass[j]);
     const double a = std::sqrt(R_star * delta);
     const double S_n = 2.0 * E_star * a, S_t = 8.0 * G_star * a;
-    out.packed_of_pair[k] = static_cast<std::uint32_t>(out.pairs.size());
-    out.pairs.push(s.owner[i], s.owner[j], dx / d, dy / d, dz / d, s.radius[i] - 0.5 * delta, s.radius[j] - 0.5 * delta, S_n, S_t,
-                   D * std::sqrt(m_star * S_n), D * std::sqrt(m_star * S_t));
+    packed_of_pair[k] = static_cast<std::uint32_t>(out.pairs.size());
+    out.pairs.push(s.owner[i], s.owner[j], dx / d, dy / d, dz / d, s.radius[i] - 0.5 * delta, s.radius[j] - 0.5 * delta, S_n, S_t);
     // Counted once over the whole bed: by the rank of the lower-id pebble (all of them serially).
     if (s.is_local(s.pebble_id(i) < s.pebble_id(j) ? i : j)) ++out.touching;
   }
@@ -132,8 +128,7 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
     const double a = std::sqrt(s.radius[i] * delta);
     const double S_n = 2.0 * E_star * a, S_t = 8.0 * G_star * a;
     packed_of_wall[k] = static_cast<std::uint32_t>(out.walls.size());
-    out.walls.push(static_cast<std::uint32_t>(i), 0, w.normal.x, w.normal.y, w.normal.z, s.radius[i] - 0.5 * delta, 0.0, S_n, S_t,
-                   D * std::sqrt(s.mass[i] * S_n), D * std::sqrt(s.mass[i] * S_t));
+    out.walls.push(static_cast<std::uint32_t>(i), 0, w.normal.x, w.normal.y, w.normal.z, s.radius[i] - 0.5 * delta, 0.0, S_n, S_t);
     ++out.touching;
   }
   // Each owned pebble's visits, in the order of the sum of dem/contact_forces: partners in
@@ -142,7 +137,6 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
   // Lists emptied since the last build (pebbles just removed: Simulation::remove_particles) have
   // no gather tables, and no contacts to visit.
   const std::size_t n = s.size();
-  for (LinearContacts* c : {&out.pairs, &out.walls}) c->f.resize(3 * c->size()), c->nf.resize(3 * c->size());
   const bool pair_tables = pairs.gather_start.size() == n + 1, wall_tables = wc.gather_start.size() == n + 1;
   out.visit_start.assign(n + 1, 0);
   out.visit.clear();
@@ -150,12 +144,12 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
   std::size_t run = 0;  // the first pair of pebble b's run as first
   for (std::size_t b = 0; b < n; ++b) {
     for (std::uint32_t e = pair_tables ? pairs.gather_start[b] : 0; pair_tables && e < pairs.gather_start[b + 1]; ++e) {
-      const std::uint32_t c = out.packed_of_pair[pairs.gather_index[e]];
+      const std::uint32_t c = packed_of_pair[pairs.gather_index[e]];
       if (c != kApart) out.visit.push_back(4 * c + as_second);
     }
     while (run < pairs.size() && pairs.first[run] < b) ++run;
     for (; run < pairs.size() && pairs.first[run] == b; ++run) {
-      const std::uint32_t c = out.packed_of_pair[run];
+      const std::uint32_t c = packed_of_pair[run];
       if (c != kApart) out.visit.push_back(4 * c + as_first);
     }
     for (std::uint32_t e = wall_tables ? wc.gather_start[b] : 0; wall_tables && e < wc.gather_start[b + 1]; ++e) {
@@ -166,15 +160,25 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
   }
 }
 
-// f = S_n (u.n) n + S_t (u - (u.n) n) of every packed contact for the relative motion u of its
-// contact points, and n x f; B_i^T f goes to body i, -B_j^T f to body j (B_rot^T f = -arm (n x f)).
-void contact_loads(LinearContacts& c, const double* z, bool with_second_body, bool use_damping) {
+// The coefficients become the damping operator's, gamma = damping_factor sqrt(m* S), m* of
+// the two bodies (the pebble's mass for a wall), as the force kernel's.
+void to_damping(LinearContacts& c, const std::vector<double>& mass, bool pairs, double damping_factor) {
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const double m_i = mass[c.body_i[k]];
+    const double m_star = pairs ? m_i * mass[c.body_j[k]] / (m_i + mass[c.body_j[k]]) : m_i;
+    c.coeff_n[k] = damping_factor * std::sqrt(m_star * c.coeff_n[k]);
+    c.coeff_t[k] = damping_factor * std::sqrt(m_star * c.coeff_t[k]);
+  }
+}
+
+// f = k_n (u.n) n + k_t (u - (u.n) n) of every packed contact for the relative motion u of its
+// contact points; B_i^T f goes to body i, -B_j^T f to body j (B_rot^T f = -arm (n x f)).
+void contact_loads(LinearContacts& c, const double* z, bool with_second_body) {
   const std::size_t count = c.size();
-  const double* kn_of = use_damping ? c.damping_n.data() : c.stiffness_n.data();
-  const double* kt_of = use_damping ? c.damping_t.data() : c.stiffness_t.data();
+  c.f.resize(3 * count);
   for (std::size_t k = 0; k < count; ++k) {
     const double* zi = &z[6 * static_cast<std::size_t>(c.body_i[k])];
-    const Vec n{c.nx[k], c.ny[k], c.nz[k]};
+    const Vec n{c.n[3 * k], c.n[3 * k + 1], c.n[3 * k + 2]};
     Vec arm{c.arm_i[k] * zi[3], c.arm_i[k] * zi[4], c.arm_i[k] * zi[5]};
     Vec rel{zi[0], zi[1], zi[2]};
     if (with_second_body) {
@@ -185,41 +189,51 @@ void contact_loads(LinearContacts& c, const double* z, bool with_second_body, bo
     const Vec spin = cross(n, arm);
     const Vec u{rel.x + spin.x, rel.y + spin.y, rel.z + spin.z};
     const double un = u.x * n.x + u.y * n.y + u.z * n.z;
-    const double kn = kn_of[k], kt = kt_of[k];
-    const Vec f{kt * u.x + (kn - kt) * un * n.x, kt * u.y + (kn - kt) * un * n.y, kt * u.z + (kn - kt) * un * n.z};
-    const Vec nf = cross(n, f);
-    c.f[3 * k] = f.x, c.f[3 * k + 1] = f.y, c.f[3 * k + 2] = f.z;
-    c.nf[3 * k] = nf.x, c.nf[3 * k + 1] = nf.y, c.nf[3 * k + 2] = nf.z;
+    const double kn = c.coeff_n[k], kt = c.coeff_t[k];
+    c.f[3 * k] = kt * u.x + (kn - kt) * un * n.x;
+    c.f[3 * k + 1] = kt * u.y + (kn - kt) * un * n.y;
+    c.f[3 * k + 2] = kt * u.z + (kn - kt) * un * n.z;
   }
 }
 
-// y = M^-1/2 A M^-1/2 w over 6 values per owned pebble (translation, then rotation), where A is
-// the stiffness (use_damping false) or the damping operator: A = sum over contacts of B^T S B,
-// B mapping the bodies' motions to the relative motion of the contact points,
+// w := M^-1/2 A M^-1/2 w over 6 values per owned pebble (translation, then rotation), where A is
+// the operator of the coefficients (stiffness or damping): A = sum over contacts of B^T S B, B
+// mapping the bodies' motions to the relative motion of the contact points,
 // u = (t_i - t_j) + n x (arm_i theta_i + arm_j theta_j). Each contact's load is computed once,
 // then each pebble sums its contacts in the order of the contact lists' gather tables (pairs by
 // the partner's id, then walls), so the result does not depend on memory order or on the split
-// between ranks; `work.z` = M^-1/2 w per entry, halo copies included.
-void apply(std::size_t n, bool use_damping, Work& work) {
-  contact_loads(work.pairs, work.z.data(), true, use_damping);
-  contact_loads(work.walls, work.z.data(), false, use_damping);
+// between ranks; `work.z` = M^-1/2 w per entry, halo copies included. `w_dot_image` gets the
+// exact sum of w . (A w), taken a chunk of pebbles at a time before the image overwrites w.
+void apply(std::size_t n, Work& work, ExactSum& w_dot_image) {
+  contact_loads(work.pairs, work.z.data(), true);
+  contact_loads(work.walls, work.z.data(), false);
   const double* const f_of[3] = {work.pairs.f.data(), work.pairs.f.data(), work.walls.f.data()};
-  const double* const nf_of[3] = {work.pairs.nf.data(), work.pairs.nf.data(), work.walls.nf.data()};
+  const double* const n_of[3] = {work.pairs.n.data(), work.pairs.n.data(), work.walls.n.data()};
   const double* const arm_of[3] = {work.pairs.arm_i.data(), work.pairs.arm_j.data(), work.walls.arm_i.data()};
   const std::uint32_t* visit = work.visit.data();
-  for (std::size_t b = 0; b < n; ++b) {
-    const double im = work.inv_sqrt_mass[b], ii = work.inv_sqrt_inertia[b];
-    double t[6] = {0, 0, 0, 0, 0, 0};
-    for (std::uint32_t e = work.visit_start[b]; e < work.visit_start[b + 1]; ++e) {
-      const std::uint32_t role = visit[e] & 3u;
-      const std::size_t k = visit[e] >> 2;
-      const double sign = role == as_second ? -1.0 : 1.0, arm_b = arm_of[role][k];
-      const double* f = f_of[role] + 3 * k;
-      const double* nf = nf_of[role] + 3 * k;
-      t[0] += sign * f[0] * im, t[1] += sign * f[1] * im, t[2] += sign * f[2] * im;
-      t[3] -= arm_b * nf[0] * ii, t[4] -= arm_b * nf[1] * ii, t[5] -= arm_b * nf[2] * ii;
+  constexpr std::size_t kChunk = 512;  // 3,072 terms: the exact sum flushes its bins every 1,024
+  double image[6 * kChunk];
+  for (std::size_t b0 = 0; b0 < n; b0 += kChunk) {
+    const std::size_t b1 = std::min(n, b0 + kChunk);
+    for (std::size_t b = b0; b < b1; ++b) {
+      const double im = work.inv_sqrt_mass[b], ii = work.inv_sqrt_inertia[b];
+      double t[6] = {0, 0, 0, 0, 0, 0};
+      for (std::uint32_t e = work.visit_start[b]; e < work.visit_start[b + 1]; ++e) {
+        const std::uint32_t role = visit[e] & 3u;
+        const std::size_t k = visit[e] >> 2;
+        const double sign = role == as_second ? -1.0 : 1.0, arm_b = arm_of[role][k];
+        const double* fk = f_of[role] + 3 * k;
+        const double* nk = n_of[role] + 3 * k;
+        const Vec f{fk[0], fk[1], fk[2]};
+        const Vec nf = cross(Vec{nk[0], nk[1], nk[2]}, f);
+        t[0] += sign * f.x * im, t[1] += sign * f.y * im, t[2] += sign * f.z * im;
+        t[3] -= arm_b * nf.x * ii, t[4] -= arm_b * nf.y * ii, t[5] -= arm_b * nf.z * ii;
+      }
+      for (int d = 0; d < 6; ++d) image[6 * (b - b0) + static_cast<std::size_t>(d)] = t[d];
     }
-    for (int d = 0; d < 6; ++d) work.y[6 * b + static_cast<std::size_t>(d)] = t[d];
+    double* w = work.w.data() + 6 * b0;
+    w_dot_image.add_products(w, image, 6 * (b1 - b0));
+    std::copy(image, image + 6 * (b1 - b0), w);
   }
 }
 
@@ -234,9 +248,9 @@ double dot(const std::vector<double>& a, const std::vector<double>& b, std::size
 // Largest eigenvalue of the symmetric positive semi-definite operator by power iteration with
 // the Rayleigh quotient (which approaches the top of the spectrum from below, fast even when the
 // top eigenvalues are close together, as in a disordered packing).
-double largest_eigenvalue(const ParticleStore& s, bool use_damping, int iterations, SubdomainExchange* exchange, Work& work) {
+double largest_eigenvalue(const ParticleStore& s, int iterations, SubdomainExchange* exchange, Work& work) {
   const std::size_t n = s.size(), m = s.extended_size();
-  work.w.resize(6 * n), work.y.resize(6 * n);
+  work.w.resize(6 * n);
   work.z.assign(6 * m, 0.0);
   std::vector<double>& w = work.w;
   // A start vector fixed by the pebbles' ids (not their storage order, which re-sorting changes).
@@ -256,9 +270,10 @@ double largest_eigenvalue(const ParticleStore& s, bool use_damping, int iteratio
       for (std::size_t d = 0; d < 6; ++d)
         work.z[6 * b + d] = w[6 * b + d] * (d < 3 ? work.inv_sqrt_mass[b] : work.inv_sqrt_inertia[b]);
     if (exchange) exchange->exchange_field(work.z, 6);  // the halo copies' values, from their ranks
-    apply(n, use_damping, work);
-    lambda = std::max(lambda, dot(w, work.y, 6 * n, exchange));
-    w.swap(work.y);
+    ExactSum w_dot_image[1];
+    apply(n, work, w_dot_image[0]);
+    if (exchange) exchange->sum(w_dot_image, {});
+    lambda = std::max(lambda, w_dot_image[0].value());
   }
   return lambda;
 }
@@ -280,7 +295,7 @@ NetworkStability estimate_network_stability(const ParticleStore& s, const PairCo
     }
   } release{workspace};
   NetworkStability result;
-  linearise(s, pairs, wall_contacts, walls, settings, work);
+  linearise(s, pairs, wall_contacts, walls, work);
   const std::uint64_t touching = exchange ? exchange->sum(static_cast<std::uint64_t>(work.touching)) : work.touching;
   result.touching_contacts = touching;
   if (touching == 0) {
@@ -291,8 +306,12 @@ NetworkStability estimate_network_stability(const ParticleStore& s, const PairCo
   work.inv_sqrt_mass.resize(n), work.inv_sqrt_inertia.resize(n);
   for (std::size_t b = 0; b < n; ++b)
     work.inv_sqrt_mass[b] = std::sqrt(s.inv_mass[b]), work.inv_sqrt_inertia[b] = std::sqrt(s.inv_inertia[b]);
-  const double omega2 = largest_eigenvalue(s, false, iterations, exchange, work);
-  const double damping = settings.damping_factor > 0.0 ? largest_eigenvalue(s, true, iterations, exchange, work) : 0.0;
+  const double omega2 = largest_eigenvalue(s, iterations, exchange, work);
+  double damping = 0.0;
+  if (settings.damping_factor > 0.0) {
+    to_damping(work.pairs, s.mass, true, settings.damping_factor), to_damping(work.walls, s.mass, false, settings.damping_factor);
+    damping = largest_eigenvalue(s, iterations, exchange, work);
+  }
   result.max_angular_frequency_rad_s = std::sqrt(omega2);
   result.max_damping_rate_1_s = damping;
   result.critical_timestep_s = leapfrog_critical_timestep(result.max_angular_frequency_rad_s, damping);

@@ -51,10 +51,14 @@ struct SimulationState;  // dem/simulation_state.h
 
 // What a time block changes, saved before it (Simulation::advance_block) so that the block can be
 // taken back (Simulation::undo_block): the pebbles' positions, velocities and spins, the springs,
-// the walls and the clock (about 160 B a pebble). Reused between blocks (no allocation in the
-// time loop).
+// the walls and the clock. The pair springs are kept only where they are not zero (a list holds
+// two to three candidates a contact), as the pair's index and its three values: about 160 B a
+// pebble in all, against 240 for every pair's. Reused between blocks (no allocation in the time
+// loop once the buffers have grown to the bed's contacts).
 struct BlockUndo {
-  std::vector<std::vector<double>> pebbles, springs, wall_springs;
+  std::vector<std::vector<double>> pebbles, wall_springs;
+  std::vector<std::uint32_t> spring_pair;  // the pairs whose spring was not zero (every bit clear)
+  std::vector<double> spring_values;       // their springs, x y z side by side
   std::vector<double> wall_offsets;
   std::vector<WallLoad> wall_loads;
   double time = 0, max_displacement2 = 0, block_accel2 = 0, block_speed2 = 0;
