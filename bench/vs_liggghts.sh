@@ -13,8 +13,9 @@
 #    positions, diameters, densities and velocities; the same time step, skin, gravity, walls,
 #    platen position and velocity), runs it on one MPI rank (LIGGGHTS' serial speed; T > 1 runs
 #    `mpirun -np T`), and reads its loop time and platen force.
-# 3. It prints both throughputs (particle-steps per second), the ratio, and both platen stresses
-#    at the same strain (same step: the platen moves at the same speed from the same position).
+# 3. It prints both throughputs (particle-steps per second), the ratio, each run's peak memory
+#    (resident set, medians over the rounds) and both platen stresses at the same strain (same
+#    step: the platen moves at the same speed from the same position).
 #
 # --tile NX,NY runs both on the bed repeated NX x NY times in x and y (`pebbledem bench --tile`:
 # 64,000 pebbles at 2,4), the deck's atoms tiled the same way: how each code's rate holds up once
@@ -172,10 +173,10 @@ EOF
 # --- 3. LIGGGHTS runs, alternating with ours (a change of machine load hits both) ---
 run_liggghts() {  # $1: tag, $2: deck
   if [[ $threads -gt 1 ]]; then
-    (cd "$out" && /usr/bin/time -f "%U %S" -o "time.$1" mpirun --allow-run-as-root --oversubscribe -np "$threads" "$lig" \
+    (cd "$out" && /usr/bin/time -f "%U %S %M" -o "time.$1" mpirun --allow-run-as-root --oversubscribe -np "$threads" "$lig" \
        -in "$2" -log "log.liggghts.$1" -echo none > "screen.liggghts.$1")
   else
-    (cd "$out" && /usr/bin/time -f "%U %S" -o "time.$1" "$lig" -in "$2" -log "log.liggghts.$1" -echo none > "screen.liggghts.$1")
+    (cd "$out" && /usr/bin/time -f "%U %S %M" -o "time.$1" "$lig" -in "$2" -log "log.liggghts.$1" -echo none > "screen.liggghts.$1")
   fi
 }
 sed "s/^run $steps\$/run 0/" "$out/in.bed" > "$out/in.setup"
@@ -221,6 +222,13 @@ print(f"\n== throughput, {b['pebbles']} pebbles, {b['steps']} steps, {threads} t
 print(f"pebbledem  {ours / 1e6:8.3f} M particle-steps/s wall ({ours_cpu / 1e6:.3f} per CPU-s)   runs: {' '.join(f'{x / 1e6:.3f}' for x in ours_rates)}")
 print(f"LIGGGHTS   {lig / 1e6:8.3f} M particle-steps/s wall ({lig_cpu / 1e6:.3f} per CPU-s, setup CPU {setup_cpu:.2f} s subtracted)   runs: {' '.join(f'{x / 1e6:.3f}' for x in rates)}")
 print(f"ratio pebbledem / LIGGGHTS: {ours / lig:.2f} (wall), {ours_cpu / lig_cpu:.2f} (CPU)")
+# Peak memory of one run each: LIGGGHTS's from GNU time (%M, KiB; with MPI that of mpirun's
+# largest child), ours from getrusage in `pebbledem bench` (the median over the rounds of both).
+lig_rss = statistics.median(float(open(f"{out}/time.{r}").read().split()[2]) * 1024 for r in range(1, repeats + 1))
+ours_rss = statistics.median(json.load(open(f"{out}/pebbledem.{r}.json"))["peak_rss_bytes"] for r in range(1, repeats + 1))
+n = b["pebbles"]
+print(f"peak memory: pebbledem {ours_rss / 2**20:.1f} MB ({ours_rss / n:.0f} B a pebble), "
+      f"LIGGGHTS {lig_rss / 2**20:.1f} MB ({lig_rss / n:.0f} B a pebble{', per rank' if threads > 1 else ''})")
 
 trace = {int(r["step"]): (float(r["travel_m"]), float(r["platen_stress_Pa"])) for r in csv.DictReader(open(f"{out}/pebbledem_trace.csv"))}
 H = d["platen_z_m"]
@@ -246,6 +254,7 @@ if diffs:
           f"mean stress {mean_ours / 1e6:.4f} vs {mean_lig / 1e6:.4f} MPa ({100 * (mean_ours - mean_lig) / mean_lig:+.2f} %)")
 json.dump({"pebbledem_particle_steps_per_s": ours, "liggghts_particle_steps_per_s": lig, "liggghts_runs": rates,
            "pebbledem_runs": ours_rates, "pebbledem_per_cpu_s": ours_cpu, "liggghts_per_cpu_s": lig_cpu,
-           "ratio": ours / lig, "ratio_cpu": ours_cpu / lig_cpu, "threads": threads, "stress_rows": rows,
+           "ratio": ours / lig, "ratio_cpu": ours_cpu / lig_cpu, "threads": threads,
+           "pebbledem_peak_rss_bytes": ours_rss, "liggghts_peak_rss_bytes": lig_rss, "stress_rows": rows,
            "max_rel_diff_after_10pct": max(diffs) if diffs else None}, open(f"{out}/comparison.json", "w"), indent=1)
 EOF

@@ -4,6 +4,8 @@
 #include <cassert>
 #include <initializer_list>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace pebbledem::dem {
 
@@ -48,21 +50,64 @@ void ParticleStore::clear_ghosts() {
   ghost_id.clear();
 }
 
-void ParticleStore::assign_owned(const ParticleStore& from) {
+namespace {
+using DoubleArray = std::vector<double> ParticleStore::*;
+// The arrays that change from step to step, owned part of the extended ones first.
+constexpr DoubleArray kExtendedMotion[] = {&ParticleStore::x,  &ParticleStore::y,  &ParticleStore::z,
+                                           &ParticleStore::vx, &ParticleStore::vy, &ParticleStore::vz,
+                                           &ParticleStore::wx, &ParticleStore::wy, &ParticleStore::wz};
+constexpr DoubleArray kOwnedMotion[] = {&ParticleStore::fx, &ParticleStore::fy, &ParticleStore::fz,
+                                        &ParticleStore::tx, &ParticleStore::ty, &ParticleStore::tz};
+// The constants of a pebble (besides `owner`): of the extended arrays, then of the owned ones.
+constexpr DoubleArray kExtendedConstants[] = {&ParticleStore::radius, &ParticleStore::elastic_compliance,
+                                              &ParticleStore::shear_compliance, &ParticleStore::mass};
+constexpr DoubleArray kOwnedConstants[] = {&ParticleStore::density,      &ParticleStore::youngs_modulus,
+                                           &ParticleStore::poisson_ratio, &ParticleStore::crush_energy,
+                                           &ParticleStore::inv_mass,      &ParticleStore::inv_inertia};
+}  // namespace
+
+void ParticleStore::assign_owned(const ParticleStore& from, OwnedArrays arrays) {
   const auto n = static_cast<std::ptrdiff_t>(from.size());
-  const std::initializer_list<std::vector<double> ParticleStore::*> extended = {
-      &ParticleStore::x,      &ParticleStore::y,      &ParticleStore::z,  &ParticleStore::vx,
-      &ParticleStore::vy,     &ParticleStore::vz,     &ParticleStore::wx, &ParticleStore::wy,
-      &ParticleStore::wz,     &ParticleStore::radius, &ParticleStore::elastic_compliance,
-      &ParticleStore::shear_compliance, &ParticleStore::mass};
-  for (auto member : extended) (this->*member).assign((from.*member).begin(), (from.*member).begin() + n);
-  owner.assign(from.owner.begin(), from.owner.begin() + n);  // an owned pebble is its own owner
+  for (auto member : kExtendedMotion) (this->*member).assign((from.*member).begin(), (from.*member).begin() + n);
+  for (auto member : kOwnedMotion) this->*member = from.*member;
   ghost_id.clear();
   id = from.id;
-  for (auto member : {&ParticleStore::fx, &ParticleStore::fy, &ParticleStore::fz, &ParticleStore::tx, &ParticleStore::ty,
-                      &ParticleStore::tz, &ParticleStore::density, &ParticleStore::youngs_modulus, &ParticleStore::poisson_ratio,
-                      &ParticleStore::crush_energy, &ParticleStore::inv_mass, &ParticleStore::inv_inertia})
-    this->*member = from.*member;
+  if (arrays == OwnedArrays::motion) {
+    for (auto member : kExtendedConstants) std::vector<double>().swap(this->*member);
+    for (auto member : kOwnedConstants) std::vector<double>().swap(this->*member);
+    std::vector<std::uint32_t>().swap(owner);
+    return;
+  }
+  for (auto member : kExtendedConstants) (this->*member).assign((from.*member).begin(), (from.*member).begin() + n);
+  for (auto member : kOwnedConstants) this->*member = from.*member;
+  owner.assign(from.owner.begin(), from.owner.begin() + n);  // an owned pebble is its own owner
+}
+
+bool ParticleStore::has_constants() const {
+  const std::size_t n = size();
+  return mass.size() == x.size() && inv_inertia.size() == n && owner.size() == x.size();
+}
+
+void ParticleStore::complete_constants(const ParticleStore& from) {
+  std::uint32_t id_bound = 0;
+  for (std::uint32_t i : from.id) id_bound = std::max(id_bound, i + 1);
+  constexpr std::uint32_t kAbsent = 0xFFFFFFFFu;
+  std::vector<std::uint32_t> entry_of(id_bound, kAbsent);
+  for (std::size_t e = 0; e < from.size(); ++e) entry_of[from.id[e]] = static_cast<std::uint32_t>(e);
+  const std::size_t n = size();
+  for (std::size_t k = 0; k < n; ++k)
+    if (id[k] >= id_bound || entry_of[id[k]] == kAbsent)
+      throw std::invalid_argument("ParticleStore::complete_constants: pebble " + std::to_string(id[k]) + " is not in the later state");
+  const auto fill = [&](DoubleArray member) {
+    std::vector<double>& into = this->*member;
+    const std::vector<double>& source = from.*member;
+    into.resize(n);
+    for (std::size_t k = 0; k < n; ++k) into[k] = source[entry_of[id[k]]];
+  };
+  for (auto member : kExtendedConstants) fill(member);
+  for (auto member : kOwnedConstants) fill(member);
+  owner.resize(n);
+  for (std::size_t k = 0; k < n; ++k) owner[k] = static_cast<std::uint32_t>(k);
 }
 
 void ParticleStore::add_ghost(std::size_t of, const Vec3& shift) {

@@ -61,7 +61,19 @@ struct ParticleStore {
   void clear_ghosts();
   // Becomes a copy of `from`'s owned pebbles, without its ghosts, in the capacity these arrays
   // already hold (a state kept in memory and saved again and again: Simulation::save_list_free_state).
-  void assign_owned(const ParticleStore& from);
+  // With OwnedArrays::motion only what changes from step to step is copied (positions,
+  // velocities, spins, forces, torques, and the ids): the constants (radius, mass, materials,
+  // crush energy, the derived terms and `owner`) are left empty, their memory given back, until
+  // complete_constants. The guards' last good state is kept so: 84 B a pebble less.
+  enum class OwnedArrays { all, motion };
+  void assign_owned(const ParticleStore& from, OwnedArrays arrays = OwnedArrays::all);
+  // False after assign_owned(from, OwnedArrays::motion) until complete_constants.
+  bool has_constants() const;
+  // Takes each pebble's constants from the owned pebble of the same id in `from`, in whatever
+  // order `from` holds them: `from` is a later state of the same bed, whose constants have not
+  // changed since (the caller completes first where they are about to change: crushing). Throws
+  // std::invalid_argument if an id is not owned by `from`.
+  void complete_constants(const ParticleStore& from);
   // Appends a ghost image of entry `of` (owned pebble or halo copy) shifted by `shift`.
   void add_ghost(std::size_t of, const Vec3& shift);
   // Appends a halo copy of a pebble owned by another rank (its own source; mass > 0, radius > 0).

@@ -79,7 +79,10 @@ class Simulation {
   // history, the rebuild reference (is_list_free, dem/simulation_state.h): about half the bytes.
   // A Simulation made from it rebuilds the same lists and goes on bit for bit. Where none can be
   // made (the reference of a state right after pebbles were removed) it is save_state's.
-  void save_list_free_state(SimulationState& into) const;
+  // With ParticleStore::OwnedArrays::motion the pebbles' constants are left out (and kept only
+  // where no Simulation is made: ParticleStore::complete_constants before one is).
+  void save_list_free_state(SimulationState& into,
+                            ParticleStore::OwnedArrays arrays = ParticleStore::OwnedArrays::all) const;
 
   // One velocity-Verlet step of length settings().timestep_s. With StepEnd::next_drifted (the
   // look-ahead) the step also does the next step's first half kick and drift, fused with its sums

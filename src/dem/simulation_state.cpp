@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -30,6 +31,8 @@ Simulation::Simulation(SimulationState s)
       steps_(s.steps),
       rebuilds_(s.rebuilds),
       times_(s.times) {
+  if (!particles_.has_constants())
+    throw std::logic_error("Simulation: a state saved without the pebbles' constants (ParticleStore::complete_constants first)");
   // Checkpoints do not store ghost ids: every ghost of a saved serial state images an owned pebble.
   if (particles_.ghost_id.size() != particles_.extended_size() - particles_.size()) particles_.derive_ghost_ids();
   // A list-free state (is_list_free, tested on the members: s has been moved from).
@@ -74,7 +77,7 @@ void Simulation::save_state(SimulationState& s) const {
   save_state_besides_lists(s);
 }
 
-void Simulation::save_list_free_state(SimulationState& s) const {
+void Simulation::save_list_free_state(SimulationState& s, ParticleStore::OwnedArrays arrays) const {
   require_settled("Simulation::save_list_free_state");
   const ParticleStore& p = particles_;
   const std::size_t n = p.size();
@@ -84,7 +87,7 @@ void Simulation::save_list_free_state(SimulationState& s) const {
     make_list_free(s);  // the whole state where it cannot (the reference after a removal)
     return;
   }
-  s.particles.assign_owned(p);
+  s.particles.assign_owned(p, arrays);
   s.pairs = PairContacts{};
   s.wall_contacts = WallContacts{};
   s.ghost_offsets.clear();

@@ -178,6 +178,7 @@ void CompressionRun::handle_crushing() {
     for (std::size_t i : mine) crushed_by_id[store.id[i]] = 1;
   }
   state_.crushed_count += total;
+  complete_good_state();  // from the constants as they were, before the crushed pebbles change or go
   std::vector<bool> remove(store.size(), false);
   for (std::size_t i : mine) {
     if (strength.during_loading == CrushResponse::remove) {
@@ -229,14 +230,21 @@ void CompressionRun::check_guards() {
     // buffers, without the lists (about 400 B a pebble against 610 for the whole state; the CLI
     // writes it as a checkpoint, which a run resumes bit for bit), under 1 % of the steps' time.
     if (!have_good_ || state_.iteration % good_state_every == 0) {
-      sim_.save_list_free_state(good_sim_);
+      sim_.save_list_free_state(good_sim_, sim_.exchange() ? dem::ParticleStore::OwnedArrays::all : dem::ParticleStore::OwnedArrays::motion);
       good_run_ = state_;
       have_good_ = true;
     }
     return;
   }
-  if (have_good_ && on_guard_failure) on_guard_failure(good_sim_, good_run_);
+  if (have_good_ && on_guard_failure) {
+    complete_good_state();
+    on_guard_failure(good_sim_, good_run_);
+  }
   throw SimulationError(problem);
+}
+
+void CompressionRun::complete_good_state() {
+  if (have_good_ && !good_sim_.particles.has_constants()) good_sim_.particles.complete_constants(sim_.particles());
 }
 
 bool CompressionRun::network_check_due(std::uint64_t k) const {

@@ -175,6 +175,7 @@ class CompressionRun {
   void emit(CompressionSample sample);
   void handle_crushing();
   void check_guards();
+  void complete_good_state();
   void report_progress(double stress);
   void check_network_stability();
   // Whether the contact-network check and the crushing run at the end of step k.
@@ -213,7 +214,10 @@ class CompressionRun {
   std::uint64_t steps_before_stress_calls(double stress) const;
   bool warned_unstable_ = false;  // the user's fixed step was found unstable (warned once)
   dem::NetworkStabilityWorkspace stability_workspace_;  // the network check's buffers, reused
-  // The guards' last good state (buffers reused from check to check).
+  // The guards' last good state (buffers reused from check to check). A serial run keeps its
+  // pebbles' motion only (ParticleStore::OwnedArrays::motion) and takes their constants from the
+  // bed, which keeps them, when the state is handed on or the constants are about to change
+  // (complete_good_state). A split run's pebbles move between ranks, so it keeps them whole.
   dem::SimulationState good_sim_;
   CompressionState good_run_;
   bool have_good_ = false;

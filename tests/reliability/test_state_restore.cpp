@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <numeric>
+#include <stdexcept>
 
 #include "../validation/dem_test_scenes.h"
 #include "dem/simulation_state.h"
@@ -174,6 +175,63 @@ TEST(StateRestore, AListFreeSaveIsMakeListFreeOfTheWholeStateAndContinuesBitForB
   const auto x = fingerprint(original, false), y = fingerprint(restored, false);
   ASSERT_EQ(x.size(), y.size());
   EXPECT_EQ(differing_bits(x, y), 0u) << differing_bits(x, y) << " of " << x.size() << " values differ after the restart";
+}
+
+// A serial run's guards keep their last good state with the pebbles' motion only (scenario/
+// compression.cpp). Its constants, taken later from the bed by id, after re-sorts have moved the
+// pebbles in memory, are those a whole save would have held, to every bit, and a Simulation
+// made from it goes on bit for bit as one made from the whole save. None is made without them.
+TEST(StateRestore, AMotionOnlySaveCompletedLaterFromTheBedIsTheWholeSave) {
+  const ScopedThreads one(1);
+  auto original = lattice_scene();
+  for (int k = 0; k < 300; ++k) original.step();
+  dem::SimulationState whole, motion;
+  original.save_list_free_state(whole);
+  original.save_state(motion);  // capacity of an earlier, whole save: the motion-only one gives it back
+  original.save_list_free_state(motion, dem::ParticleStore::OwnedArrays::motion);
+  EXPECT_TRUE(whole.particles.has_constants());
+  EXPECT_FALSE(motion.particles.has_constants());
+  EXPECT_EQ(motion.particles.mass.capacity() + motion.particles.inv_inertia.capacity() + motion.particles.owner.capacity(), 0u);
+  EXPECT_THROW(dem::Simulation{dem::SimulationState(motion)}, std::logic_error);
+  const std::vector<std::uint32_t> order_then = original.particles().id;
+  for (int k = 0; k < 400; ++k) original.step();
+  ASSERT_NE(original.particles().id, order_then) << "no re-sort since the save: the scene does not test the lookup by id";
+
+  motion.particles.complete_constants(original.particles());
+  ASSERT_TRUE(motion.particles.has_constants());
+  const auto& a = whole.particles;
+  const auto& b = motion.particles;
+  for (auto member : {&dem::ParticleStore::x, &dem::ParticleStore::y, &dem::ParticleStore::z, &dem::ParticleStore::vx,
+                      &dem::ParticleStore::vy, &dem::ParticleStore::vz, &dem::ParticleStore::wx, &dem::ParticleStore::wy,
+                      &dem::ParticleStore::wz, &dem::ParticleStore::radius, &dem::ParticleStore::elastic_compliance,
+                      &dem::ParticleStore::shear_compliance, &dem::ParticleStore::mass, &dem::ParticleStore::fx,
+                      &dem::ParticleStore::fy, &dem::ParticleStore::fz, &dem::ParticleStore::tx, &dem::ParticleStore::ty,
+                      &dem::ParticleStore::tz, &dem::ParticleStore::density, &dem::ParticleStore::youngs_modulus,
+                      &dem::ParticleStore::poisson_ratio, &dem::ParticleStore::crush_energy, &dem::ParticleStore::inv_mass,
+                      &dem::ParticleStore::inv_inertia}) {
+    ASSERT_EQ((a.*member).size(), (b.*member).size());
+    EXPECT_EQ(differing_bits(a.*member, b.*member), 0u);
+  }
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(a.owner, b.owner);
+  EXPECT_TRUE(dem::validate_state(motion, 1000).empty()) << dem::validate_state(motion, 1000);
+
+  dem::Simulation from_whole(std::move(whole)), from_motion(std::move(motion));
+  for (int k = 0; k < 300; ++k) from_whole.step(), from_motion.step();
+  const auto x = fingerprint(from_whole, false), y = fingerprint(from_motion, false);
+  ASSERT_EQ(x.size(), y.size());
+  EXPECT_EQ(differing_bits(x, y), 0u) << differing_bits(x, y) << " of " << x.size() << " values differ";
+}
+
+TEST(StateRestore, ConstantsAreTakenOnlyFromABedThatHoldsEveryPebble) {
+  auto sim = lattice_scene();
+  for (int k = 0; k < 20; ++k) sim.step();
+  dem::SimulationState motion;
+  sim.save_list_free_state(motion, dem::ParticleStore::OwnedArrays::motion);
+  dem::ParticleStore fewer;
+  fewer.assign_owned(sim.particles());
+  fewer.id.back() = 1u << 20;  // the last pebble is not there
+  EXPECT_THROW(motion.particles.complete_constants(fewer), std::invalid_argument);
 }
 
 TEST(StateRestore, ValidationRejectsInconsistentStates) {
