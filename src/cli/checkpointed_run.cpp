@@ -21,19 +21,12 @@ namespace {
 // Wall-clock checks cost a clock read; do them every few steps only.
 constexpr std::uint64_t kClockEvery = 100;  // a multiple of the guards' 50 steps: even time blocks between
 
-// Fills a fresh checkpoint, which the writer frees once it is on disk. A copy kept and refilled
-// would cost the loop less (at 500,000 pebbles 28 ms against 0.8-1.2 s of page faults:
-// BM_CheckpointForWriter, bench/bench_output.cpp), but it holds a whole state (some 700 B a pebble)
-// through the run, on top of every later peak; checkpoints are minutes apart (600 s by default:
-// 0.2 % of the run's time at 500,000 pebbles). docs/performance.md, "A run's memory".
-void fill_checkpoint(io::Checkpoint& c, const CheckpointedRunInputs& in, const dem::SimulationState* sim,
-                     const scenario::CompressionState& programme) {
+// A checkpoint's header and programme: everything but the simulation's state.
+void fill_checkpoint(io::Checkpoint& c, const CheckpointedRunInputs& in, const scenario::CompressionState& programme) {
   c.config_hash = io::config_hash(*in.config);
   c.packing_hash = in.packing_hash;
   c.config_text = io::describe_config(*in.config);
   c.summary_json = in.summary.dump();
-  if (sim) c.simulation = *sim;
-  else in.setup->simulation.save_state(c.simulation);
   c.frame = in.setup->frame;
   c.timestep_description = in.setup->timestep_description;
   c.compression = programme;
@@ -44,17 +37,37 @@ void fill_checkpoint(io::Checkpoint& c, const CheckpointedRunInputs& in, const d
 int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs& in) {
   const std::filesystem::path path = in.dir / io::kCheckpointName;
   const double session_start = omp_get_wtime();
-  // The loop copies the state and steps on; the output thread encodes and writes it, after the
-  // rows it counts (CompressionFiles::write_after_rows). `wait`: on disk before save returns.
-  const auto save = [&](const dem::SimulationState* sim, scenario::CompressionState programme, bool wait) {
+  // The run's own state, written by the loop itself from the simulation's arrays, lent for the
+  // write (dem::Simulation::lend_state), after every output queued before it and the rows it
+  // counts (CompressionFiles::write_after_rows, then the writer drained). A copy for the output
+  // thread would let the loop step on while it is written, but a fresh copy costs the loop its
+  // page faults anyway (0.9 s at 500,000 pebbles against 2.1 s for the write) and it was the
+  // largest peak of a run with checkpoints (about 230 B a pebble at 64,000 pebbles); checkpoints
+  // are minutes apart (600 s by default). docs/performance.md, "A run's memory".
+  const auto save = [&](scenario::CompressionState programme) {
     programme.wall_time_s += omp_get_wtime() - session_start;
-    auto checkpoint = std::make_shared<io::Checkpoint>();
-    fill_checkpoint(*checkpoint, in, sim, programme);
-    in.files->write_after_rows([path, c = std::shared_ptr<const io::Checkpoint>(std::move(checkpoint))] { io::write_checkpoint(path, *c); });
-    if (wait) in.files->writer().drain();
+    in.files->write_after_rows([] {});
+    in.files->writer().drain();
+    io::Checkpoint checkpoint;
+    fill_checkpoint(checkpoint, in, programme);
+    in.setup->simulation.lend_state([&](dem::SimulationState& state) {
+      std::swap(checkpoint.simulation, state);
+      try {
+        io::write_checkpoint(path, checkpoint);
+      } catch (...) {
+        std::swap(checkpoint.simulation, state);
+        throw;
+      }
+      std::swap(checkpoint.simulation, state);
+    });
   };
   run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {
-    save(&good, programme, true);
+    auto checkpoint = std::make_shared<io::Checkpoint>();
+    fill_checkpoint(*checkpoint, in, programme);
+    checkpoint->compression.wall_time_s += omp_get_wtime() - session_start;
+    checkpoint->simulation = good;
+    in.files->write_after_rows([path, c = std::shared_ptr<const io::Checkpoint>(std::move(checkpoint))] { io::write_checkpoint(path, *c); });
+    in.files->writer().drain();
     dem::ParticleStore store = good.particles;
     store.clear_ghosts();
     io::write_packing_csv(in.dir / "state_before_failure.csv", store);
@@ -79,7 +92,7 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
       run.advance(to - k0, dem::Simulation::StepEnd::settled);
       if (const int sig = signals.received()) {
         if (run.simulation().drifted_ahead()) run.step();  // one step more, settled, to save
-        save(nullptr, run.state(), true);
+        save(run.state());
         std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: pebbledem run --resume {}\n",
                                  sig == SIGINT ? "SIGINT" : "SIGTERM", run.simulation().step_count(), path.string(),
                                  in.dir.string());
@@ -88,7 +101,7 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
       const std::uint64_t k = run.state().iteration;
       const bool by_clock = clock_read(k) && omp_get_wtime() >= next_checkpoint;
       if ((due_by_steps(k) || by_clock) && !run.finished()) {
-        save(nullptr, run.state(), false);
+        save(run.state());
         next_checkpoint = omp_get_wtime() + interval;
       }
     }

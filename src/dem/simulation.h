@@ -3,6 +3,7 @@
 // list rebuilt when the largest displacement could have closed the skin, periodic ghosts refreshed
 // every step, and per-contact forces gathered in a fixed order. Knows nothing of files or configs.
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -75,6 +76,12 @@ class Simulation {
   // A new member that carries state between steps must be added to SimulationState.
   explicit Simulation(SimulationState state);
   void save_state(SimulationState& into) const;
+  // save_state's state lent instead of copied: the simulation's arrays are moved into a
+  // SimulationState for `use` and moved back after it, also when it throws. `use` may move that
+  // state about (into a checkpoint, to be written) but must give it back where it found it,
+  // unchanged. A checkpoint the loop waits for then needs no copy of the state (some 230 B a
+  // pebble of the run's peak at 64,000 pebbles: docs/performance.md, "A run's memory").
+  void lend_state(const std::function<void(SimulationState&)>& use);
   // save_state without the lists: the owned pebbles, the touching contacts' springs as the pending
   // history, the rebuild reference (is_list_free, dem/simulation_state.h): about half the bytes.
   // A Simulation made from it rebuilds the same lists and goes on bit for bit. Where none can be

@@ -77,6 +77,33 @@ void Simulation::save_state(SimulationState& s) const {
   save_state_besides_lists(s);
 }
 
+void Simulation::lend_state(const std::function<void(SimulationState&)>& use) {
+  require_settled("Simulation::lend_state");
+  SimulationState s;
+  // The reference positions moved out first, so that save_state_besides_lists copies empty ones.
+  std::vector<double> x0, y0, z0;
+  std::swap(x0, x0_), std::swap(y0, y0_), std::swap(z0, z0_);
+  save_state_besides_lists(s);
+  std::swap(s.x0, x0), std::swap(s.y0, y0), std::swap(s.z0, z0);
+  s.force_rebuild = force_rebuild_;
+  const auto swap_arrays = [&] {
+    std::swap(s.particles, particles_), std::swap(s.pairs, pairs_), std::swap(s.wall_contacts, wall_contacts_);
+    std::swap(s.ghost_offsets, ghost_offsets_), std::swap(s.pending_history, pending_history_);
+  };
+  swap_arrays();
+  const auto give_back = [&] {
+    swap_arrays();
+    std::swap(s.x0, x0_), std::swap(s.y0, y0_), std::swap(s.z0, z0_);
+  };
+  try {
+    use(s);
+  } catch (...) {
+    give_back();
+    throw;
+  }
+  give_back();
+}
+
 void Simulation::save_list_free_state(SimulationState& s, ParticleStore::OwnedArrays arrays) const {
   require_settled("Simulation::save_list_free_state");
   const ParticleStore& p = particles_;

@@ -223,6 +223,42 @@ TEST(StateRestore, AMotionOnlySaveCompletedLaterFromTheBedIsTheWholeSave) {
   EXPECT_EQ(differing_bits(x, y), 0u) << differing_bits(x, y) << " of " << x.size() << " values differ";
 }
 
+// The state a checkpoint borrows (Simulation::lend_state) is save_state's; meanwhile the
+// simulation is empty, and after it, also when the use throws (a full disk), it has its state
+// back and goes on bit for bit as a simulation that never lent it.
+TEST(StateRestore, ALentStateIsTheSavedOneAndComesBackWhole) {
+  const ScopedThreads one(1);
+  auto lender = lattice_scene(), other = lattice_scene();
+  for (int k = 0; k < 300; ++k) lender.step(), other.step();
+  const auto saved = dem::save_state(lender);
+  ASSERT_GT(saved.pairs.size(), 0u);
+  bool used = false;
+  lender.lend_state([&](dem::SimulationState& s) {
+    used = true;
+    EXPECT_EQ(lender.particles().size(), 0u) << "a copy, not the simulation's own arrays";
+    ASSERT_EQ(s.particles.extended_size(), saved.particles.extended_size());
+    EXPECT_EQ(differing_bits(s.particles.x, saved.particles.x) + differing_bits(s.particles.vx, saved.particles.vx) +
+                  differing_bits(s.particles.fx, saved.particles.fx) + differing_bits(s.particles.mass, saved.particles.mass),
+              0u);
+    EXPECT_EQ(s.particles.id, saved.particles.id);
+    ASSERT_EQ(s.pairs.size(), saved.pairs.size());
+    EXPECT_EQ(s.pairs.first, saved.pairs.first);
+    EXPECT_EQ(differing_bits(s.pairs.shear_x, saved.pairs.shear_x) + differing_bits(s.x0, saved.x0), 0u);
+    EXPECT_EQ(s.pending_history.has_value(), saved.pending_history.has_value());
+    EXPECT_EQ(s.steps, saved.steps);
+    EXPECT_EQ(s.time, saved.time);
+    EXPECT_EQ(s.walls.size(), saved.walls.size());
+    EXPECT_TRUE(dem::validate_state(s, 1000).empty()) << dem::validate_state(s, 1000);
+  });
+  EXPECT_TRUE(used);
+  EXPECT_THROW(lender.lend_state([](dem::SimulationState&) { throw std::runtime_error("disk full"); }), std::runtime_error);
+  ASSERT_EQ(lender.particles().size(), saved.particles.size());
+  for (int k = 0; k < 600; ++k) lender.step(), other.step();
+  const auto x = fingerprint(lender, false), y = fingerprint(other, false);
+  ASSERT_EQ(x.size(), y.size());
+  EXPECT_EQ(differing_bits(x, y), 0u) << differing_bits(x, y) << " of " << x.size() << " values differ";
+}
+
 TEST(StateRestore, ConstantsAreTakenOnlyFromABedThatHoldsEveryPebble) {
   auto sim = lattice_scene();
   for (int k = 0; k < 20; ++k) sim.step();
