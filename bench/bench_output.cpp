@@ -107,8 +107,9 @@ void BM_WriteCheckpoint(benchmark::State& state) {
 }
 
 // What a checkpoint handed to the writer thread leaves in the loop: the state saved into a fresh
-// checkpoint (cli/checkpointed_run.cpp since session 24), page faults included; the writer frees
-// it, off the clock here.
+// checkpoint (a split run's, cli/parallel_run.cpp; a serial run's in session 24 only, which since
+// session 25 writes its checkpoints in the loop from the lent state), page faults included; the
+// writer frees it, off the clock here.
 void BM_CheckpointForWriter(benchmark::State& state) {
   auto& sim = crystal(static_cast<int>(state.range(0)));
   for (auto _ : state) {

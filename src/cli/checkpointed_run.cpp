@@ -41,9 +41,10 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
   // write (dem::Simulation::lend_state), after every output queued before it and the rows it
   // counts (CompressionFiles::write_after_rows, then the writer drained). A copy for the output
   // thread would let the loop step on while it is written, but a fresh copy costs the loop its
-  // page faults anyway (0.9 s at 500,000 pebbles against 2.1 s for the write) and it was the
-  // largest peak of a run with checkpoints (about 230 B a pebble at 64,000 pebbles); checkpoints
-  // are minutes apart (600 s by default). docs/performance.md, "A run's memory".
+  // page faults anyway (0.48 s a checkpoint at 512,000 pebbles against 0.91 s for the write here:
+  // bench/output_cost.sh) and it was the largest peak of a run with checkpoints (about 230 B a
+  // pebble at 64,000 pebbles); checkpoints are minutes apart (600 s by default).
+  // docs/performance-output.md, session 25.
   const auto save = [&](scenario::CompressionState programme) {
     programme.wall_time_s += omp_get_wtime() - session_start;
     in.files->write_after_rows([] {});
