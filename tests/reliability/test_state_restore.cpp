@@ -121,6 +121,23 @@ TEST(StateRestore, AStateMadeListFreeContinuesBitForBit) {
   EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ after the restart";
 }
 
+// Every per-pebble array of the two stores, to the bit, and their ids and owners.
+void expect_same_pebbles(const dem::ParticleStore& a, const dem::ParticleStore& b) {
+  for (auto member : {&dem::ParticleStore::x, &dem::ParticleStore::y, &dem::ParticleStore::z, &dem::ParticleStore::vx,
+                      &dem::ParticleStore::vy, &dem::ParticleStore::vz, &dem::ParticleStore::wx, &dem::ParticleStore::wy,
+                      &dem::ParticleStore::wz, &dem::ParticleStore::radius, &dem::ParticleStore::elastic_compliance,
+                      &dem::ParticleStore::shear_compliance, &dem::ParticleStore::mass, &dem::ParticleStore::fx,
+                      &dem::ParticleStore::fy, &dem::ParticleStore::fz, &dem::ParticleStore::tx, &dem::ParticleStore::ty,
+                      &dem::ParticleStore::tz, &dem::ParticleStore::density, &dem::ParticleStore::youngs_modulus,
+                      &dem::ParticleStore::poisson_ratio, &dem::ParticleStore::crush_energy, &dem::ParticleStore::inv_mass,
+                      &dem::ParticleStore::inv_inertia}) {
+    ASSERT_EQ((a.*member).size(), (b.*member).size());
+    EXPECT_EQ(differing_bits(a.*member, b.*member), 0u);
+  }
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(a.owner, b.owner);
+}
+
 // The numerical guards' last good state (scenario/compression.cpp): saved without the lists into
 // a state that held a whole one before, it is the state make_list_free makes of save_state's, to
 // every pebble array's bits, and a Simulation made from it goes on bit for bit.
@@ -140,19 +157,7 @@ TEST(StateRestore, AListFreeSaveIsMakeListFreeOfTheWholeStateAndContinuesBitForB
   const auto& a = reference.particles;
   const auto& b = kept.particles;
   ASSERT_EQ(b.extended_size(), b.size());
-  for (auto member : {&dem::ParticleStore::x, &dem::ParticleStore::y, &dem::ParticleStore::z, &dem::ParticleStore::vx,
-                      &dem::ParticleStore::vy, &dem::ParticleStore::vz, &dem::ParticleStore::wx, &dem::ParticleStore::wy,
-                      &dem::ParticleStore::wz, &dem::ParticleStore::radius, &dem::ParticleStore::elastic_compliance,
-                      &dem::ParticleStore::shear_compliance, &dem::ParticleStore::mass, &dem::ParticleStore::fx,
-                      &dem::ParticleStore::fy, &dem::ParticleStore::fz, &dem::ParticleStore::tx, &dem::ParticleStore::ty,
-                      &dem::ParticleStore::tz, &dem::ParticleStore::density, &dem::ParticleStore::youngs_modulus,
-                      &dem::ParticleStore::poisson_ratio, &dem::ParticleStore::crush_energy, &dem::ParticleStore::inv_mass,
-                      &dem::ParticleStore::inv_inertia}) {
-    ASSERT_EQ((a.*member).size(), (b.*member).size());
-    EXPECT_EQ(differing_bits(a.*member, b.*member), 0u);
-  }
-  EXPECT_EQ(a.id, b.id);
-  EXPECT_EQ(a.owner, b.owner);
+  expect_same_pebbles(a, b);
   EXPECT_TRUE(b.ghost_id.empty());
   const auto& h = *reference.pending_history;
   const auto& g = *kept.pending_history;
@@ -201,19 +206,7 @@ TEST(StateRestore, AMotionOnlySaveCompletedLaterFromTheBedIsTheWholeSave) {
   ASSERT_TRUE(motion.particles.has_constants());
   const auto& a = whole.particles;
   const auto& b = motion.particles;
-  for (auto member : {&dem::ParticleStore::x, &dem::ParticleStore::y, &dem::ParticleStore::z, &dem::ParticleStore::vx,
-                      &dem::ParticleStore::vy, &dem::ParticleStore::vz, &dem::ParticleStore::wx, &dem::ParticleStore::wy,
-                      &dem::ParticleStore::wz, &dem::ParticleStore::radius, &dem::ParticleStore::elastic_compliance,
-                      &dem::ParticleStore::shear_compliance, &dem::ParticleStore::mass, &dem::ParticleStore::fx,
-                      &dem::ParticleStore::fy, &dem::ParticleStore::fz, &dem::ParticleStore::tx, &dem::ParticleStore::ty,
-                      &dem::ParticleStore::tz, &dem::ParticleStore::density, &dem::ParticleStore::youngs_modulus,
-                      &dem::ParticleStore::poisson_ratio, &dem::ParticleStore::crush_energy, &dem::ParticleStore::inv_mass,
-                      &dem::ParticleStore::inv_inertia}) {
-    ASSERT_EQ((a.*member).size(), (b.*member).size());
-    EXPECT_EQ(differing_bits(a.*member, b.*member), 0u);
-  }
-  EXPECT_EQ(a.id, b.id);
-  EXPECT_EQ(a.owner, b.owner);
+  expect_same_pebbles(a, b);
   EXPECT_TRUE(dem::validate_state(motion, 1000).empty()) << dem::validate_state(motion, 1000);
 
   dem::Simulation from_whole(std::move(whole)), from_motion(std::move(motion));
