@@ -84,8 +84,8 @@ namespace {
 
 using Work = NetworkStabilityWorkspace::Impl;
 constexpr std::uint32_t kApart = 0xFFFFFFFFu;
-// Buffers up to this size stay between checks (bed A.1 at 6 MPa: 3.5 MB; beds of up to about
-// 15,000 pebbles). A larger bed's go back after each check: held between checks, they would sit
+// Buffers up to this size stay between checks (bed A.1 at 3 MPa: 3.5 MB, 432 B a pebble; beds of
+// up to about 18,000 pebbles). A larger bed's go back after each check: held between checks, they would sit
 // under every other peak of its run.
 constexpr std::size_t kKeepBuffersBelowBytes = std::size_t{8} << 20;
 enum Role : std::uint32_t { as_first = 0, as_second = 1, as_wall = 2 };
@@ -286,7 +286,7 @@ NetworkStability estimate_network_stability(const ParticleStore& s, const PairCo
   NetworkStabilityWorkspace local;
   Work& work = workspace ? *workspace->impl_ : *local.impl_;
   // A large bed's buffers go back after each check: between checks its memory is the engine's
-  // (about 630 bytes a pebble held for a check of a few tens of milliseconds every 1,000 steps),
+  // (about 430 bytes a pebble held for a check of a few tens of milliseconds every 1,000 steps),
   // and their page faults cost a large bed the same share of the check as a small one.
   struct Release {
     NetworkStabilityWorkspace* workspace;
