@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <csignal>
 #include <iostream>
-#include <memory>
 
 #include <fmt/format.h>
 
@@ -21,8 +20,9 @@ namespace {
 // Wall-clock checks cost a clock read; do them every few steps only.
 constexpr std::uint64_t kClockEvery = 100;  // a multiple of the guards' 50 steps: even time blocks between
 
-// A checkpoint's header and programme: everything but the simulation's state.
-void fill_checkpoint(io::Checkpoint& c, const CheckpointedRunInputs& in, const scenario::CompressionState& programme) {
+// A checkpoint's header and programme, its wall time counted up to now: all but the simulation's state.
+void fill_checkpoint(io::Checkpoint& c, const CheckpointedRunInputs& in, const scenario::CompressionState& programme,
+                     double session_start) {
   c.config_hash = io::config_hash(*in.config);
   c.packing_hash = in.packing_hash;
   c.config_text = io::describe_config(*in.config);
@@ -30,6 +30,7 @@ void fill_checkpoint(io::Checkpoint& c, const CheckpointedRunInputs& in, const s
   c.frame = in.setup->frame;
   c.timestep_description = in.setup->timestep_description;
   c.compression = programme;
+  c.compression.wall_time_s += omp_get_wtime() - session_start;
 }
 
 }  // namespace
@@ -37,20 +38,22 @@ void fill_checkpoint(io::Checkpoint& c, const CheckpointedRunInputs& in, const s
 int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs& in) {
   const std::filesystem::path path = in.dir / io::kCheckpointName;
   const double session_start = omp_get_wtime();
-  // The run's own state, written by the loop itself from the simulation's arrays, lent for the
-  // write (dem::Simulation::lend_state), after every output queued before it and the rows it
-  // counts (CompressionFiles::write_after_rows, then the writer drained). A copy for the output
-  // thread would let the loop step on while it is written, but a fresh copy costs the loop its
-  // page faults anyway (0.48 s a checkpoint at 512,000 pebbles against 0.91 s for the write here:
-  // bench/output_cost.sh) and it was the largest peak of a run with checkpoints (about 230 B a
-  // pebble at 64,000 pebbles); checkpoints are minutes apart (600 s by default).
+  // Checkpoints are written by the loop itself, once every output queued before them and the rows
+  // they count are on disk (CompressionFiles::write_after_rows, then the writer drained). The
+  // run's own state is lent for the write (dem::Simulation::lend_state), not copied. A copy for
+  // the output thread would let the loop step on while it is written, but a fresh copy costs the
+  // loop its page faults anyway (0.48 s a checkpoint at 512,000 pebbles against 0.91 s for the
+  // write here: bench/output_cost.sh) and it was the largest peak of a run with checkpoints
+  // (about 230 B a pebble at 64,000 pebbles); checkpoints are minutes apart (600 s by default).
   // docs/performance-output.md, session 25.
-  const auto save = [&](scenario::CompressionState programme) {
-    programme.wall_time_s += omp_get_wtime() - session_start;
+  const auto drain_outputs = [&] {
     in.files->write_after_rows([] {});
     in.files->writer().drain();
+  };
+  const auto save = [&](const scenario::CompressionState& programme) {
+    drain_outputs();
     io::Checkpoint checkpoint;
-    fill_checkpoint(checkpoint, in, programme);
+    fill_checkpoint(checkpoint, in, programme, session_start);
     in.setup->simulation.lend_state([&](dem::SimulationState& state) {
       std::swap(checkpoint.simulation, state);
       try {
@@ -63,12 +66,11 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
     });
   };
   run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {
-    auto checkpoint = std::make_shared<io::Checkpoint>();
-    fill_checkpoint(*checkpoint, in, programme);
-    checkpoint->compression.wall_time_s += omp_get_wtime() - session_start;
-    checkpoint->simulation = good;
-    in.files->write_after_rows([path, c = std::shared_ptr<const io::Checkpoint>(std::move(checkpoint))] { io::write_checkpoint(path, *c); });
-    in.files->writer().drain();
+    drain_outputs();
+    io::Checkpoint checkpoint;
+    fill_checkpoint(checkpoint, in, programme, session_start);
+    checkpoint.simulation = good;
+    io::write_checkpoint(path, checkpoint);
     dem::ParticleStore store = good.particles;
     store.clear_ghosts();
     io::write_packing_csv(in.dir / "state_before_failure.csv", store);

@@ -200,7 +200,8 @@ class Simulation {
   bool all_forces_finite() const { return all_finite_; }
 
  private:
-  // What save_state and save_list_free_state copy alike: all but the pebbles, lists and history.
+  // What save_state, save_list_free_state and lend_state take alike: all but the pebbles, the
+  // lists, the history and the rebuild reference (which lend_state moves rather than copies).
   void save_state_besides_lists(SimulationState& into) const;
   // keep_reference: a rebuild of the lists only (redistribute), see there.
   void rebuild_neighbors(bool keep_reference = false, bool replicated = false);

@@ -74,34 +74,28 @@ void Simulation::save_state(SimulationState& s) const {
   s.ghost_offsets = ghost_offsets_;
   s.pending_history = pending_history_;
   s.force_rebuild = force_rebuild_;
+  s.x0 = x0_, s.y0 = y0_, s.z0 = z0_;
   save_state_besides_lists(s);
 }
 
 void Simulation::lend_state(const std::function<void(SimulationState&)>& use) {
   require_settled("Simulation::lend_state");
   SimulationState s;
-  // The reference positions moved out first, so that save_state_besides_lists copies empty ones.
-  std::vector<double> x0, y0, z0;
-  std::swap(x0, x0_), std::swap(y0, y0_), std::swap(z0, z0_);
-  save_state_besides_lists(s);
-  std::swap(s.x0, x0), std::swap(s.y0, y0), std::swap(s.z0, z0);
   s.force_rebuild = force_rebuild_;
-  const auto swap_arrays = [&] {
+  save_state_besides_lists(s);
+  const auto swap_arrays = [&] {  // the same swaps lend and give back
     std::swap(s.particles, particles_), std::swap(s.pairs, pairs_), std::swap(s.wall_contacts, wall_contacts_);
     std::swap(s.ghost_offsets, ghost_offsets_), std::swap(s.pending_history, pending_history_);
-  };
-  swap_arrays();
-  const auto give_back = [&] {
-    swap_arrays();
     std::swap(s.x0, x0_), std::swap(s.y0, y0_), std::swap(s.z0, z0_);
   };
+  swap_arrays();
   try {
     use(s);
   } catch (...) {
-    give_back();
+    swap_arrays();
     throw;
   }
-  give_back();
+  swap_arrays();
 }
 
 void Simulation::save_list_free_state(SimulationState& s, ParticleStore::OwnedArrays arrays) const {
@@ -125,6 +119,7 @@ void Simulation::save_list_free_state(SimulationState& s, ParticleStore::OwnedAr
     take_history_snapshot(p, pairs_, wall_contacts_, *s.pending_history);
   }
   s.force_rebuild = true;
+  s.x0 = x0_, s.y0 = y0_, s.z0 = z0_;
   save_state_besides_lists(s);
 }
 
@@ -133,7 +128,6 @@ void Simulation::save_state_besides_lists(SimulationState& s) const {
   s.walls = walls_;
   s.settings = settings_;
   s.wall_loads = wall_loads_;
-  s.x0 = x0_, s.y0 = y0_, s.z0 = z0_;
   s.wall_offset0 = wall_offset0_;
   s.length0 = length0_;
   s.max_displacement2 = max_displacement2_;
