@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <csignal>
 #include <iostream>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "cli/run_support.h"
+#include "common/error.h"
 #include "io/checkpoint.h"
 #include "io/config_reader.h"
 #include "io/packing_csv.h"
@@ -31,6 +33,51 @@ void fill_checkpoint(io::Checkpoint& c, const CheckpointedRunInputs& in, const s
   c.timestep_description = in.setup->timestep_description;
   c.compression = programme;
   c.compression.wall_time_s += omp_get_wtime() - session_start;
+}
+
+// After a numerical guard stopped `failed`: the last state that passed the guards, found again by
+// replaying the run from its checkpoint (a fresh run writes one of its start), is written as the
+// checkpoint and as state_before_failure.csv. A serial run keeps no copy of that state while it
+// steps: the copy was some 250 B a pebble of a run's peak (docs/performance.md, "A run's memory,
+// session 26"). The replay takes at most the time since the last checkpoint, and the same bits
+// come back: a run resumed from a checkpoint goes on bit for bit.
+void leave_last_good_state(const scenario::CompressionRun& failed, CheckpointedRunInputs& in, const std::filesystem::path& path,
+                           double session_start) {
+  const std::optional<std::uint64_t> good = failed.last_passed_guard();
+  if (!good || !std::filesystem::exists(path)) return;  // no check passed in this process: nothing to leave
+  // The failed state is of no use, and the replay needs as much memory again: it goes first.
+  {
+    dem::Simulation& sim = in.setup->simulation;
+    sim = dem::Simulation(dem::ParticleStore{}, sim.domain(), {}, sim.settings());
+  }
+  io::Checkpoint source = io::read_checkpoint(path);
+  scenario::CompressionSetup setup{dem::Simulation(std::move(source.simulation)), source.frame, source.timestep_description};
+  const std::uint64_t from = source.compression.iteration;
+  scenario::CompressionObserver no_outputs;
+  scenario::ProgressReporter progress("replay", !in.progress || in.progress->quiet());
+  scenario::CompressionRun replay(setup, *in.config, no_outputs, progress, std::move(source.compression));
+  if (from < *good) {
+    std::cerr << fmt::format("replaying iterations {} to {} from {} for the last state that passed the guards\n", from, *good,
+                             path.string());
+    while (replay.state().iteration < *good) replay.advance(*good - replay.state().iteration, dem::Simulation::StepEnd::settled);
+    io::Checkpoint checkpoint;
+    fill_checkpoint(checkpoint, in, replay.state(), session_start);
+    setup.simulation.lend_state([&](dem::SimulationState& state) {
+      std::swap(checkpoint.simulation, state);
+      try {
+        io::write_checkpoint(path, checkpoint);
+      } catch (...) {
+        std::swap(checkpoint.simulation, state);
+        throw;
+      }
+      std::swap(checkpoint.simulation, state);
+    });
+  }  // else the checkpoint is already the last state saved before the failure (one by steps, after the last check)
+  dem::ParticleStore store = setup.simulation.particles();
+  store.clear_ghosts();
+  io::write_packing_csv(in.dir / "state_before_failure.csv", store);
+  std::cerr << fmt::format("the last state that passed the guards (step {}) is in {} and state_before_failure.csv\n",
+                           setup.simulation.step_count(), path.string());
 }
 
 }  // namespace
@@ -65,22 +112,14 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
       std::swap(checkpoint.simulation, state);
     });
   };
-  run.on_guard_failure = [&](const dem::SimulationState& good, const scenario::CompressionState& programme) {
-    drain_outputs();
-    io::Checkpoint checkpoint;
-    fill_checkpoint(checkpoint, in, programme, session_start);
-    checkpoint.simulation = good;
-    io::write_checkpoint(path, checkpoint);
-    dem::ParticleStore store = good.particles;
-    store.clear_ghosts();
-    io::write_packing_csv(in.dir / "state_before_failure.csv", store);
-    std::cerr << fmt::format("the last state that passed the guards (step {}) is in {} and state_before_failure.csv\n",
-                             good.steps, path.string());
-  };
+  run.keep_no_good_state();  // replayed when needed (leave_last_good_state)
+  // The start of a fresh run as its first checkpoint: where a guard's failure replays from
+  // (leave_last_good_state). A resumed run has the checkpoint it resumed from.
+  if (!in.resumed) save(run.state());
 
   const double interval = in.config->output.checkpoint_interval_s;
   double next_checkpoint = omp_get_wtime() + interval;
-  {  // SIGINT and SIGTERM checkpoint and stop the run while it steps
+  try {  // SIGINT and SIGTERM checkpoint and stop the run while it steps
     const StopSignalScope signals;
     // After step k: a checkpoint by the step count, a look at the clock. The look-ahead
     // (dem::Simulation::step) but before the steps either may follow.
@@ -108,6 +147,12 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
         next_checkpoint = omp_get_wtime() + interval;
       }
     }
+  } catch (const SimulationError&) {
+    if (run.guard_failed()) {
+      drain_outputs();
+      leave_last_good_state(run, in, path, session_start);
+    }
+    throw;
   }
 
   const auto result = run.finish();

@@ -92,7 +92,7 @@ int resumed_run() {
   scenario::ProgressReporter progress("run", run_options.quiet);
   scenario::CompressionRun run(setup, config, files, progress, std::move(checkpoint.compression));
   CheckpointedRunInputs in{dir, &config, &setup, &files, summary, checkpoint.packing_hash, run_checkpoint_every_steps, threads,
-                           &progress};
+                           &progress, true};
   return drive_checkpointed_run(run, in);
 }
 

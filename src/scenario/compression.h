@@ -6,6 +6,7 @@
 // contact. Results stream to an observer (the CLI writes files; tests inspect numbers).
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -166,6 +167,13 @@ class CompressionRun {
   // guards (at most good_state_every steps earlier), before the SimulationError is thrown: the
   // CLI writes it as a checkpoint for inspection.
   std::function<void(const dem::SimulationState&, const CompressionState&)> on_guard_failure;
+  // From now on the guards keep no state (and the one kept goes): on_guard_failure is not called.
+  // A serial `pebbledem run` replays the run from its checkpoint to last_passed_guard() instead.
+  void keep_no_good_state();
+  // Whether a numerical guard stopped the run (its SimulationError is on its way), and the
+  // iteration of the last check of the guards that passed in this process, if any.
+  bool guard_failed() const { return guard_failed_; }
+  std::optional<std::uint64_t> last_passed_guard() const { return last_passed_guard_; }
   static constexpr std::uint64_t guard_every = 50;
   static constexpr std::uint64_t good_state_every = 200;
 
@@ -214,13 +222,16 @@ class CompressionRun {
   std::uint64_t steps_before_stress_calls(double stress) const;
   bool warned_unstable_ = false;  // the user's fixed step was found unstable (warned once)
   dem::NetworkStabilityWorkspace stability_workspace_;  // the network check's buffers, reused
-  // The guards' last good state (buffers reused from check to check). A serial run keeps its
+  // The guards' last good state (buffers reused from check to check; none after
+  // keep_no_good_state). A run in one process keeps its
   // pebbles' motion only (ParticleStore::OwnedArrays::motion) and takes their constants from the
   // bed, which keeps them, when the state is handed on or the constants are about to change
   // (complete_good_state). A split run's pebbles move between ranks, so it keeps them whole.
   dem::SimulationState good_sim_;
   CompressionState good_run_;
-  bool have_good_ = false;
+  bool have_good_ = false, keep_good_state_ = true;
+  bool guard_failed_ = false;
+  std::optional<std::uint64_t> last_passed_guard_;
 };
 
 // The whole programme in one call (tests, study): CompressionRun stepped until finished.

@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <map>
 
 #include "common/error.h"
 #include "io/checkpoint.h"
@@ -134,6 +137,75 @@ TEST(NumericalGuards, CliLeavesTheLastGoodStateAsCheckpoint) {
   const auto checkpoint = io::read_checkpoint(out / "checkpoint.bin");
   const auto failed_at = log.substr(log.find("stopped: step ") + 14);
   EXPECT_LT(checkpoint.simulation.steps, std::stoull(failed_at)) << log;
+  fs::remove_all(scratch);
+}
+
+// A serial run keeps no copy of its last good state while it steps: after a guard's failure it
+// replays from its last checkpoint (a fresh run's start, or a periodic one) to the last check that
+// passed, and writes that. The state must be the run's own at that check, to the bit, whichever
+// checkpoint the replay starts from. The overlap guard at 0.4 % of the radius trips this bed's
+// loading after some 23,000 steps.
+TEST(NumericalGuards, TheLastGoodStateIsReplayedToTheLastPassedCheckBitForBit) {
+  const fs::path scratch = scratch_dir("guard_replay");
+  const std::string extra = "[time]\nmax_overlap_fraction = 0.004\n";
+  std::ofstream(scratch / "bed.toml") << small_bed_config() << extra;
+  struct Failed {
+    io::Checkpoint checkpoint;
+    std::uint64_t failed_at = 0, replayed_from = 0;
+  };
+  const auto fail = [&](const std::string& name, std::vector<std::string> more) {
+    std::vector<std::string> args{"run", (scratch / "bed.toml").string(), "--packing", small_bed_packing().string(), "--out",
+                                  (scratch / name).string(), "--quiet"};
+    args.insert(args.end(), more.begin(), more.end());
+    const int status = run(args, scratch / (name + ".log"));
+    const std::string log = slurp(scratch / (name + ".log"));
+    EXPECT_EQ(status, 3) << log;
+    EXPECT_TRUE(has(log, "overlap")) << log;
+    Failed f;
+    f.checkpoint = io::read_checkpoint(scratch / name / "checkpoint.bin");
+    f.failed_at = std::stoull(log.substr(log.find("stopped: step ") + 14));
+    EXPECT_TRUE(has(log, "replaying iterations ")) << log;
+    if (has(log, "replaying iterations ")) f.replayed_from = std::stoull(log.substr(log.find("replaying iterations ") + 21));
+    return f;
+  };
+  const Failed from_start = fail("start", {});
+  const Failed from_periodic = fail("periodic", {"--checkpoint-every-steps", "1000"});
+  const std::uint64_t good = from_start.checkpoint.compression.iteration;
+  std::printf("[ measured ] failed at step %llu, last good state at %llu, replayed from %llu and %llu\n",
+              static_cast<unsigned long long>(from_start.failed_at), static_cast<unsigned long long>(good),
+              static_cast<unsigned long long>(from_start.replayed_from), static_cast<unsigned long long>(from_periodic.replayed_from));
+  EXPECT_EQ(from_start.replayed_from, 0u);
+  EXPECT_GT(from_periodic.replayed_from, 0u) << "the second run did not replay from a periodic checkpoint";
+  EXPECT_GT(good, 1000u) << "the guard tripped too early to test a replay";
+  EXPECT_EQ(good % scenario::CompressionRun::guard_every, 0u);
+  EXPECT_LT(good, from_start.failed_at);
+  EXPECT_LE(from_start.failed_at - good, scenario::CompressionRun::guard_every) << "not the last check that passed";
+  EXPECT_EQ(from_periodic.checkpoint.compression.iteration, good);
+
+  // The run's own state at that check, stepped here without a failure to come.
+  auto config = bed_config(extra);
+  auto setup = scenario::make_compression(config, bed_packing(config));
+  scenario::CompressionObserver ignore;
+  scenario::ProgressReporter quiet("test", true);
+  scenario::CompressionRun reference(setup, config, ignore, quiet);
+  while (reference.state().iteration < good)
+    reference.advance(good - reference.state().iteration, dem::Simulation::StepEnd::settled);
+  const auto by_id = [](const dem::ParticleStore& s) {
+    std::map<std::uint32_t, std::array<double, 9>> m;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (s.is_local(i)) m[s.id[i]] = {s.x[i], s.y[i], s.z[i], s.vx[i], s.vy[i], s.vz[i], s.wx[i], s.wy[i], s.wz[i]};
+    return m;
+  };
+  const auto expected = by_id(setup.simulation.particles());
+  ASSERT_EQ(expected.size(), 300u);
+  for (const Failed* f : {&from_start, &from_periodic}) {
+    const auto got = by_id(f->checkpoint.simulation.particles);
+    ASSERT_EQ(got.size(), expected.size());
+    std::size_t differ = 0;
+    for (const auto& [id, values] : expected) differ += std::memcmp(got.at(id).data(), values.data(), sizeof values) != 0;
+    EXPECT_EQ(differ, 0u) << "pebbles whose position, velocity or spin differ from the run's own at iteration " << good;
+    EXPECT_EQ(f->checkpoint.simulation.steps, setup.simulation.step_count());
+  }
   fs::remove_all(scratch);
 }
 
