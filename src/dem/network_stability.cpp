@@ -59,7 +59,7 @@ struct NetworkStabilityWorkspace::Impl {
   // times 4 plus the role (0: pair as first, 1: pair as second, 2: wall).
   std::vector<std::uint32_t> visit_start, visit;
   std::vector<double> inv_sqrt_mass, inv_sqrt_inertia;
-  std::vector<double> w, z;  // the iterate (overwritten by its image), the iterate scaled per entry
+  std::vector<double> w, z;  // the iterate (overwritten by its image); scaled per entry (split runs: ScaledIterate)
 };
 
 NetworkStabilityWorkspace::NetworkStabilityWorkspace() : impl_(std::make_unique<Impl>()) {}
@@ -171,18 +171,36 @@ void to_damping(LinearContacts& c, const std::vector<double>& mass, bool pairs, 
   }
 }
 
+// A body's six values of the scaled iterate M^-1/2 w: stored in `z` where halo copies of other
+// ranks' pebbles take part (their values come from those ranks), else computed from w (the same
+// product, the same bits) and z is not allocated: 48 B a pebble less at a check's peak.
+struct ScaledIterate {
+  const Work& work;
+  bool stored;
+  void of(std::size_t body, double out[6]) const {
+    if (stored) std::copy_n(&work.z[6 * body], 6, out);
+    else from_w(body, out);
+  }
+  void from_w(std::size_t body, double out[6]) const {
+    const double* w = &work.w[6 * body];
+    const double im = work.inv_sqrt_mass[body], ii = work.inv_sqrt_inertia[body];
+    for (int d = 0; d < 3; ++d) out[d] = w[d] * im, out[d + 3] = w[d + 3] * ii;
+  }
+};
+
 // f = k_n (u.n) n + k_t (u - (u.n) n) of every packed contact for the relative motion u of its
 // contact points; B_i^T f goes to body i, -B_j^T f to body j (B_rot^T f = -arm (n x f)).
-void contact_loads(LinearContacts& c, const double* z, bool with_second_body) {
+void contact_loads(LinearContacts& c, const ScaledIterate& z, bool with_second_body) {
   const std::size_t count = c.size();
   c.f.resize(3 * count);
+  double zi[6], zj[6];
   for (std::size_t k = 0; k < count; ++k) {
-    const double* zi = &z[6 * static_cast<std::size_t>(c.body_i[k])];
+    z.of(c.body_i[k], zi);
     const Vec n{c.n[3 * k], c.n[3 * k + 1], c.n[3 * k + 2]};
     Vec arm{c.arm_i[k] * zi[3], c.arm_i[k] * zi[4], c.arm_i[k] * zi[5]};
     Vec rel{zi[0], zi[1], zi[2]};
     if (with_second_body) {
-      const double* zj = &z[6 * static_cast<std::size_t>(c.body_j[k])];
+      z.of(c.body_j[k], zj);
       rel = {zi[0] - zj[0], zi[1] - zj[1], zi[2] - zj[2]};
       arm = {arm.x + c.arm_j[k] * zj[3], arm.y + c.arm_j[k] * zj[4], arm.z + c.arm_j[k] * zj[5]};
     }
@@ -202,11 +220,11 @@ void contact_loads(LinearContacts& c, const double* z, bool with_second_body) {
 // u = (t_i - t_j) + n x (arm_i theta_i + arm_j theta_j). Each contact's load is computed once,
 // then each pebble sums its contacts in the order of the contact lists' gather tables (pairs by
 // the partner's id, then walls), so the result does not depend on memory order or on the split
-// between ranks; `work.z` = M^-1/2 w per entry, halo copies included. `w_dot_image` gets the
+// between ranks; `z` gives M^-1/2 w per entry, halo copies included. `w_dot_image` gets the
 // exact sum of w . (A w), taken a chunk of pebbles at a time before the image overwrites w.
-void apply(std::size_t n, Work& work, ExactSum& w_dot_image) {
-  contact_loads(work.pairs, work.z.data(), true);
-  contact_loads(work.walls, work.z.data(), false);
+void apply(std::size_t n, Work& work, const ScaledIterate& z, ExactSum& w_dot_image) {
+  contact_loads(work.pairs, z, true);
+  contact_loads(work.walls, z, false);
   const double* const f_of[3] = {work.pairs.f.data(), work.pairs.f.data(), work.walls.f.data()};
   const double* const n_of[3] = {work.pairs.n.data(), work.pairs.n.data(), work.walls.n.data()};
   const double* const arm_of[3] = {work.pairs.arm_i.data(), work.pairs.arm_j.data(), work.walls.arm_i.data()};
@@ -251,7 +269,8 @@ double dot(const std::vector<double>& a, const std::vector<double>& b, std::size
 double largest_eigenvalue(const ParticleStore& s, int iterations, SubdomainExchange* exchange, Work& work) {
   const std::size_t n = s.size(), m = s.extended_size();
   work.w.resize(6 * n);
-  work.z.assign(6 * m, 0.0);
+  const ScaledIterate z{work, exchange != nullptr};  // serially every body is an owned pebble
+  if (z.stored) work.z.assign(6 * m, 0.0);
   std::vector<double>& w = work.w;
   // A start vector fixed by the pebbles' ids (not their storage order, which re-sorting changes).
   for (std::size_t b = 0; b < n; ++b)
@@ -266,12 +285,12 @@ double largest_eigenvalue(const ParticleStore& s, int iterations, SubdomainExcha
     if (!(norm2 > 0.0)) return lambda;
     const double inv_norm = 1.0 / std::sqrt(norm2);
     for (double& v : w) v *= inv_norm;
-    for (std::size_t b = 0; b < n; ++b)
-      for (std::size_t d = 0; d < 6; ++d)
-        work.z[6 * b + d] = w[6 * b + d] * (d < 3 ? work.inv_sqrt_mass[b] : work.inv_sqrt_inertia[b]);
-    if (exchange) exchange->exchange_field(work.z, 6);  // the halo copies' values, from their ranks
+    if (z.stored) {
+      for (std::size_t b = 0; b < n; ++b) z.from_w(b, &work.z[6 * b]);
+      exchange->exchange_field(work.z, 6);  // the halo copies' values, from their ranks
+    }
     ExactSum w_dot_image[1];
-    apply(n, work, w_dot_image[0]);
+    apply(n, work, z, w_dot_image[0]);
     if (exchange) exchange->sum(w_dot_image, {});
     lambda = std::max(lambda, w_dot_image[0].value());
   }
