@@ -116,7 +116,7 @@ std::vector<ContactRecord> contact_records(const dem::Simulation& sim, Take&& ta
   const auto& s = sim.particles();
   const auto& pairs = sim.pair_contacts();
   const auto& wc = sim.wall_contacts();
-  // Counted first: grown by doubling, the records (88 B a contact) held up to three times their
+  // Counted first: grown by doubling, the records (then 88 B a contact) held up to three times their
   // size while the last growth copied them, the largest peak of a run's memory at the stress
   // peak (docs/performance.md, "A run's memory").
   std::size_t count = 0;
@@ -152,7 +152,7 @@ std::vector<ContactRecord> contact_records(const dem::Simulation& sim, Take&& ta
     const double ftx = wc.force_x[k] - fn * w.normal.x, fty = wc.force_y[k] - fn * w.normal.y, ftz = wc.force_z[k] - fn * w.normal.z;
     ContactRecord r;
     r.i = s.id[i];
-    r.wall = w.name;
+    r.wall = wc.wall[k];
     r.normal_force_N = fn;
     r.tangential_force_N = std::sqrt(ftx * ftx + fty * fty + ftz * ftz);
     r.overlap_m = s.radius[i] - w.distance(s.x[i], s.y[i], s.z[i]);
@@ -185,6 +185,12 @@ void sort_contact_records(std::vector<ContactRecord>& records) {
     if (a.i != b.i) return a.i < b.i;
     return wall_a ? a.wall < b.wall : a.j < b.j;
   });
+}
+
+std::vector<std::string> wall_names(const dem::Simulation& sim) {
+  std::vector<std::string> names;
+  for (const auto& w : sim.walls()) names.push_back(w.name);
+  return names;
 }
 
 }  // namespace pebbledem::analysis

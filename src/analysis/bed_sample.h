@@ -53,10 +53,13 @@ inline bool pair_counted_here(const dem::ParticleStore& s, std::size_t first, st
   return s.is_local(s.pebble_id(first) < s.pebble_id(second) ? first : second);
 }
 
+// 56 B a contact: the wall by its index in the simulation's walls, not its name (a string was
+// 32 B of 88, at the largest moment of a run's memory: docs/performance.md, "A run's memory,
+// session 26"); wall_names gives the names.
 struct ContactRecord {
   std::uint32_t i = 0;        // pebble id
+  std::uint32_t wall = 0;     // for wall contacts, the wall's index in Simulation::walls()
   std::int64_t j = -1;        // other pebble id, or -1 for a wall
-  std::string wall;           // wall name for wall contacts
   double normal_force_N = 0;
   double tangential_force_N = 0;
   double overlap_m = 0;
@@ -65,7 +68,7 @@ struct ContactRecord {
 };
 
 // Every touching contact (normal force > 0) this rank counts (all of them in a serial run):
-// pebble-pebble with i < j, sorted by (i, j), then pebble-wall sorted by (i, wall), so the list
+// pebble-pebble with i < j, sorted by (i, j), then pebble-wall sorted by (i, wall index), so the list
 // does not depend on the order of pebbles in memory or of the contacts in the lists.
 std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim);
 // Every touching contact of the pebbles this rank owns, a pair across two ranks on both: what a
@@ -73,5 +76,7 @@ std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim);
 std::vector<ContactRecord> contacts_of_owned_pebbles(const dem::Simulation& sim);
 // Sorts records as touching_contacts does (after gathering those of several ranks).
 void sort_contact_records(std::vector<ContactRecord>& records);
+// The names of the walls that records index (ContactRecord::wall).
+std::vector<std::string> wall_names(const dem::Simulation& sim);
 
 }  // namespace pebbledem::analysis

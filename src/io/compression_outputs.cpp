@@ -88,13 +88,15 @@ void CompressionFiles::on_sample(const scenario::CompressionSample& sample) {
   stress_strain_ << csv_row(sample) << "\n";
 }
 
-void write_contacts_csv(const fs::path& path, const std::vector<analysis::ContactRecord>& contacts) {
+void write_contacts_csv(const fs::path& path, const std::vector<analysis::ContactRecord>& contacts,
+                        const std::vector<std::string>& wall_names) {
   AtomicFile file(path);
   auto& out = file.stream();
   out << "i,j,wall,fn_N,ft_N,overlap_m,E_star_Pa,R_star_m\n";
   for (const auto& c : contacts)
     out << fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", c.i, c.j >= 0 ? std::to_string(c.j) : std::string(),
-                       c.wall, c.normal_force_N, c.tangential_force_N, c.overlap_m, c.E_star_Pa, c.R_star_m);
+                       c.j >= 0 ? std::string() : wall_names.at(c.wall), c.normal_force_N, c.tangential_force_N, c.overlap_m,
+                       c.E_star_Pa, c.R_star_m);
   file.commit();
 }
 
@@ -130,11 +132,15 @@ void fill_snapshot(const dem::Simulation& sim, PebbleSnapshot& snapshot) {
 }
 
 void CompressionFiles::on_peak(const dem::Simulation& sim, const scenario::CompressionSample&) {
-  write_contacts_at_peak(analysis::touching_contacts(sim));
+  write_contacts_at_peak(analysis::touching_contacts(sim), analysis::wall_names(sim));
 }
 
-void CompressionFiles::write_contacts_at_peak(std::vector<analysis::ContactRecord> contacts) {
-  writer_.submit([path = dir_ / "contacts_at_peak.csv", contacts = std::move(contacts)] { write_contacts_csv(path, contacts); });
+void CompressionFiles::write_contacts_at_peak(std::vector<analysis::ContactRecord> contacts, std::vector<std::string> wall_names) {
+  auto records = std::make_shared<const std::vector<analysis::ContactRecord>>(std::move(contacts));
+  contacts_in_flight_ = records;
+  writer_.submit([path = dir_ / "contacts_at_peak.csv", records = std::move(records), names = std::move(wall_names)] {
+    write_contacts_csv(path, *records, names);
+  });
   stress_strain_.flush();
 }
 
@@ -145,8 +151,11 @@ void CompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index
   // the run, on top of every later peak (124 B a pebble; docs/performance.md, "A run's memory").
   // Snapshots are few (`vtu_snapshots`, 5 by default): the loop pays their page faults instead.
   // One at a time, as with the refilled buffer: a snapshot due while the last is still being
-  // written waits for it (the queue's bound would make it wait anyway).
-  if (!snapshot_in_flight_.expired()) writer_.drain();
+  // written waits for it (the queue's bound would make it wait anyway). So does the snapshot of
+  // the peak, taken right after its contacts: their records (88 B a contact) and the copy would
+  // otherwise be held together, the largest moment of a run's memory (docs/performance.md, "A
+  // run's memory, session 26"), for a wait of one file once a run.
+  if (!snapshot_in_flight_.expired() || !contacts_in_flight_.expired()) writer_.drain();
   auto snapshot = std::make_shared<PebbleSnapshot>();
   fill_snapshot(sim, *snapshot);
   snapshot_in_flight_ = snapshot;

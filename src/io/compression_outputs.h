@@ -38,7 +38,7 @@ class CompressionFiles : public scenario::CompressionObserver {
   void finish(const dem::Simulation& sim, const scenario::CompressionResult& result, nlohmann::json summary);
 
   // Queues contacts_at_peak.csv (the serial run's from on_peak, a split run's gathered on rank 0).
-  void write_contacts_at_peak(std::vector<analysis::ContactRecord> contacts);
+  void write_contacts_at_peak(std::vector<analysis::ContactRecord> contacts, std::vector<std::string> wall_names);
   // Flushes stress_strain.csv.partial to the system and queues `job` (a checkpoint's write) behind
   // the snapshots already queued, after an fsync of those rows: the rows it counts reach the disk
   // before it does. Rethrows an earlier background write's error.
@@ -59,11 +59,13 @@ class CompressionFiles : public scenario::CompressionObserver {
   std::vector<PvdEntry> snapshots_;
   bool finished_ = false;
   std::weak_ptr<const PebbleSnapshot> snapshot_in_flight_;  // the copy the writer has not yet freed
+  std::weak_ptr<const std::vector<analysis::ContactRecord>> contacts_in_flight_;  // the same for the peak's contacts
   BackgroundWriter writer_;  // last: its jobs write into the members above's files; joined first
 };
 
 // Writes the touching contacts as contacts_at_peak.csv: i,j,wall,fn_N,ft_N,overlap_m,E_star_Pa,R_star_m.
-void write_contacts_csv(const std::filesystem::path& path, const std::vector<analysis::ContactRecord>& contacts);
+void write_contacts_csv(const std::filesystem::path& path, const std::vector<analysis::ContactRecord>& contacts,
+                        const std::vector<std::string>& wall_names);
 
 // Per-pebble largest normal contact force (pebble-pebble and wall) [N], indexed like the store.
 std::vector<double> max_contact_force_per_pebble(const dem::Simulation& sim);

@@ -22,7 +22,7 @@ void ParallelCompressionFiles::on_sample(const scenario::CompressionSample& samp
 
 void ParallelCompressionFiles::on_peak(const dem::Simulation& sim, const scenario::CompressionSample&) {
   const auto contacts = gather_contacts(analysis::touching_contacts(sim));
-  if (files_) files_->write_contacts_at_peak(contacts);
+  if (files_) files_->write_contacts_at_peak(contacts, analysis::wall_names(sim));
 }
 
 void ParallelCompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index) {

@@ -112,29 +112,24 @@ dem::SimulationState gather_state(const dem::SimulationState& local) {
 }
 
 std::vector<analysis::ContactRecord> gather_contacts(const std::vector<analysis::ContactRecord>& local) {
-  // Numbers as doubles, wall names as a separate character stream (a name per record, "" for pairs).
+  // As doubles (ids and wall indices are exact in a double), 8 a record.
+  constexpr std::size_t kPer = 8;
   std::vector<double> numbers;
-  std::vector<char> names;
-  for (const auto& c : local) {
-    numbers.insert(numbers.end(), {static_cast<double>(c.i), static_cast<double>(c.j), c.normal_force_N, c.tangential_force_N,
-                                   c.overlap_m, c.E_star_Pa, c.R_star_m});
-    names.insert(names.end(), c.wall.begin(), c.wall.end());
-    names.push_back('\0');
-  }
+  numbers.reserve(kPer * local.size());
+  for (const auto& c : local)
+    numbers.insert(numbers.end(), {static_cast<double>(c.i), static_cast<double>(c.wall), static_cast<double>(c.j), c.normal_force_N,
+                                   c.tangential_force_N, c.overlap_m, c.E_star_Pa, c.R_star_m});
   const auto all_numbers = gather_on_root(numbers);
-  const auto all_names = gather_on_root(names);
   std::vector<analysis::ContactRecord> out;
-  std::size_t at = 0;
-  for (std::size_t k = 0; k + 7 <= all_numbers.size(); k += 7) {
+  out.reserve(all_numbers.size() / kPer);
+  for (std::size_t k = 0; k + kPer <= all_numbers.size(); k += kPer) {
     analysis::ContactRecord c;
     c.i = static_cast<std::uint32_t>(all_numbers[k]);
-    c.j = static_cast<std::int64_t>(all_numbers[k + 1]);
-    c.normal_force_N = all_numbers[k + 2], c.tangential_force_N = all_numbers[k + 3], c.overlap_m = all_numbers[k + 4];
-    c.E_star_Pa = all_numbers[k + 5], c.R_star_m = all_numbers[k + 6];
-    const std::size_t end = std::find(all_names.begin() + static_cast<std::ptrdiff_t>(at), all_names.end(), '\0') - all_names.begin();
-    c.wall.assign(all_names.begin() + static_cast<std::ptrdiff_t>(at), all_names.begin() + static_cast<std::ptrdiff_t>(end));
-    at = end + 1;
-    out.push_back(std::move(c));
+    c.wall = static_cast<std::uint32_t>(all_numbers[k + 1]);
+    c.j = static_cast<std::int64_t>(all_numbers[k + 2]);
+    c.normal_force_N = all_numbers[k + 3], c.tangential_force_N = all_numbers[k + 4], c.overlap_m = all_numbers[k + 5];
+    c.E_star_Pa = all_numbers[k + 6], c.R_star_m = all_numbers[k + 7];
+    out.push_back(c);
   }
   analysis::sort_contact_records(out);
   return out;

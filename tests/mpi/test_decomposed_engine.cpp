@@ -195,7 +195,7 @@ RANKS_TEST(DecomposedRun, EveryRankSeesEveryContactOfItsOwnPebbles) {
   const auto exchange = split(decomposed.simulation, 1.1);
   step_both(serial.simulation, decomposed.simulation, 300);
   const auto key = [](const analysis::ContactRecord& c) { return std::make_tuple(c.i, c.j, c.wall); };
-  std::map<std::tuple<std::uint32_t, std::int64_t, std::string>, const analysis::ContactRecord*> reference;
+  std::map<std::tuple<std::uint32_t, std::int64_t, std::uint32_t>, const analysis::ContactRecord*> reference;
   const auto serial_contacts = analysis::touching_contacts(serial.simulation);
   for (const auto& c : serial_contacts) reference[key(c)] = &c;
   const auto& s = decomposed.simulation.particles();
@@ -204,7 +204,7 @@ RANKS_TEST(DecomposedRun, EveryRankSeesEveryContactOfItsOwnPebbles) {
   const auto mine = analysis::contacts_of_owned_pebbles(decomposed.simulation);
   // Serial contacts of owned pebbles: each must be among `mine`, with the same bits.
   std::size_t expected = 0, missing = 0, differ = 0;
-  std::map<std::tuple<std::uint32_t, std::int64_t, std::string>, const analysis::ContactRecord*> seen;
+  std::map<std::tuple<std::uint32_t, std::int64_t, std::uint32_t>, const analysis::ContactRecord*> seen;
   for (const auto& c : mine) seen[key(c)] = &c;
   for (const auto& [k, c] : reference) {
     if (!owned.count(c->i) && !(c->j >= 0 && owned.count(static_cast<std::uint32_t>(c->j)))) continue;
