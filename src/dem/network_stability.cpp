@@ -32,22 +32,34 @@ inline Vec cross(const Vec& a, const Vec& b) { return {a.y * b.z - a.z * b.y, a.
 // the pebble for walls), the unit normal from the second body to the first, the lever arms to the
 // contact point, the normal and tangential coefficients of the operator (the stiffness, then,
 // after to_damping, the damping) and each contact's load f (3 values) of the current iteration.
-// Its moment n x f is not stored: each body's sum takes it from f and n (the same bits).
+// Its moment n x f is not stored: each body's sum takes it from f and n.
+// In single precision (48 B a contact against 88): the operator is then one within a relative
+// 6e-8 of the contacts' own, far inside what 25 power iterations resolve, and still symmetric
+// (both bodies read the one rounded load), so the estimate stays a lower bound of its top
+// eigenvalue. The arithmetic is double; the check's buffers were the largest moment of a run's
+// memory (docs/performance.md, "A run's memory, session 26").
 struct LinearContacts {
   std::vector<std::uint32_t> body_i, body_j;
-  std::vector<double> n, f;  // 3 values a contact, side by side (a pebble's sum reads both at once)
-  std::vector<double> arm_i, arm_j, coeff_n, coeff_t;
-  // Empties the arrays, with room for `count` contacts (and their loads).
-  void clear(std::size_t count) {
-    for (auto* v : {&body_i, &body_j}) v->clear(), reserve_with_headroom(*v, count);
-    for (auto* v : {&arm_i, &arm_j, &coeff_n, &coeff_t}) v->clear(), reserve_with_headroom(*v, count);
-    n.clear(), reserve_with_headroom(n, 3 * count), reserve_with_headroom(f, 3 * count);
+  std::vector<float> n, f;  // 3 values a contact, side by side (a pebble's sum reads both at once)
+  std::vector<float> arm_i, arm_j, coeff_n, coeff_t;
+  // Empties the arrays, with room for `count` contacts (and their loads): an eighth more where
+  // the buffers stay for the next check (`headroom`), else just that.
+  void clear(std::size_t count, bool headroom) {
+    const auto reserve = [headroom](auto& v, std::size_t size) {
+      v.clear();
+      if (headroom) reserve_with_headroom(v, size);
+      else v.reserve(size);
+    };
+    reserve(body_i, count), reserve(body_j, count);
+    reserve(arm_i, count), reserve(arm_j, count), reserve(coeff_n, count), reserve(coeff_t, count);
+    reserve(n, 3 * count), reserve(f, 3 * count);
   }
   std::size_t size() const { return arm_i.size(); }
   void push(std::uint32_t i, std::uint32_t j, double x, double y, double z, double ai, double aj, double S_n, double S_t) {
     body_i.push_back(i), body_j.push_back(j);
-    n.push_back(x), n.push_back(y), n.push_back(z), arm_i.push_back(ai), arm_j.push_back(aj);
-    coeff_n.push_back(S_n), coeff_t.push_back(S_t);
+    n.push_back(static_cast<float>(x)), n.push_back(static_cast<float>(y)), n.push_back(static_cast<float>(z));
+    arm_i.push_back(static_cast<float>(ai)), arm_j.push_back(static_cast<float>(aj));
+    coeff_n.push_back(static_cast<float>(S_n)), coeff_t.push_back(static_cast<float>(S_t));
   }
 };
 
@@ -58,8 +70,10 @@ struct NetworkStabilityWorkspace::Impl {
   // order: the pairs it is second of, its run as first, its walls): the packed contact's index
   // times 4 plus the role (0: pair as first, 1: pair as second, 2: wall).
   std::vector<std::uint32_t> visit_start, visit;
-  std::vector<double> inv_sqrt_mass, inv_sqrt_inertia;
-  std::vector<double> w, z;  // the iterate (overwritten by its image); scaled per entry (split runs: ScaledIterate)
+  // Single precision, as the contacts (LinearContacts); z double, for the halo exchange.
+  std::vector<float> inv_sqrt_mass, inv_sqrt_inertia;
+  std::vector<float> w;   // the iterate (overwritten by its image)
+  std::vector<double> z;  // scaled per entry (split runs only: ScaledIterate)
 };
 
 NetworkStabilityWorkspace::NetworkStabilityWorkspace() : impl_(std::make_unique<Impl>()) {}
@@ -76,7 +90,7 @@ std::size_t NetworkStabilityWorkspace::bytes() const {
     for (const auto* v : {&c->n, &c->f, &c->arm_i, &c->arm_j, &c->coeff_n, &c->coeff_t}) add(*v);
   }
   add(m.visit_start), add(m.visit);
-  for (const auto* v : {&m.inv_sqrt_mass, &m.inv_sqrt_inertia, &m.w, &m.z}) add(*v);
+  add(m.inv_sqrt_mass), add(m.inv_sqrt_inertia), add(m.w), add(m.z);
   return total;
 }
 
@@ -95,7 +109,10 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
   std::size_t touching_pairs = 0, touching_walls = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) touching_pairs += pairs.overlap[k] > 0.0;
   for (std::size_t k = 0; k < wc.size(); ++k) touching_walls += wc.overlap[k] > 0.0;
-  out.pairs.clear(touching_pairs), out.walls.clear(touching_walls);
+  // Buffers that go back after the check need no room to grow (kKeepBuffersBelowBytes; the
+  // workspace's bytes() will be about this, less a split run's z).
+  const bool kept = 56 * touching_pairs + 52 * touching_walls + 36 * s.size() < kKeepBuffersBelowBytes;
+  out.pairs.clear(touching_pairs, kept), out.walls.clear(touching_walls, kept);
   out.touching = 0;
   // A pair's packed index (or kApart), for the visits below: scratch, freed before the iterations.
   std::vector<std::uint32_t> packed_of_pair(pairs.size(), kApart);
@@ -140,7 +157,8 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
   const bool pair_tables = pairs.gather_start.size() == n + 1, wall_tables = wc.gather_start.size() == n + 1;
   out.visit_start.assign(n + 1, 0);
   out.visit.clear();
-  reserve_with_headroom(out.visit, 2 * out.pairs.size() + out.walls.size());
+  if (kept) reserve_with_headroom(out.visit, 2 * out.pairs.size() + out.walls.size());
+  else out.visit.reserve(2 * out.pairs.size() + out.walls.size());
   std::size_t run = 0;  // the first pair of pebble b's run as first
   for (std::size_t b = 0; b < n; ++b) {
     for (std::uint32_t e = pair_tables ? pairs.gather_start[b] : 0; pair_tables && e < pairs.gather_start[b + 1]; ++e) {
@@ -166,8 +184,8 @@ void to_damping(LinearContacts& c, const std::vector<double>& mass, bool pairs, 
   for (std::size_t k = 0; k < c.size(); ++k) {
     const double m_i = mass[c.body_i[k]];
     const double m_star = pairs ? m_i * mass[c.body_j[k]] / (m_i + mass[c.body_j[k]]) : m_i;
-    c.coeff_n[k] = damping_factor * std::sqrt(m_star * c.coeff_n[k]);
-    c.coeff_t[k] = damping_factor * std::sqrt(m_star * c.coeff_t[k]);
+    c.coeff_n[k] = static_cast<float>(damping_factor * std::sqrt(m_star * static_cast<double>(c.coeff_n[k])));
+    c.coeff_t[k] = static_cast<float>(damping_factor * std::sqrt(m_star * static_cast<double>(c.coeff_t[k])));
   }
 }
 
@@ -182,7 +200,7 @@ struct ScaledIterate {
     else from_w(body, out);
   }
   void from_w(std::size_t body, double out[6]) const {
-    const double* w = &work.w[6 * body];
+    const float* w = &work.w[6 * body];
     const double im = work.inv_sqrt_mass[body], ii = work.inv_sqrt_inertia[body];
     for (int d = 0; d < 3; ++d) out[d] = w[d] * im, out[d + 3] = w[d + 3] * ii;
   }
@@ -208,9 +226,9 @@ void contact_loads(LinearContacts& c, const ScaledIterate& z, bool with_second_b
     const Vec u{rel.x + spin.x, rel.y + spin.y, rel.z + spin.z};
     const double un = u.x * n.x + u.y * n.y + u.z * n.z;
     const double kn = c.coeff_n[k], kt = c.coeff_t[k];
-    c.f[3 * k] = kt * u.x + (kn - kt) * un * n.x;
-    c.f[3 * k + 1] = kt * u.y + (kn - kt) * un * n.y;
-    c.f[3 * k + 2] = kt * u.z + (kn - kt) * un * n.z;
+    c.f[3 * k] = static_cast<float>(kt * u.x + (kn - kt) * un * n.x);
+    c.f[3 * k + 1] = static_cast<float>(kt * u.y + (kn - kt) * un * n.y);
+    c.f[3 * k + 2] = static_cast<float>(kt * u.z + (kn - kt) * un * n.z);
   }
 }
 
@@ -225,12 +243,12 @@ void contact_loads(LinearContacts& c, const ScaledIterate& z, bool with_second_b
 void apply(std::size_t n, Work& work, const ScaledIterate& z, ExactSum& w_dot_image) {
   contact_loads(work.pairs, z, true);
   contact_loads(work.walls, z, false);
-  const double* const f_of[3] = {work.pairs.f.data(), work.pairs.f.data(), work.walls.f.data()};
-  const double* const n_of[3] = {work.pairs.n.data(), work.pairs.n.data(), work.walls.n.data()};
-  const double* const arm_of[3] = {work.pairs.arm_i.data(), work.pairs.arm_j.data(), work.walls.arm_i.data()};
+  const float* const f_of[3] = {work.pairs.f.data(), work.pairs.f.data(), work.walls.f.data()};
+  const float* const n_of[3] = {work.pairs.n.data(), work.pairs.n.data(), work.walls.n.data()};
+  const float* const arm_of[3] = {work.pairs.arm_i.data(), work.pairs.arm_j.data(), work.walls.arm_i.data()};
   const std::uint32_t* visit = work.visit.data();
   constexpr std::size_t kChunk = 512;  // 3,072 terms: the exact sum flushes its bins every 1,024
-  double image[6 * kChunk];
+  double image[6 * kChunk], w_chunk[6 * kChunk];
   for (std::size_t b0 = 0; b0 < n; b0 += kChunk) {
     const std::size_t b1 = std::min(n, b0 + kChunk);
     for (std::size_t b = b0; b < b1; ++b) {
@@ -240,8 +258,8 @@ void apply(std::size_t n, Work& work, const ScaledIterate& z, ExactSum& w_dot_im
         const std::uint32_t role = visit[e] & 3u;
         const std::size_t k = visit[e] >> 2;
         const double sign = role == as_second ? -1.0 : 1.0, arm_b = arm_of[role][k];
-        const double* fk = f_of[role] + 3 * k;
-        const double* nk = n_of[role] + 3 * k;
+        const float* fk = f_of[role] + 3 * k;
+        const float* nk = n_of[role] + 3 * k;
         const Vec f{fk[0], fk[1], fk[2]};
         const Vec nf = cross(Vec{nk[0], nk[1], nk[2]}, f);
         t[0] += sign * f.x * im, t[1] += sign * f.y * im, t[2] += sign * f.z * im;
@@ -249,16 +267,23 @@ void apply(std::size_t n, Work& work, const ScaledIterate& z, ExactSum& w_dot_im
       }
       for (int d = 0; d < 6; ++d) image[6 * (b - b0) + static_cast<std::size_t>(d)] = t[d];
     }
-    double* w = work.w.data() + 6 * b0;
-    w_dot_image.add_products(w, image, 6 * (b1 - b0));
-    std::copy(image, image + 6 * (b1 - b0), w);
+    float* w = work.w.data() + 6 * b0;
+    std::copy(w, w + 6 * (b1 - b0), w_chunk);
+    w_dot_image.add_products(w_chunk, image, 6 * (b1 - b0));
+    for (std::size_t e = 0; e < 6 * (b1 - b0); ++e) w[e] = static_cast<float>(image[e]);
   }
 }
 
-// Exact (order-free) sum of a * b over the owned pebbles' values, over all ranks.
-double dot(const std::vector<double>& a, const std::vector<double>& b, std::size_t count, SubdomainExchange* exchange) {
+// Exact (order-free) sum of v . v over the owned pebbles' values, over all ranks.
+double norm2(const std::vector<float>& v, std::size_t count, SubdomainExchange* exchange) {
   ExactSum sum[1];
-  sum[0].add_products(a.data(), b.data(), count);
+  constexpr std::size_t kChunk = 3072;
+  double chunk[kChunk];
+  for (std::size_t at = 0; at < count; at += kChunk) {
+    const std::size_t size = std::min(kChunk, count - at);
+    std::copy(v.data() + at, v.data() + at + size, chunk);
+    sum[0].add_products(chunk, chunk, size);
+  }
   if (exchange) exchange->sum(sum, {});
   return sum[0].value();
 }
@@ -271,20 +296,20 @@ double largest_eigenvalue(const ParticleStore& s, int iterations, SubdomainExcha
   work.w.resize(6 * n);
   const ScaledIterate z{work, exchange != nullptr};  // serially every body is an owned pebble
   if (z.stored) work.z.assign(6 * m, 0.0);
-  std::vector<double>& w = work.w;
+  std::vector<float>& w = work.w;
   // A start vector fixed by the pebbles' ids (not their storage order, which re-sorting changes).
   for (std::size_t b = 0; b < n; ++b)
     for (std::size_t d = 0; d < 6; ++d) {
       std::uint64_t h = (static_cast<std::uint64_t>(s.id[b]) * 6 + d + 1) * 0x9E3779B97F4A7C15ull;
       h ^= h >> 31, h *= 0xBF58476D1CE4E5B9ull, h ^= h >> 29;
-      w[6 * b + d] = static_cast<double>(h >> 11) * 0x1.0p-53 - 0.5;
+      w[6 * b + d] = static_cast<float>(static_cast<double>(h >> 11) * 0x1.0p-53 - 0.5);
     }
   double lambda = 0.0;
   for (int it = 0; it < iterations; ++it) {
-    const double norm2 = dot(w, w, 6 * n, exchange);
-    if (!(norm2 > 0.0)) return lambda;
-    const double inv_norm = 1.0 / std::sqrt(norm2);
-    for (double& v : w) v *= inv_norm;
+    const double length2 = norm2(w, 6 * n, exchange);
+    if (!(length2 > 0.0)) return lambda;
+    const double inv_norm = 1.0 / std::sqrt(length2);
+    for (float& v : w) v = static_cast<float>(v * inv_norm);
     if (z.stored) {
       for (std::size_t b = 0; b < n; ++b) z.from_w(b, &work.z[6 * b]);
       exchange->exchange_field(work.z, 6);  // the halo copies' values, from their ranks
@@ -324,7 +349,8 @@ NetworkStability estimate_network_stability(const ParticleStore& s, const PairCo
   const std::size_t n = s.size();
   work.inv_sqrt_mass.resize(n), work.inv_sqrt_inertia.resize(n);
   for (std::size_t b = 0; b < n; ++b)
-    work.inv_sqrt_mass[b] = std::sqrt(s.inv_mass[b]), work.inv_sqrt_inertia[b] = std::sqrt(s.inv_inertia[b]);
+    work.inv_sqrt_mass[b] = static_cast<float>(std::sqrt(s.inv_mass[b])),
+    work.inv_sqrt_inertia[b] = static_cast<float>(std::sqrt(s.inv_inertia[b]));
   const double omega2 = largest_eigenvalue(s, iterations, exchange, work);
   double damping = 0.0;
   if (settings.damping_factor > 0.0) {
