@@ -73,7 +73,8 @@ struct NetworkStabilityWorkspace::Impl {
   // Single precision, as the contacts (LinearContacts); z double, for the halo exchange.
   std::vector<float> inv_sqrt_mass, inv_sqrt_inertia;
   std::vector<float> w;   // the iterate (overwritten by its image)
-  std::vector<double> z;  // scaled per entry (split runs only: ScaledIterate)
+  std::vector<float> z_single;  // scaled per entry, M^-1/2 w (ScaledIterate)
+  std::vector<double> z;        // the same, halo copies included (split runs, for the exchange)
 };
 
 NetworkStabilityWorkspace::NetworkStabilityWorkspace() : impl_(std::make_unique<Impl>()) {}
@@ -90,7 +91,7 @@ std::size_t NetworkStabilityWorkspace::bytes() const {
     for (const auto* v : {&c->n, &c->f, &c->arm_i, &c->arm_j, &c->coeff_n, &c->coeff_t}) add(*v);
   }
   add(m.visit_start), add(m.visit);
-  add(m.inv_sqrt_mass), add(m.inv_sqrt_inertia), add(m.w), add(m.z);
+  add(m.inv_sqrt_mass), add(m.inv_sqrt_inertia), add(m.w), add(m.z_single), add(m.z);
   return total;
 }
 
@@ -111,7 +112,7 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
   for (std::size_t k = 0; k < wc.size(); ++k) touching_walls += wc.overlap[k] > 0.0;
   // Buffers that go back after the check need no room to grow (kKeepBuffersBelowBytes; the
   // workspace's bytes() will be about this, less a split run's z).
-  const bool kept = 56 * touching_pairs + 52 * touching_walls + 36 * s.size() < kKeepBuffersBelowBytes;
+  const bool kept = 56 * touching_pairs + 52 * touching_walls + 60 * s.size() < kKeepBuffersBelowBytes;
   out.pairs.clear(touching_pairs, kept), out.walls.clear(touching_walls, kept);
   out.touching = 0;
   // A pair's packed index (or kApart), for the visits below: scratch, freed before the iterations.
@@ -189,20 +190,26 @@ void to_damping(LinearContacts& c, const std::vector<double>& mass, bool pairs, 
   }
 }
 
-// A body's six values of the scaled iterate M^-1/2 w: stored in `z` where halo copies of other
-// ranks' pebbles take part (their values come from those ranks), else computed from w (the same
-// product, the same bits) and z is not allocated: 48 B a pebble less at a check's peak.
+// A body's six values of the scaled iterate M^-1/2 w, rounded to single precision once an
+// iteration (fill): in `z_single`, the owned pebbles' (24 B a pebble), or where halo copies of
+// other ranks' pebbles take part, in `z` with theirs, which come from those ranks (the same
+// values in doubles: the same bits on any split).
 struct ScaledIterate {
-  const Work& work;
-  bool stored;
-  void of(std::size_t body, double out[6]) const {
-    if (stored) std::copy_n(&work.z[6 * body], 6, out);
-    else from_w(body, out);
+  Work& work;
+  bool halo;
+  void fill(std::size_t owned) const {
+    for (std::size_t b = 0; b < owned; ++b) {
+      const float* w = &work.w[6 * b];
+      const double im = work.inv_sqrt_mass[b], ii = work.inv_sqrt_inertia[b];
+      float z[6];
+      for (int d = 0; d < 3; ++d) z[d] = static_cast<float>(w[d] * im), z[d + 3] = static_cast<float>(w[d + 3] * ii);
+      if (halo) std::copy_n(z, 6, &work.z[6 * b]);
+      else std::copy_n(z, 6, &work.z_single[6 * b]);
+    }
   }
-  void from_w(std::size_t body, double out[6]) const {
-    const float* w = &work.w[6 * body];
-    const double im = work.inv_sqrt_mass[body], ii = work.inv_sqrt_inertia[body];
-    for (int d = 0; d < 3; ++d) out[d] = w[d] * im, out[d + 3] = w[d + 3] * ii;
+  void of(std::size_t body, double out[6]) const {
+    if (halo) std::copy_n(&work.z[6 * body], 6, out);
+    else std::copy_n(&work.z_single[6 * body], 6, out);
   }
 };
 
@@ -295,7 +302,8 @@ double largest_eigenvalue(const ParticleStore& s, int iterations, SubdomainExcha
   const std::size_t n = s.size(), m = s.extended_size();
   work.w.resize(6 * n);
   const ScaledIterate z{work, exchange != nullptr};  // serially every body is an owned pebble
-  if (z.stored) work.z.assign(6 * m, 0.0);
+  if (z.halo) work.z.assign(6 * m, 0.0);
+  else work.z_single.resize(6 * n);
   std::vector<float>& w = work.w;
   // A start vector fixed by the pebbles' ids (not their storage order, which re-sorting changes).
   for (std::size_t b = 0; b < n; ++b)
@@ -310,10 +318,8 @@ double largest_eigenvalue(const ParticleStore& s, int iterations, SubdomainExcha
     if (!(length2 > 0.0)) return lambda;
     const double inv_norm = 1.0 / std::sqrt(length2);
     for (float& v : w) v = static_cast<float>(v * inv_norm);
-    if (z.stored) {
-      for (std::size_t b = 0; b < n; ++b) z.from_w(b, &work.z[6 * b]);
-      exchange->exchange_field(work.z, 6);  // the halo copies' values, from their ranks
-    }
+    z.fill(n);
+    if (z.halo) exchange->exchange_field(work.z, 6);  // the halo copies' values, from their ranks
     ExactSum w_dot_image[1];
     apply(n, work, z, w_dot_image[0]);
     if (exchange) exchange->sum(w_dot_image, {});
