@@ -110,9 +110,10 @@ BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame) {
 
 namespace {
 
-// The touching contacts as records: every pair `take(first, second)` accepts, every wall contact.
-template <class Take>
-std::vector<ContactRecord> contact_records(const dem::Simulation& sim, Take&& take) {
+// The touching contacts as records: every pair `take(first, second)` accepts, every wall contact
+// `take_wall(pebble)` accepts.
+template <class Take, class TakeWall>
+std::vector<ContactRecord> contact_records(const dem::Simulation& sim, Take&& take, TakeWall&& take_wall) {
   const auto& s = sim.particles();
   const auto& pairs = sim.pair_contacts();
   const auto& wc = sim.wall_contacts();
@@ -121,7 +122,7 @@ std::vector<ContactRecord> contact_records(const dem::Simulation& sim, Take&& ta
   // peak (docs/performance.md, "A run's memory").
   std::size_t count = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) count += pairs.normal_force[k] > 0.0 && take(pairs.first[k], pairs.second[k]);
-  for (std::size_t k = 0; k < wc.size(); ++k) count += wc.normal_force[k] > 0.0;
+  for (std::size_t k = 0; k < wc.size(); ++k) count += wc.normal_force[k] > 0.0 && take_wall(wc.pebble[k]);
   std::vector<ContactRecord> out;
   out.reserve(count);
   for (std::size_t k = 0; k < pairs.size(); ++k) {
@@ -145,7 +146,7 @@ std::vector<ContactRecord> contact_records(const dem::Simulation& sim, Take&& ta
   }
   const auto& walls = sim.walls();
   for (std::size_t k = 0; k < wc.size(); ++k) {
-    if (!(wc.normal_force[k] > 0.0)) continue;
+    if (!(wc.normal_force[k] > 0.0) || !take_wall(wc.pebble[k])) continue;
     const std::size_t i = wc.pebble[k];
     const auto& w = walls[wc.wall[k]];
     const double fn = wc.normal_force[k];
@@ -169,13 +170,26 @@ std::vector<ContactRecord> contact_records(const dem::Simulation& sim, Take&& ta
 std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim) {
   sim.require_settled("analysis::touching_contacts");
   const auto& s = sim.particles();
-  return contact_records(sim, [&](std::size_t i, std::size_t j) { return pair_counted_here(s, i, j); });
+  return contact_records(sim, [&](std::size_t i, std::size_t j) { return pair_counted_here(s, i, j); }, [](std::size_t) { return true; });
+}
+
+std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim, std::uint32_t id_begin, std::uint32_t id_end, bool walls) {
+  sim.require_settled("analysis::touching_contacts");
+  const auto& s = sim.particles();
+  const auto in_range = [&](std::uint32_t id) { return id >= id_begin && id < id_end; };
+  return contact_records(
+      sim,
+      [&](std::size_t i, std::size_t j) {
+        return !walls && in_range(std::min(s.pebble_id(i), s.pebble_id(j))) && pair_counted_here(s, i, j);
+      },
+      [&](std::size_t i) { return walls && in_range(s.id[i]); });
 }
 
 std::vector<ContactRecord> contacts_of_owned_pebbles(const dem::Simulation& sim) {
   sim.require_settled("analysis::contacts_of_owned_pebbles");
   const auto& s = sim.particles();
-  return contact_records(sim, [&](std::size_t i, std::size_t j) { return s.is_local(i) || s.is_local(j); });
+  return contact_records(sim, [&](std::size_t i, std::size_t j) { return s.is_local(i) || s.is_local(j); },
+                         [](std::size_t) { return true; });
 }
 
 void sort_contact_records(std::vector<ContactRecord>& records) {

@@ -71,6 +71,10 @@ struct ContactRecord {
 // pebble-pebble with i < j, sorted by (i, j), then pebble-wall sorted by (i, wall index), so the list
 // does not depend on the order of pebbles in memory or of the contacts in the lists.
 std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim);
+// Its records whose smaller pebble id lies in [id_begin, id_end), of the pairs or (`walls`) of the
+// wall contacts: over a partition of the ids, the pairs' parts then the walls', in order, are
+// touching_contacts (a file written a part at a time holds a part of the records at once).
+std::vector<ContactRecord> touching_contacts(const dem::Simulation& sim, std::uint32_t id_begin, std::uint32_t id_end, bool walls);
 // Every touching contact of the pebbles this rank owns, a pair across two ranks on both: what a
 // check of those pebbles (crushing) needs. Serially the records of touching_contacts.
 std::vector<ContactRecord> contacts_of_owned_pebbles(const dem::Simulation& sim);

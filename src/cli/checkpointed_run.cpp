@@ -35,6 +35,20 @@ void fill_checkpoint(io::Checkpoint& c, const CheckpointedRunInputs& in, const s
   c.compression.wall_time_s += omp_get_wtime() - session_start;
 }
 
+// Writes `checkpoint` with the simulation's own state, lent for the write (dem::Simulation::lend_state).
+void write_lent_state(dem::Simulation& sim, io::Checkpoint& checkpoint, const std::filesystem::path& path) {
+  sim.lend_state([&](dem::SimulationState& state) {
+    std::swap(checkpoint.simulation, state);
+    try {
+      io::write_checkpoint(path, checkpoint);
+    } catch (...) {
+      std::swap(checkpoint.simulation, state);
+      throw;
+    }
+    std::swap(checkpoint.simulation, state);
+  });
+}
+
 // After a numerical guard stopped `failed`: the last state that passed the guards, found again by
 // replaying the run from its checkpoint (a fresh run writes one of its start), is written as the
 // checkpoint and as state_before_failure.csv. A serial run keeps no copy of that state while it
@@ -62,16 +76,7 @@ void leave_last_good_state(const scenario::CompressionRun& failed, CheckpointedR
     while (replay.state().iteration < *good) replay.advance(*good - replay.state().iteration, dem::Simulation::StepEnd::settled);
     io::Checkpoint checkpoint;
     fill_checkpoint(checkpoint, in, replay.state(), session_start);
-    setup.simulation.lend_state([&](dem::SimulationState& state) {
-      std::swap(checkpoint.simulation, state);
-      try {
-        io::write_checkpoint(path, checkpoint);
-      } catch (...) {
-        std::swap(checkpoint.simulation, state);
-        throw;
-      }
-      std::swap(checkpoint.simulation, state);
-    });
+    write_lent_state(setup.simulation, checkpoint, path);
   }  // else the checkpoint is already the last state saved before the failure (one by steps, after the last check)
   dem::ParticleStore store = setup.simulation.particles();
   store.clear_ghosts();
@@ -101,18 +106,8 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
     drain_outputs();
     io::Checkpoint checkpoint;
     fill_checkpoint(checkpoint, in, programme, session_start);
-    in.setup->simulation.lend_state([&](dem::SimulationState& state) {
-      std::swap(checkpoint.simulation, state);
-      try {
-        io::write_checkpoint(path, checkpoint);
-      } catch (...) {
-        std::swap(checkpoint.simulation, state);
-        throw;
-      }
-      std::swap(checkpoint.simulation, state);
-    });
+    write_lent_state(in.setup->simulation, checkpoint, path);
   };
-  run.keep_no_good_state();  // replayed when needed (leave_last_good_state)
   // The start of a fresh run as its first checkpoint: where a guard's failure replays from
   // (leave_last_good_state). A resumed run has the checkpoint it resumed from.
   if (!in.resumed) save(run.state());
@@ -149,8 +144,12 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
     }
   } catch (const SimulationError&) {
     if (run.guard_failed()) {
-      drain_outputs();
-      leave_last_good_state(run, in, path, session_start);
+      try {
+        drain_outputs();
+        leave_last_good_state(run, in, path, session_start);
+      } catch (const std::exception& e) {  // the guard's message is the one the user needs
+        std::cerr << "the last state that passed the guards could not be written: " << e.what() << "\n";
+      }
     }
     throw;
   }

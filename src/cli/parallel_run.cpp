@@ -105,6 +105,7 @@ int drive(scenario::CompressionRun& run, ParallelRun& r) {
     // goes on before rank 0 has written both files.
     parallel::barrier();
   };
+  run.keep_good_states();
 
   const double interval = r.config->output.checkpoint_interval_s;
   double next_checkpoint = omp_get_wtime() + interval;

@@ -88,15 +88,25 @@ void CompressionFiles::on_sample(const scenario::CompressionSample& sample) {
   stress_strain_ << csv_row(sample) << "\n";
 }
 
-void write_contacts_csv(const fs::path& path, const std::vector<analysis::ContactRecord>& contacts,
+namespace {
+
+constexpr const char* kContactsHeader = "i,j,wall,fn_N,ft_N,overlap_m,E_star_Pa,R_star_m\n";
+
+void write_contact_rows(std::ostream& out, const std::vector<analysis::ContactRecord>& contacts,
                         const std::vector<std::string>& wall_names) {
-  AtomicFile file(path);
-  auto& out = file.stream();
-  out << "i,j,wall,fn_N,ft_N,overlap_m,E_star_Pa,R_star_m\n";
   for (const auto& c : contacts)
     out << fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", c.i, c.j >= 0 ? std::to_string(c.j) : std::string(),
                        c.j >= 0 ? std::string() : wall_names.at(c.wall), c.normal_force_N, c.tangential_force_N, c.overlap_m,
                        c.E_star_Pa, c.R_star_m);
+}
+
+}  // namespace
+
+void write_contacts_csv(const fs::path& path, const std::vector<analysis::ContactRecord>& contacts,
+                        const std::vector<std::string>& wall_names) {
+  AtomicFile file(path);
+  file.stream() << kContactsHeader;
+  write_contact_rows(file.stream(), contacts, wall_names);
   file.commit();
 }
 
@@ -132,7 +142,28 @@ void fill_snapshot(const dem::Simulation& sim, PebbleSnapshot& snapshot) {
 }
 
 void CompressionFiles::on_peak(const dem::Simulation& sim, const scenario::CompressionSample&) {
-  write_contacts_at_peak(analysis::touching_contacts(sim), analysis::wall_names(sim));
+  // A part of the pebbles' ids at a time (pairs, then walls): the loop makes a part's records
+  // while the writer writes the last, and waits for it before handing the next over, so that two
+  // parts of the records are held at most, not all (56 B a contact: the largest moment of a large
+  // run's memory; docs/performance.md, "A run's memory, session 26"). The same file.
+  constexpr std::uint32_t kParts = 8;
+  const auto& s = sim.particles();
+  std::uint32_t ids = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) ids = std::max(ids, s.id[i] + 1);
+  const std::uint32_t per_part = ids / kParts + 1;
+  auto file = std::make_shared<AtomicFile>(dir_ / "contacts_at_peak.csv");
+  auto names = std::make_shared<const std::vector<std::string>>(analysis::wall_names(sim));
+  writer_.submit([file] { file->stream() << kContactsHeader; });
+  for (const bool walls : {false, true})
+    for (std::uint32_t part = 0; part < kParts; ++part) {
+      auto records = std::make_shared<const std::vector<analysis::ContactRecord>>(
+          analysis::touching_contacts(sim, part * per_part, (part + 1) * per_part, walls));
+      writer_.drain();  // the last part written: its records freed
+      contacts_in_flight_ = records;
+      writer_.submit([file, names, records] { write_contact_rows(file->stream(), *records, *names); });
+    }
+  writer_.submit([file] { file->commit(); });
+  stress_strain_.flush();
 }
 
 void CompressionFiles::write_contacts_at_peak(std::vector<analysis::ContactRecord> contacts, std::vector<std::string> wall_names) {

@@ -227,14 +227,7 @@ void CompressionRun::check_guards() {
   const std::string problem = check_numerics(sim_, limits_, state_.initial_energy_J + state_.wall_work_J);
   if (problem.empty()) {
     last_passed_guard_ = state_.iteration;
-    // Keep this state as the last good one, every good_state_every steps: a copy into reused
-    // buffers, without the lists (about 400 B a pebble against 610 for the whole state), under
-    // 1 % of the steps' time. Not after keep_no_good_state (cli/checkpointed_run.cpp replays).
-    if (keep_good_state_ && (!have_good_ || state_.iteration % good_state_every == 0)) {
-      sim_.save_list_free_state(good_sim_, sim_.exchange() ? dem::ParticleStore::OwnedArrays::all : dem::ParticleStore::OwnedArrays::motion);
-      good_run_ = state_;
-      have_good_ = true;
-    }
+    if (keep_good_state_ && (!have_good_ || state_.iteration % good_state_every == 0)) keep_good_state_now();
     return;
   }
   guard_failed_ = true;
@@ -245,11 +238,18 @@ void CompressionRun::check_guards() {
   throw SimulationError(problem);
 }
 
-void CompressionRun::keep_no_good_state() {
-  keep_good_state_ = false;
-  have_good_ = false;
-  good_sim_ = {};
-  good_run_ = {};
+void CompressionRun::keep_good_states() {
+  keep_good_state_ = true;
+  // Called right after the construction, whose check passed at this very state: it is the first.
+  if (!have_good_ && last_passed_guard_ == state_.iteration) keep_good_state_now();
+}
+
+// A copy into reused buffers, without the lists (about 400 B a pebble against 610 for the whole
+// state), every good_state_every steps: under 1 % of the steps' time.
+void CompressionRun::keep_good_state_now() {
+  sim_.save_list_free_state(good_sim_, sim_.exchange() ? dem::ParticleStore::OwnedArrays::all : dem::ParticleStore::OwnedArrays::motion);
+  good_run_ = state_;
+  have_good_ = true;
 }
 
 void CompressionRun::complete_good_state() {
@@ -477,7 +477,6 @@ CompressionResult CompressionRun::finish() {
 CompressionResult run_compression(CompressionSetup& setup, const RunConfig& config, CompressionObserver& observer,
                                   ProgressReporter& progress) {
   CompressionRun run(setup, config, observer, progress);
-  run.keep_no_good_state();  // no handler to hand it to
   while (!run.finished()) run.advance(UINT64_MAX, dem::Simulation::StepEnd::next_drifted);  // nothing here reads between steps
   return run.finish();
 }

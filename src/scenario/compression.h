@@ -164,12 +164,12 @@ class CompressionRun {
   const analysis::OedometerFrame& frame() const { return frame_; }
 
   // Called when a numerical guard stops the run, with the last state kept that passed the
-  // guards (at most good_state_every steps earlier), before the SimulationError is thrown: the
-  // CLI writes it as a checkpoint for inspection.
+  // guards (at most good_state_every steps earlier), before the SimulationError is thrown: a
+  // split run's CLI writes it as a checkpoint for inspection. The guards keep that state only
+  // after keep_good_states(), to be called right after the construction. Without it they keep
+  // none: a serial `pebbledem run` replays the run from its checkpoint to last_passed_guard().
   std::function<void(const dem::SimulationState&, const CompressionState&)> on_guard_failure;
-  // From now on the guards keep no state (and the one kept goes): on_guard_failure is not called.
-  // A serial `pebbledem run` replays the run from its checkpoint to last_passed_guard() instead.
-  void keep_no_good_state();
+  void keep_good_states();
   // Whether a numerical guard stopped the run (its SimulationError is on its way), and the
   // iteration of the last check of the guards that passed in this process, if any.
   bool guard_failed() const { return guard_failed_; }
@@ -184,6 +184,7 @@ class CompressionRun {
   void handle_crushing();
   void check_guards();
   void complete_good_state();
+  void keep_good_state_now();
   void report_progress(double stress);
   void check_network_stability();
   // Whether the contact-network check and the crushing run at the end of step k.
@@ -222,14 +223,14 @@ class CompressionRun {
   std::uint64_t steps_before_stress_calls(double stress) const;
   bool warned_unstable_ = false;  // the user's fixed step was found unstable (warned once)
   dem::NetworkStabilityWorkspace stability_workspace_;  // the network check's buffers, reused
-  // The guards' last good state (buffers reused from check to check; none after
-  // keep_no_good_state). A run in one process keeps its
+  // The guards' last good state (buffers reused from check to check; none without
+  // keep_good_states). A run in one process keeps its
   // pebbles' motion only (ParticleStore::OwnedArrays::motion) and takes their constants from the
   // bed, which keeps them, when the state is handed on or the constants are about to change
   // (complete_good_state). A split run's pebbles move between ranks, so it keeps them whole.
   dem::SimulationState good_sim_;
   CompressionState good_run_;
-  bool have_good_ = false, keep_good_state_ = true;
+  bool have_good_ = false, keep_good_state_ = false;
   bool guard_failed_ = false;
   std::optional<std::uint64_t> last_passed_guard_;
 };

@@ -83,6 +83,7 @@ TEST(CrushingDuringLoading, TheLastGoodStateKeepsTheModuliItWasTakenWith) {
   run.on_guard_failure = [&](const dem::SimulationState& s, const scenario::CompressionState& p) {
     good = s, good_programme = p, handed_on = true;
   };
+  run.keep_good_states();
   while (!run.finished() && run.state().crushed_count == 0) run.advance(1);
   ASSERT_GT(run.state().crushed_count, 0u) << "nothing crushed: the scene does not test it";
   run.simulation().particles().vx[0] = 1e3;  // [m/s]: the energy guard stops the run at its next check
