@@ -144,8 +144,8 @@ void fill_snapshot(const dem::Simulation& sim, PebbleSnapshot& snapshot) {
 void CompressionFiles::on_peak(const dem::Simulation& sim, const scenario::CompressionSample&) {
   // A part of the pebbles' ids at a time (pairs, then walls): the loop makes a part's records
   // while the writer writes the last, and waits for it before handing the next over, so that two
-  // parts of the records are held at most, not all (56 B a contact: the largest moment of a large
-  // run's memory; docs/performance.md, "A run's memory, session 26"). The same file.
+  // parts of the records are held at most, not all (56 B a contact, some 150 B a pebble at the
+  // run's stress peak; docs/performance.md, "A run's memory, session 26"). The same file.
   constexpr std::uint32_t kParts = 8;
   const auto& s = sim.particles();
   std::uint32_t ids = 0;
@@ -183,9 +183,9 @@ void CompressionFiles::on_snapshot(const dem::Simulation& sim, std::size_t index
   // Snapshots are few (`vtu_snapshots`, 5 by default): the loop pays their page faults instead.
   // One at a time, as with the refilled buffer: a snapshot due while the last is still being
   // written waits for it (the queue's bound would make it wait anyway). So does the snapshot of
-  // the peak, taken right after its contacts: their records (88 B a contact) and the copy would
-  // otherwise be held together, the largest moment of a run's memory (docs/performance.md, "A
-  // run's memory, session 26"), for a wait of one file once a run.
+  // the peak, taken right after its contacts: their last records and the copy would otherwise be
+  // held together (docs/performance.md, "A run's memory, session 26"), for a wait of a part of one
+  // file once a run.
   if (!snapshot_in_flight_.expired() || !contacts_in_flight_.expired()) writer_.drain();
   auto snapshot = std::make_shared<PebbleSnapshot>();
   fill_snapshot(sim, *snapshot);
