@@ -165,6 +165,10 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
   const bool speed_known = drifted_ahead_ && last_step_in_block_;
   begin_step();
   if (needs_rebuild()) {
+    // The last block's undo is dead (its block was kept) and this one sizes its own after the
+    // build: its buffers go first, rather than sit under the build's scratch, the highest
+    // moment of a large run's memory (docs/performance.md, "A run's memory, session 26").
+    if (undo) *undo = BlockUndo{};
     rebuild_neighbors();
   } else if (!slabs_.valid() && !slabs_tried_) {
     // Blocks were asked for after the last build (or it was made on several threads): the lists
