@@ -73,8 +73,8 @@ struct NetworkStabilityWorkspace::Impl {
   // Single precision, as the contacts (LinearContacts); z double, for the halo exchange.
   std::vector<float> inv_sqrt_mass, inv_sqrt_inertia;
   std::vector<float> w;   // the iterate (overwritten by its image)
-  std::vector<float> z_single;  // scaled per entry, M^-1/2 w (ScaledIterate)
-  std::vector<double> z;        // the same, halo copies included (split runs, for the exchange)
+  std::vector<float> z;         // scaled per entry, M^-1/2 w, halo copies included (ScaledIterate)
+  std::vector<double> z_halo;   // z in doubles for the halo exchange (split runs only)
 };
 
 NetworkStabilityWorkspace::NetworkStabilityWorkspace() : impl_(std::make_unique<Impl>()) {}
@@ -91,7 +91,7 @@ std::size_t NetworkStabilityWorkspace::bytes() const {
     for (const auto* v : {&c->n, &c->f, &c->arm_i, &c->arm_j, &c->coeff_n, &c->coeff_t}) add(*v);
   }
   add(m.visit_start), add(m.visit);
-  add(m.inv_sqrt_mass), add(m.inv_sqrt_inertia), add(m.w), add(m.z_single), add(m.z);
+  add(m.inv_sqrt_mass), add(m.inv_sqrt_inertia), add(m.w), add(m.z), add(m.z_halo);
   return total;
 }
 
@@ -191,26 +191,24 @@ void to_damping(LinearContacts& c, const std::vector<double>& mass, bool pairs, 
 }
 
 // A body's six values of the scaled iterate M^-1/2 w, rounded to single precision once an
-// iteration (fill): in `z_single`, the owned pebbles' (24 B a pebble), or where halo copies of
-// other ranks' pebbles take part, in `z` with theirs, which come from those ranks (the same
-// values in doubles: the same bits on any split).
+// iteration (fill: the owned pebbles'; a split run's halo copies get theirs from their ranks,
+// exactly, through doubles: the same bits on any split).
 struct ScaledIterate {
   Work& work;
-  bool halo;
-  void fill(std::size_t owned) const {
+  void fill(std::size_t owned, SubdomainExchange* exchange) const {
     for (std::size_t b = 0; b < owned; ++b) {
       const float* w = &work.w[6 * b];
       const double im = work.inv_sqrt_mass[b], ii = work.inv_sqrt_inertia[b];
-      float z[6];
+      float* z = &work.z[6 * b];
       for (int d = 0; d < 3; ++d) z[d] = static_cast<float>(w[d] * im), z[d + 3] = static_cast<float>(w[d + 3] * ii);
-      if (halo) std::copy_n(z, 6, &work.z[6 * b]);
-      else std::copy_n(z, 6, &work.z_single[6 * b]);
     }
+    if (!exchange) return;
+    work.z_halo.assign(work.z.begin(), work.z.end());
+    exchange->exchange_field(work.z_halo, 6);
+    std::copy(work.z_halo.begin() + static_cast<std::ptrdiff_t>(6 * owned), work.z_halo.end(),
+              work.z.begin() + static_cast<std::ptrdiff_t>(6 * owned));
   }
-  void of(std::size_t body, double out[6]) const {
-    if (halo) std::copy_n(&work.z[6 * body], 6, out);
-    else std::copy_n(&work.z_single[6 * body], 6, out);
-  }
+  void of(std::size_t body, double out[6]) const { std::copy_n(&work.z[6 * body], 6, out); }
 };
 
 // f = k_n (u.n) n + k_t (u - (u.n) n) of every packed contact for the relative motion u of its
@@ -301,9 +299,8 @@ double norm2(const std::vector<float>& v, std::size_t count, SubdomainExchange* 
 double largest_eigenvalue(const ParticleStore& s, int iterations, SubdomainExchange* exchange, Work& work) {
   const std::size_t n = s.size(), m = s.extended_size();
   work.w.resize(6 * n);
-  const ScaledIterate z{work, exchange != nullptr};  // serially every body is an owned pebble
-  if (z.halo) work.z.assign(6 * m, 0.0);
-  else work.z_single.resize(6 * n);
+  const ScaledIterate z{work};
+  work.z.assign(6 * (exchange ? m : n), 0.0f);  // serially every body is an owned pebble
   std::vector<float>& w = work.w;
   // A start vector fixed by the pebbles' ids (not their storage order, which re-sorting changes).
   for (std::size_t b = 0; b < n; ++b)
@@ -318,8 +315,7 @@ double largest_eigenvalue(const ParticleStore& s, int iterations, SubdomainExcha
     if (!(length2 > 0.0)) return lambda;
     const double inv_norm = 1.0 / std::sqrt(length2);
     for (float& v : w) v = static_cast<float>(v * inv_norm);
-    z.fill(n);
-    if (z.halo) exchange->exchange_field(work.z, 6);  // the halo copies' values, from their ranks
+    z.fill(n, exchange);
     ExactSum w_dot_image[1];
     apply(n, work, z, w_dot_image[0]);
     if (exchange) exchange->sum(w_dot_image, {});
