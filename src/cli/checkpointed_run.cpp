@@ -69,6 +69,7 @@ void leave_last_good_state(const scenario::CompressionRun& failed, CheckpointedR
   const std::uint64_t from = source.compression.iteration;
   scenario::CompressionObserver no_outputs;
   scenario::ProgressReporter progress("replay", !in.progress || in.progress->quiet());
+  progress.mute_warnings();  // the run printed them as it took these steps
   scenario::CompressionRun replay(setup, *in.config, no_outputs, progress, std::move(source.compression));
   if (from < *good) {
     std::cerr << fmt::format("replaying iterations {} to {} from {} for the last state that passed the guards\n", from, *good,

@@ -37,6 +37,7 @@ void ProgressReporter::update(const ProgressState& s, bool force) {
 }
 
 void ProgressReporter::warn(const std::string& message) const {
+  if (!warnings_) return;
   std::fprintf(stderr, "%s\n", fmt::format("[{}] {}", label_, message).c_str());
 }
 

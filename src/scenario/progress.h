@@ -30,6 +30,9 @@ class ProgressReporter {
   void finish(const std::string& message);
   // A warning on stderr, printed even when quiet (it is not progress).
   void warn(const std::string& message) const;
+  // Warnings held back as well: for a replay of steps already taken, whose warnings the run that
+  // took them has printed once (cli/checkpointed_run.cpp).
+  void mute_warnings() { warnings_ = false; }
   bool quiet() const { return quiet_; }
 
  private:
@@ -37,6 +40,7 @@ class ProgressReporter {
   bool quiet_;
   double interval_s_;
   bool resumed_ = false;
+  bool warnings_ = true;
   // What the rate and the ETA count from: the start, or a resumed task's first update.
   double base_steps_ = 0, base_fraction_ = 0;
   std::chrono::steady_clock::time_point start_, last_, base_time_;

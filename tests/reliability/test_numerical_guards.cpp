@@ -123,8 +123,10 @@ TEST(NumericalGuards, NonFiniteThroughWallOutOfBoxAndEnergy) {
 
 TEST(NumericalGuards, CliLeavesTheLastGoodStateAsCheckpoint) {
   const fs::path scratch = scratch_dir("guard");
-  // 20 x the step this bed's estimate gives (4.41e-8 s).
-  std::ofstream(scratch / "bed.toml") << small_bed_config() << "[time]\ntimestep_s = 8.8e-7\n";
+  // 9 x the step this bed's estimate gives (4.41e-8 s), 1.8 x the critical one: the network
+  // check warns of it at step 1,000, and the bed blows up some 500 steps later, after its last
+  // passed guard check, so the CLI replays to that from the run's start.
+  std::ofstream(scratch / "bed.toml") << small_bed_config() << "[time]\ntimestep_s = 4e-7\n";
   const fs::path out = scratch / "out";
   const int status = run({"run", (scratch / "bed.toml").string(), "--packing", small_bed_packing().string(), "--out",
                           out.string(), "--quiet"},
@@ -132,6 +134,12 @@ TEST(NumericalGuards, CliLeavesTheLastGoodStateAsCheckpoint) {
   const std::string log = slurp(scratch / "log");
   EXPECT_EQ(status, 3) << log;
   EXPECT_TRUE(has(log, "error: simulation stopped: step ")) << log;
+  // The step above the critical one is warned of once: the replay to the last good state takes
+  // the same steps again, and says nothing of them.
+  EXPECT_TRUE(has(log, "replaying iterations 0 to ")) << log;
+  const auto first_warning = log.find("above the critical step");
+  ASSERT_NE(first_warning, std::string::npos) << log;
+  EXPECT_EQ(log.find("above the critical step", first_warning + 1), std::string::npos) << log;
   ASSERT_TRUE(fs::exists(out / "checkpoint.bin")) << log;
   EXPECT_TRUE(fs::exists(out / "state_before_failure.csv"));
   const auto checkpoint = io::read_checkpoint(out / "checkpoint.bin");
