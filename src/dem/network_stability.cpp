@@ -75,6 +75,7 @@ struct NetworkStabilityWorkspace::Impl {
   std::vector<float> w;   // the iterate (overwritten by its image)
   std::vector<float> z;         // scaled per entry, M^-1/2 w, halo copies included (ScaledIterate)
   std::vector<double> z_halo;   // z in doubles for the halo exchange (split runs only)
+  bool kept = false;  // the buffers stay for the next check (linearise: kKeepBuffersBelowPebbles)
 };
 
 NetworkStabilityWorkspace::NetworkStabilityWorkspace() : impl_(std::make_unique<Impl>()) {}
@@ -99,9 +100,12 @@ namespace {
 
 using Work = NetworkStabilityWorkspace::Impl;
 constexpr std::uint32_t kApart = 0xFFFFFFFFu;
-// Buffers up to this size stay between checks (bed A.1 at 3 MPa: 3.5 MB, 432 B a pebble; beds of
-// up to about 18,000 pebbles). A larger bed's go back after each check: held between checks, they would sit
-// under every other peak of its run.
+// Buffers stay between checks for beds of fewer pebbles than this, up to this size (bed A.1 at
+// 3 MPa: 3.5 MB, 432 B a pebble). A larger bed's go back after each check: held between checks,
+// they would sit under every other peak of its run. Both bounds: by the bytes alone, a lightly
+// loaded bed of 64,000 pebbles (few contacts touch) kept 7.9 MB, 124 B a pebble, under the block
+// undo of every step (docs/performance.md, "A run's memory, session 27").
+constexpr std::size_t kKeepBuffersBelowPebbles = 20000;
 constexpr std::size_t kKeepBuffersBelowBytes = std::size_t{8} << 20;
 enum Role : std::uint32_t { as_first = 0, as_second = 1, as_wall = 2 };
 
@@ -112,7 +116,9 @@ void linearise(const ParticleStore& s, const PairContacts& pairs, const WallCont
   for (std::size_t k = 0; k < wc.size(); ++k) touching_walls += wc.overlap[k] > 0.0;
   // Buffers that go back after the check need no room to grow (kKeepBuffersBelowBytes; the
   // workspace's bytes() will be about this, less a split run's z).
-  const bool kept = 56 * touching_pairs + 52 * touching_walls + 60 * s.size() < kKeepBuffersBelowBytes;
+  const bool kept = s.size() < kKeepBuffersBelowPebbles &&
+                    56 * touching_pairs + 52 * touching_walls + 60 * s.size() < kKeepBuffersBelowBytes;
+  out.kept = kept;
   out.pairs.clear(touching_pairs, kept), out.walls.clear(touching_walls, kept);
   out.touching = 0;
   // A pair's packed index (or kApart), for the visits below: scratch, freed before the iterations.
@@ -337,7 +343,7 @@ NetworkStability estimate_network_stability(const ParticleStore& s, const PairCo
   struct Release {
     NetworkStabilityWorkspace* workspace;
     ~Release() {
-      if (workspace && workspace->bytes() > kKeepBuffersBelowBytes) *workspace->impl_ = Work{};
+      if (workspace && !workspace->impl_->kept) *workspace->impl_ = Work{};
     }
   } release{workspace};
   NetworkStability result;

@@ -33,6 +33,7 @@ class CompressionFiles : public scenario::CompressionObserver {
   void on_sample(const scenario::CompressionSample& sample) override;
   void on_peak(const dem::Simulation& sim, const scenario::CompressionSample& sample) override;
   void on_snapshot(const dem::Simulation& sim, std::size_t index) override;
+  bool output_in_flight() const override { return !snapshot_in_flight_.expired() || !contacts_in_flight_.expired(); }
 
   // Completes the outputs: renames stress_strain.csv, writes particles.csv, the plot and summary.json.
   void finish(const dem::Simulation& sim, const scenario::CompressionResult& result, nlohmann::json summary);

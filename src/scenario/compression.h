@@ -37,6 +37,10 @@ class CompressionObserver {
   virtual void on_sample(const CompressionSample&) {}
   virtual void on_peak(const dem::Simulation&, const CompressionSample&) {}
   virtual void on_snapshot(const dem::Simulation&, std::size_t /*index*/) {}
+  // Whether a copy of the bed handed to an output thread is still held there (a snapshot, the
+  // peak's contacts): the run takes plain steps meanwhile, whose bits are a block's, rather than
+  // size a block's undo on top of it (CompressionRun::advance).
+  virtual bool output_in_flight() const { return false; }
 };
 
 struct CompressionResult {
