@@ -62,8 +62,14 @@ bool Simulation::rebuild_due(double max_displacement2, const std::vector<PlaneWa
   return 2.0 * moved + box_changed + affine_closing_m_ >= skin || moved + wall_moved >= skin;
 }
 
+void Simulation::release_step_scratch() { pair_constants_.kinematics = {}; }
+
 void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   const double start = omp_get_wtime();
+  // The kinematics copy is refilled after the build: it goes first, rather than sit under the
+  // build's scratch (the highest moment of a 512,000-pebble run's memory: docs/performance.md,
+  // "A run's memory, session 27").
+  release_step_scratch();
   HistorySnapshot history = pending_history_ ? std::move(*pending_history_)
                                              : take_history_snapshot(particles_, pairs_, wall_contacts_);
   pending_history_.reset();

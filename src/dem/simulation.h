@@ -125,6 +125,10 @@ class Simulation {
   // Until that step(), whatever needs the settled state throws std::logic_error (as after a
   // look-ahead step).
   void undo_block(BlockUndo& undo);
+  // Frees the per-step scratch of the force evaluation (the kernel's kinematics copy, 96 B a
+  // pebble), which every step fills afresh before it reads it: for the moments between steps
+  // that allocate the most (a network check, a snapshot's copy), as a list build does itself.
+  void release_step_scratch();
   // The steps a block would take now (settings().time_block_steps, or for 0, "auto", none below
   // 40,000 pebbles and above as many as keep `steps` slabs within kAutoBlockBytes, 2 to 16)
   // where blocks are possible at all (one thread, no split between ranks); 1 where not.
@@ -271,6 +275,9 @@ class Simulation {
   bool last_step_in_block_ = false;
   bool begun_ = false;  // undo_block left the step's first half done
   double block_accel2_ = 0, block_speed2_ = 0;  // the last block's largest |F|^2 / m^2, last |v|^2
+  // The springs the last block's undo saved: the room the next one reserves (a capacity, not
+  // state: nothing a step computes depends on it).
+  std::size_t undo_springs_ = 0;
   std::vector<std::vector<WallLoad>> level_wall_loads_;
   std::vector<std::vector<PlaneWall>> level_walls_;
   mutable std::vector<PlaneWall> lookahead_walls_;  // affordable_levels' scratch

@@ -76,8 +76,9 @@ std::uint64_t CompressionRun::advance(std::uint64_t max_steps, dem::Simulation::
   // The servo steers the platen at every step; events due are taken by a settled step. While an
   // output thread still holds a copy of the bed, plain steps: a block's undo (some 100-140 B a
   // pebble) held with that copy was the highest moment of a 64,000-pebble run's memory
-  // (docs/performance.md, "A run's memory, session 27"). They cost a third more a step out of
-  // cache, for the second or so that a snapshot takes to write, a few times a run.
+  // (docs/performance.md, "A run's memory, session 27"). They cost about half as much again a
+  // step out of cache, for the few steps that a snapshot takes to write (some 20 ms at 64,000
+  // pebbles), a few times a run.
   if (length < 2 || config_.load.mode == LoadMode::servo || st.events_due != 0 || observer_.output_in_flight())
     return plain();
   // The steps up to the next one after which the programme reads the bed (a block may end with it).
