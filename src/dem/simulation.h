@@ -275,9 +275,6 @@ class Simulation {
   bool last_step_in_block_ = false;
   bool begun_ = false;  // undo_block left the step's first half done
   double block_accel2_ = 0, block_speed2_ = 0;  // the last block's largest |F|^2 / m^2, last |v|^2
-  // The springs the last block's undo saved: the room the next one reserves (a capacity, not
-  // state: nothing a step computes depends on it).
-  std::size_t undo_springs_ = 0;
   std::vector<std::vector<WallLoad>> level_wall_loads_;
   std::vector<std::vector<PlaneWall>> level_walls_;
   mutable std::vector<PlaneWall> lookahead_walls_;  // affordable_levels' scratch

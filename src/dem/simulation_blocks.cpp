@@ -191,17 +191,6 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
     ParticleStore& p = particles_;
     size_copies(undo->pebbles, {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}, p.size());
     undo->spring_pair.clear(), undo->spring_values.clear();
-    // Room for the springs the last block saved and an eighth more (the first block: the touching
-    // pairs). Grown a slab at a time instead, the buffers were held twice over at each growth:
-    // the highest moment of a 64,000-pebble run's heap (docs/performance.md, "A run's memory,
-    // session 27").
-    if (undo_springs_ == 0)
-      for (std::size_t k = 0; k < pairs_.size(); ++k) undo_springs_ += pairs_.overlap[k] > 0.0;
-    const std::size_t room = undo_springs_ + undo_springs_ / 8;
-    if (undo->spring_pair.capacity() < room) {
-      undo->spring_pair = {}, undo->spring_values = {};
-      undo->spring_pair.reserve(room), undo->spring_values.reserve(3 * room);
-    }
     size_copies(undo->wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z},
                 wall_contacts_.size());
     undo->wall_offsets.resize(walls_.size());
@@ -213,7 +202,6 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
     undo->all_finite = all_finite_, undo->last_step_in_block = last_step_in_block_, undo->valid = true;
   }
   run_block(levels, levels == steps ? end : StepEnd::next_drifted, undo);
-  if (undo) undo_springs_ = std::max<std::size_t>(1, undo->spring_pair.size());
   return levels;
 }
 
