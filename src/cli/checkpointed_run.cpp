@@ -109,14 +109,19 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
     fill_checkpoint(checkpoint, in, programme, session_start);
     write_lent_state(in.setup->simulation, checkpoint, path);
   };
+  // SIGINT and SIGTERM checkpoint and stop the run while it steps; caught from before the first
+  // checkpoint is written, so that a signal that comes once the file is there (as a user or a
+  // scheduler sees it) finds the handler in place, not the default action (no message). The
+  // default action is back for the run's last outputs.
+  std::optional<StopSignalScope> signals;
+  signals.emplace();
   // The start of a fresh run as its first checkpoint: where a guard's failure replays from
   // (leave_last_good_state). A resumed run has the checkpoint it resumed from.
   if (!in.resumed) save(run.state());
 
   const double interval = in.config->output.checkpoint_interval_s;
   double next_checkpoint = omp_get_wtime() + interval;
-  try {  // SIGINT and SIGTERM checkpoint and stop the run while it steps
-    const StopSignalScope signals;
+  try {
     // After step k: a checkpoint by the step count, a look at the clock. The look-ahead
     // (dem::Simulation::step) but before the steps either may follow.
     const auto due_by_steps = [&](std::uint64_t k) { return in.checkpoint_every_steps > 0 && k % in.checkpoint_every_steps == 0; };
@@ -128,7 +133,7 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
       std::uint64_t to = k0 + 1;
       while (!may_save_after(to) && to - k0 < 4096) ++to;
       run.advance(to - k0, dem::Simulation::StepEnd::settled);
-      if (const int sig = signals.received()) {
+      if (const int sig = signals->received()) {
         if (run.simulation().drifted_ahead()) run.step();  // one step more, settled, to save
         save(run.state());
         std::cerr << fmt::format("\ninterrupted by {} at step {}: checkpoint written to {}; resume with: pebbledem run --resume {}\n",
@@ -154,6 +159,7 @@ int drive_checkpointed_run(scenario::CompressionRun& run, CheckpointedRunInputs&
     }
     throw;
   }
+  signals.reset();
 
   const auto result = run.finish();
   auto& sim = in.setup->simulation;

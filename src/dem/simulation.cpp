@@ -62,14 +62,19 @@ bool Simulation::rebuild_due(double max_displacement2, const std::vector<PlaneWa
   return 2.0 * moved + box_changed + affine_closing_m_ >= skin || moved + wall_moved >= skin;
 }
 
-void Simulation::release_step_scratch() { pair_constants_.kinematics = {}; }
+void Simulation::release_step_scratch() {
+  // (Not `= {}`: that assigns an empty initializer list and keeps the capacity.)
+  std::vector<double>().swap(pair_constants_.kinematics);
+}
 
 void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   const double start = omp_get_wtime();
-  // The kinematics copy is refilled after the build: it goes first, rather than sit under the
-  // build's scratch (the highest moment of a 512,000-pebble run's memory: docs/performance.md,
-  // "A run's memory, session 27").
+  // The kinematics copy, refilled after the build, and the last block's undo, dead once its
+  // block was kept, go first rather than sit under the build's scratch: a list build is the
+  // highest moment of a large run's memory (docs/performance.md, "A run's memory, session 26"
+  // and "session 27").
   release_step_scratch();
+  if (held_undo_.undo) *held_undo_.undo = BlockUndo{};
   HistorySnapshot history = pending_history_ ? std::move(*pending_history_)
                                              : take_history_snapshot(particles_, pairs_, wall_contacts_);
   pending_history_.reset();

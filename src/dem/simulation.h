@@ -117,8 +117,11 @@ class Simulation {
   const std::vector<char>& level_finite() const { return level_finite_; }
   // One block of at most `steps` steps (fewer where the rebuild criterion's look-ahead allows
   // fewer), or one plain step where no block is possible now; returns the steps taken. With
-  // `undo`, a block first saves there what it changes, for undo_block.
+  // `undo`, a block first saves there what it changes, for undo_block. The simulation then frees
+  // `undo` before any later list build (a plain step's or the next block's), where it is dead,
+  // until forget_block_undo(): its owner calls that before `undo` goes.
   std::uint64_t advance_block(std::uint64_t steps, StepEnd end, BlockUndo* undo = nullptr);
+  void forget_block_undo() { held_undo_.undo = nullptr; }
   // Takes back the block advance_block just took with `undo`: the simulation is again at the
   // start of its first step, whose first half (kick and drift, the walls' travel, a list build)
   // is done; the next step() does its second half, and the steps go on as plain steps would.
@@ -274,6 +277,17 @@ class Simulation {
   std::size_t block_tile_ = 1;                                          // slabs a tile, likewise
   bool last_step_in_block_ = false;
   bool begun_ = false;  // undo_block left the step's first half done
+  // The undo advance_block was last given, freed before a list build; a copy of the simulation
+  // does not hold it (its owner forgets only the original).
+  struct HeldUndo {
+    BlockUndo* undo = nullptr;
+    HeldUndo() = default;
+    HeldUndo(const HeldUndo&) {}
+    HeldUndo& operator=(const HeldUndo&) {
+      undo = nullptr;
+      return *this;
+    }
+  } held_undo_;
   double block_accel2_ = 0, block_speed2_ = 0;  // the last block's largest |F|^2 / m^2, last |v|^2
   std::vector<std::vector<WallLoad>> level_wall_loads_;
   std::vector<std::vector<PlaneWall>> level_walls_;

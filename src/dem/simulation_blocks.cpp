@@ -84,7 +84,7 @@ std::size_t Simulation::affordable_levels(std::size_t want, double speed2, doubl
 }
 
 std::uint64_t Simulation::advance_block(std::uint64_t steps, StepEnd end, BlockUndo* undo) {
-  if (undo) undo->valid = false;
+  if (undo) undo->valid = false, held_undo_.undo = undo;
   const std::uint64_t want = std::min<std::uint64_t>(steps, block_length());
   if (want < 2 || begun_) {
     step(steps == 1 ? end : StepEnd::next_drifted);
@@ -165,10 +165,8 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
   const bool speed_known = drifted_ahead_ && last_step_in_block_;
   begin_step();
   if (needs_rebuild()) {
-    // The last block's undo is dead (its block was kept) and this one sizes its own after the
-    // build: its buffers go first, rather than sit under the build's scratch, the highest
-    // moment of a large run's memory (docs/performance.md, "A run's memory, session 26").
-    if (undo) *undo = BlockUndo{};
+    // (The last block's undo, dead, goes first: rebuild_neighbors.) This block sizes its own
+    // after the build.
     rebuild_neighbors();
   } else if (!slabs_.valid() && !slabs_tried_) {
     // Blocks were asked for after the last build (or it was made on several threads): the lists

@@ -133,6 +133,9 @@ class CompressionRun {
  public:
   // A fresh run: sends the initial snapshot and row to the observer.
   CompressionRun(CompressionSetup& setup, const RunConfig& config, CompressionObserver& observer, ProgressReporter& progress);
+  ~CompressionRun() { sim_.forget_block_undo(); }  // the simulation frees block_undo_ at list builds
+  CompressionRun(const CompressionRun&) = delete;
+  CompressionRun& operator=(const CompressionRun&) = delete;
   // A resumed run, from a state saved at the end of a step().
   CompressionRun(CompressionSetup& setup, const RunConfig& config, CompressionObserver& observer, ProgressReporter& progress,
                  CompressionState state);
