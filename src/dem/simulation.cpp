@@ -65,6 +65,7 @@ bool Simulation::rebuild_due(double max_displacement2, const std::vector<PlaneWa
 void Simulation::release_step_scratch() {
   // (Not `= {}`: that assigns an empty initializer list and keeps the capacity.)
   std::vector<double>().swap(pair_constants_.kinematics);
+  if (held_undo_.undo) *held_undo_.undo = BlockUndo{};
 }
 
 void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
@@ -74,7 +75,6 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
   // highest moment of a large run's memory (docs/performance.md, "A run's memory, session 26"
   // and "session 27").
   release_step_scratch();
-  if (held_undo_.undo) *held_undo_.undo = BlockUndo{};
   HistorySnapshot history = pending_history_ ? std::move(*pending_history_)
                                              : take_history_snapshot(particles_, pairs_, wall_contacts_);
   pending_history_.reset();

@@ -128,9 +128,10 @@ class Simulation {
   // Until that step(), whatever needs the settled state throws std::logic_error (as after a
   // look-ahead step).
   void undo_block(BlockUndo& undo);
-  // Frees the per-step scratch of the force evaluation (the kernel's kinematics copy, 96 B a
-  // pebble), which every step fills afresh before it reads it: for the moments between steps
-  // that allocate the most (a network check, a snapshot's copy), as a list build does itself.
+  // Frees what no later step reads: the force evaluation's scratch (the kernel's kinematics copy,
+  // 96 B a pebble, which every step fills afresh) and the undo advance_block was last given,
+  // dead once its block was kept. For the moments between steps that allocate the most (a
+  // network check, a snapshot's copy); a list build does it itself.
   void release_step_scratch();
   // The steps a block would take now (settings().time_block_steps, or for 0, "auto", none below
   // 40,000 pebbles and above as many as keep `steps` slabs within kAutoBlockBytes, 2 to 16)

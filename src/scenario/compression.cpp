@@ -299,10 +299,8 @@ void CompressionRun::after_step(std::uint64_t k) {
   // records, a snapshot's copy) it goes, rather than sit under them (some 150 B a pebble;
   // docs/performance.md, "A run's memory, session 26"). The next block's page faults cost less
   // than a millisecond a megabyte, at most once a thousand steps.
-  if (network_check_due(k) || (st.events_due & kPeakDue) || (st.snapshot_every && k % st.snapshot_every == 0)) {
-    block_undo_ = dem::BlockUndo{};
-    sim_.release_step_scratch();  // the kernel's copy too: the next step fills it afresh
-  }
+  if (network_check_due(k) || (st.events_due & kPeakDue) || (st.snapshot_every && k % st.snapshot_every == 0))
+    sim_.release_step_scratch();  // block_undo_, and the kernel's copy, which the next step fills afresh
   // The network check before the crushing: it reads the contacts of the forces just evaluated,
   // which a crush step empties (removed pebbles) or outdates (softened ones, whose halo copies on
   // other ranks keep the old modulus until the rebuild that crushing asks for: a check after it
@@ -458,8 +456,7 @@ ProgressState CompressionRun::progress_state(double stress) const {
 
 CompressionResult CompressionRun::finish() {
   CompressionState& st = state_;
-  block_undo_ = dem::BlockUndo{};  // (after_step) before the last snapshot and the outputs
-  sim_.release_step_scratch();
+  sim_.release_step_scratch();  // block_undo_ and the kernel's copy (after_step) before the last snapshot and the outputs
   check_guards();
   if (config_.load.mode == LoadMode::none) emit(make_sample());
   for (auto& s : st.before_seating) observer_.on_sample(s), ++st.result.samples;  // seating never reached
