@@ -65,6 +65,11 @@ struct BlockUndo {
   double time = 0, max_displacement2 = 0, block_accel2 = 0, block_speed2 = 0;
   std::uint64_t steps = 0, blocks = 0, block_steps = 0;
   bool all_finite = true, last_step_in_block = false, valid = false;
+  // The springs the last block saved, kept when the buffers are freed: the next block takes room
+  // for them (and a sixteenth more) at once. Grown a slab at a time instead, each step up held the
+  // old buffer beside its copy, and the last one was the highest moment of a run to 6 MPa
+  // (docs/performance.md, "A run's memory, session 28"). A size, not state: no bits depend on it.
+  std::size_t springs_hint = 0;
 };
 
 class Simulation {

@@ -189,6 +189,15 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
     ParticleStore& p = particles_;
     size_copies(undo->pebbles, {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}, p.size());
     undo->spring_pair.clear(), undo->spring_values.clear();
+    // Room for the last block's springs and a sixteenth more, taken while the buffers are empty
+    // (no copy), where they hold less than those and a thirty-second: after they were freed, or
+    // once the springs have grown by half the margin. Not at every block whose count grew a
+    // little: that mapped and faulted in fresh pages at every block (10 % of a 64,000-pebble
+    // run's time). Nor only once the springs outgrow the room: a block then grows it a slab at a
+    // time, the old buffer beside its copy. (Room reserved is not resident until written.)
+    const std::size_t hint = undo->springs_hint, room = hint + hint / 16, low = hint + hint / 32;
+    if (undo->spring_pair.capacity() < low) undo->spring_pair.reserve(room);
+    if (undo->spring_values.capacity() < 3 * low) undo->spring_values.reserve(3 * room);
     size_copies(undo->wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z},
                 wall_contacts_.size());
     undo->wall_offsets.resize(walls_.size());
@@ -200,6 +209,7 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
     undo->all_finite = all_finite_, undo->last_step_in_block = last_step_in_block_, undo->valid = true;
   }
   run_block(levels, levels == steps ? end : StepEnd::next_drifted, undo);
+  if (undo) undo->springs_hint = undo->spring_pair.size();
   return levels;
 }
 

@@ -319,7 +319,8 @@ void CompressionRun::after_step(std::uint64_t k) {
   bool sample_now = k % st.sample_every == 0 || (due & kRowDue);
   if (platen && load.mode != LoadMode::none) {
     const double h = platen_z(*platen) - st.bottom_m;
-    if (st.height_at_seating_m <= 0 && stress >= load.seating_stress_Pa) {
+    const StressCalls calls = stress_calls(stress, platen_z(*platen), sim_.wall_loads()[frame_.platen].contacts);
+    if (calls.seating) {
       // Seating reached: the strain origin. Flush the rows before it with their strain now known.
       st.height_at_seating_m = h;
       st.result.bed_height_at_seating_m = h;
@@ -331,12 +332,12 @@ void CompressionRun::after_step(std::uint64_t k) {
       }
       st.before_seating.clear();
     }
-    if (st.height_at_contact_m - h > max_travel_)
+    if (calls.over_travel)
       throw SimulationError(fmt::format("the platen travelled {:.3g} m (half the bed) without reaching {:.3g} Pa; "
                                         "the bed is too soft or the target too high",
                                         st.height_at_contact_m - h, load.max_stress_Pa));
     if (load.mode == LoadMode::cycle) {
-      if (st.phase == "unloading" && !st.result.residual_recorded && stress <= load.seating_stress_Pa) {
+      if (calls.residual) {
         st.result.residual_strain = (st.height_at_seating_m - h) / st.height_at_seating_m;
         st.result.residual_recorded = true;
       }
@@ -365,10 +366,9 @@ void CompressionRun::after_step(std::uint64_t k) {
         emit(last);
         sample_now = false;
         st.finished = true;
-      } else if (st.phase == "loading" && stress >= load.max_stress_Pa) {
+      } else if (calls.peak) {
         st.events_due |= kPeakDue;
-      } else if (st.phase == "unloading" &&
-                 (stress <= 1e-4 * load.max_stress_Pa || sim_.wall_loads()[frame_.platen].contacts == 0)) {
+      } else if (calls.unloaded) {
         st.events_due |= kUnloadedDue;
       }
     } else if (load.mode == LoadMode::servo) {
@@ -384,12 +384,8 @@ void CompressionRun::after_step(std::uint64_t k) {
     }
   }
   if (sample_now) emit(make_sample());
-  // Rows come at even steps of stress or of platen travel, whichever comes first, so that the
-  // curve is resolved however stiff the bed turns out to be (capped by a step interval).
-  if (platen && load.mode != LoadMode::none && !st.finished) {
-    const double travel = std::fabs(platen_z(*platen) - st.last_row_z_m);
-    if (std::fabs(stress - st.last_row_stress_Pa) >= stress_quantum_ || travel >= travel_quantum_) st.events_due |= kRowDue;
-  }
+  // The next row's call, against the row just written if there was one.
+  if (platen && load.mode != LoadMode::none && !st.finished && row_called(stress, platen_z(*platen))) st.events_due |= kRowDue;
   if (st.snapshot_every && k % st.snapshot_every == 0) {
     st.snapshot_times_s.push_back(sim_.time());
     observer_.on_snapshot(sim_, st.result.snapshots++);

@@ -224,9 +224,17 @@ class CompressionRun {
   // work of the walls from a step's loads and walls (a block's steps too).
   void after_step(std::uint64_t k);
   void account_step(const std::vector<dem::WallLoad>& loads, const std::vector<dem::PlaneWall>& walls);
-  // For advance: whether the stress of a block's intermediate step calls for anything; the
-  // steps a block may take before the stress is expected to.
-  bool stress_calls_at(double stress, double platen_z, std::size_t platen_contacts) const;
+  // What the platen's stress and position after a step call for: after_step acts on each, and
+  // advance takes a block back where an intermediate step's call for any (one predicate for both,
+  // so that a block and plain steps cannot disagree). The row's own test (row_called) also comes
+  // after a step's row is written, against that row. Then the steps a block may take before the
+  // stress is expected to call for something.
+  struct StressCalls {
+    bool seating = false, over_travel = false, residual = false, peak = false, unloaded = false, row = false;
+    bool any() const { return seating || over_travel || residual || peak || unloaded || row; }
+  };
+  StressCalls stress_calls(double stress, double platen_z_m, std::size_t platen_contacts) const;
+  bool row_called(double stress, double platen_z_m) const;
   std::uint64_t steps_before_stress_calls(double stress) const;
   bool warned_unstable_ = false;  // the user's fixed step was found unstable (warned once)
   dem::NetworkStabilityWorkspace stability_workspace_;  // the network check's buffers, reused

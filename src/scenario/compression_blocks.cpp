@@ -17,19 +17,27 @@
 
 namespace pebbledem::scenario {
 
-bool CompressionRun::stress_calls_at(double stress, double platen_z_m, std::size_t platen_contacts) const {
+CompressionRun::StressCalls CompressionRun::stress_calls(double stress, double platen_z_m, std::size_t platen_contacts) const {
   const CompressionState& st = state_;
   const LoadConfig& load = config_.load;
-  if (load.mode == LoadMode::none || frame_.platen < 0) return false;
+  StressCalls calls;
+  if (load.mode == LoadMode::none || frame_.platen < 0) return calls;
   const double h = platen_z_m - st.bottom_m;
-  if (st.height_at_seating_m <= 0 && stress >= load.seating_stress_Pa) return true;  // seating
-  if (st.height_at_contact_m - h > max_travel_) return true;                         // the travel guard
+  calls.seating = st.height_at_seating_m <= 0 && stress >= load.seating_stress_Pa;
+  calls.over_travel = st.height_at_contact_m - h > max_travel_;
   if (load.mode == LoadMode::cycle) {
-    if (st.phase == "unloading" && !st.result.residual_recorded && stress <= load.seating_stress_Pa) return true;
-    if (st.phase == "loading" && stress >= load.max_stress_Pa) return true;
-    if (st.phase == "unloading" && (stress <= 1e-4 * load.max_stress_Pa || platen_contacts == 0)) return true;
+    calls.residual = st.phase == "unloading" && !st.result.residual_recorded && stress <= load.seating_stress_Pa;
+    calls.peak = st.phase == "loading" && stress >= load.max_stress_Pa;
+    calls.unloaded = st.phase == "unloading" && (stress <= 1e-4 * load.max_stress_Pa || platen_contacts == 0);
   }
-  // A row (as after_step: stress or travel quantum).
+  calls.row = row_called(stress, platen_z_m);
+  return calls;
+}
+
+// Rows come at even steps of stress or of platen travel, whichever comes first, so that the curve
+// is resolved however stiff the bed turns out to be (capped by a step interval: sample_every).
+bool CompressionRun::row_called(double stress, double platen_z_m) const {
+  const CompressionState& st = state_;
   return std::fabs(stress - st.last_row_stress_Pa) >= stress_quantum_ || std::fabs(platen_z_m - st.last_row_z_m) >= travel_quantum_;
 }
 
@@ -111,7 +119,7 @@ std::uint64_t CompressionRun::advance(std::uint64_t max_steps, dem::Simulation::
     excursion = std::max(excursion, std::fabs(stress - stress_before));
     if (j + 1 == taken) break;
     const double z = frame_.platen >= 0 ? platen_z(walls[j][platen]) : 0.0;
-    if (!sim_.level_finite()[j] || stress_calls_at(stress, z, frame_.platen >= 0 ? loads[j][platen].contacts : 1)) {
+    if (!sim_.level_finite()[j] || stress_calls(stress, z, frame_.platen >= 0 ? loads[j][platen].contacts : 1).any()) {
       calls = j;
       break;
     }

@@ -253,6 +253,29 @@ TEST(TimeBlocks, ABlockTakenBackLeavesThePlainStepsPath) {
   EXPECT_EQ(differing_bits(state_of(blocked), state_of(plain)), 0u);
 }
 
+TEST(TimeBlocks, TheUndoTakesRoomForTheLastBlocksSpringsAtOnce) {
+  // Once the undo was freed (before a list build, Simulation::release_step_scratch), the next
+  // block takes room for the last block's count of springs and a sixteenth more at once, instead
+  // of growing the buffers a slab at a time (each step up held the old buffer beside its copy).
+  const Bed bed = strip(4, 30, 3, 0.3);
+  dem::Simulation blocked = make(bed, 8);
+  blocked.advance(20, StepEnd::settled);
+  dem::BlockUndo undo;
+  ASSERT_GE(blocked.advance_block(8, StepEnd::settled, &undo), 2u);
+  const std::size_t springs = undo.spring_pair.size();
+  ASSERT_GT(springs, 100u);  // the strip's pebbles touch
+  EXPECT_EQ(undo.springs_hint, springs);
+  blocked.release_step_scratch();  // frees the undo's buffers, keeps the count
+  EXPECT_EQ(undo.spring_pair.capacity(), 0u);
+  EXPECT_EQ(undo.springs_hint, springs);
+  ASSERT_GE(blocked.advance_block(8, StepEnd::settled, &undo), 2u);
+  const std::size_t room = springs + springs / 16;
+  ASSERT_LE(undo.spring_pair.size(), room);  // the bed's contacts barely change in 8 steps
+  EXPECT_EQ(undo.spring_pair.capacity(), room);
+  EXPECT_EQ(undo.spring_values.capacity(), 3 * room);
+  blocked.forget_block_undo();
+}
+
 TEST(TimeBlocks, ALineOfSlabsABoxTooShortAndTwoThreadsGiveThePlainBits) {
   // The strip's long axis between walls: slabs along y without a ring.
   Bed bed = strip(4, 24, 3, 0.2);
