@@ -65,11 +65,13 @@ bool Simulation::rebuild_due(double max_displacement2, const std::vector<PlaneWa
 void Simulation::release_step_scratch() {
   // (Not `= {}`: that assigns an empty initializer list and keeps the capacity.)
   std::vector<double>().swap(pair_constants_.kinematics);
-  if (held_undo_.undo) {
-    const std::size_t hint = held_undo_.undo->springs_hint;
-    *held_undo_.undo = BlockUndo{};
-    held_undo_.undo->springs_hint = hint;
-  }
+  if (held_undo_.undo) held_undo_.undo->release();
+}
+
+void BlockUndo::release() {
+  const std::size_t hint = springs_hint;
+  *this = BlockUndo{};  // (a moved-in empty vector gives the old one's memory back)
+  springs_hint = hint;
 }
 
 void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {

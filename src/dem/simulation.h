@@ -11,6 +11,7 @@
 #include "dem/contact_list.h"
 #include "dem/domain.h"
 #include "dem/neighbor_search.h"
+#include "dem/packed_springs.h"
 #include "dem/particles.h"
 #include "dem/periodic_images.h"
 #include "dem/subdomain_exchange.h"
@@ -53,13 +54,13 @@ struct SimulationState;  // dem/simulation_state.h
 // What a time block changes, saved before it (Simulation::advance_block) so that the block can be
 // taken back (Simulation::undo_block): the pebbles' positions, velocities and spins, the springs,
 // the walls and the clock. The pair springs are kept only where they are not zero (a list holds
-// two to three candidates a contact), as the pair's index and its three values: about 160 B a
-// pebble in all, against 240 for every pair's. Reused between blocks (no allocation in the time
-// loop once the buffers have grown to the bed's contacts).
+// one and a half to three candidates a contact), as their three values and a bit for every pair
+// (dem/packed_springs.h): some 130-160 B a pebble in all (0.1 to 6 MPa), against 240 for every
+// pair's. Reused between blocks (no allocation in the time loop once the buffers have grown to
+// the bed's contacts).
 struct BlockUndo {
   std::vector<std::vector<double>> pebbles, wall_springs;
-  std::vector<std::uint32_t> spring_pair;  // the pairs whose spring was not zero (every bit clear)
-  std::vector<double> spring_values;       // their springs, x y z side by side
+  PackedSprings springs;  // the pairs' springs: a bit a pair for whether it was set, the set ones' values
   std::vector<double> wall_offsets;
   std::vector<WallLoad> wall_loads;
   double time = 0, max_displacement2 = 0, block_accel2 = 0, block_speed2 = 0;
@@ -70,6 +71,8 @@ struct BlockUndo {
   // old buffer beside its copy, and the last one was the highest moment of a run to 6 MPa
   // (docs/performance.md, "A run's memory, session 28"). A size, not state: no bits depend on it.
   std::size_t springs_hint = 0;
+  // Gives every buffer back, keeping springs_hint.
+  void release();
 };
 
 class Simulation {

@@ -2,14 +2,12 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <initializer_list>
 #include <stdexcept>
 #include <string>
 
 #include "common/error.h"
-#include "common/vector_capacity.h"
 #include "dem/integrator.h"
 #include "dem/simulation.h"
 #include "dem/wall_forces.h"
@@ -108,25 +106,6 @@ void save_range(std::vector<std::vector<T>>& into, std::initializer_list<const s
   for (const auto* v : from) std::copy(v->begin() + static_cast<std::ptrdiff_t>(begin), v->begin() + static_cast<std::ptrdiff_t>(end),
                                        into[k++].begin() + static_cast<std::ptrdiff_t>(begin));
 }
-// Appends the springs of pairs [begin, end) that are not zero (in any bit: -0.0 is kept) to the
-// undo's packed springs.
-void save_springs(BlockUndo& undo, const PairContacts& pairs, std::size_t begin, std::size_t end) {
-  const double *sx = pairs.shear_x.data(), *sy = pairs.shear_y.data(), *sz = pairs.shear_z.data();
-  const auto set = [&](std::size_t k) {
-    return (std::bit_cast<std::uint64_t>(sx[k]) | std::bit_cast<std::uint64_t>(sy[k]) | std::bit_cast<std::uint64_t>(sz[k])) != 0;
-  };
-  std::size_t count = 0;
-  for (std::size_t k = begin; k < end; ++k) count += set(k);
-  const std::size_t at = undo.spring_pair.size();
-  resize_with_headroom(undo.spring_pair, at + count), resize_with_headroom(undo.spring_values, 3 * (at + count));
-  std::uint32_t* pair = undo.spring_pair.data() + at;
-  double* value = undo.spring_values.data() + 3 * at;
-  for (std::size_t k = begin; k < end; ++k) {
-    if (!set(k)) continue;
-    *pair++ = static_cast<std::uint32_t>(k);
-    value[0] = sx[k], value[1] = sy[k], value[2] = sz[k], value += 3;
-  }
-}
 template <class T>
 void restore_from(const std::vector<std::vector<T>>& from, std::initializer_list<std::vector<T>*> into) {
   std::size_t k = 0;
@@ -138,12 +117,7 @@ void Simulation::undo_block(BlockUndo& u) {
   if (!u.valid) throw std::logic_error("Simulation::undo_block without a block to take back");
   ParticleStore& s = particles_;
   restore_from(u.pebbles, {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz});
-  for (auto* v : {&pairs_.shear_x, &pairs_.shear_y, &pairs_.shear_z}) std::fill(v->begin(), v->end(), 0.0);
-  for (std::size_t c = 0; c < u.spring_pair.size(); ++c) {
-    const std::size_t k = u.spring_pair[c];
-    pairs_.shear_x[k] = u.spring_values[3 * c], pairs_.shear_y[k] = u.spring_values[3 * c + 1];
-    pairs_.shear_z[k] = u.spring_values[3 * c + 2];
-  }
+  u.springs.restore(pairs_);
   restore_from(u.wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z});
   for (std::size_t w = 0; w < walls_.size(); ++w) walls_[w].offset = u.wall_offsets[w];
   wall_loads_ = u.wall_loads;
@@ -188,7 +162,7 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
     // pebbles and springs are copied slab by slab as the block reaches them (run_block).
     ParticleStore& p = particles_;
     size_copies(undo->pebbles, {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}, p.size());
-    undo->spring_pair.clear(), undo->spring_values.clear();
+    undo->springs.start(pairs_.size());
     // Room for the last block's springs and a sixteenth more, taken while the buffers are empty
     // (no copy), where they hold less than those and a thirty-second: after they were freed, or
     // once the springs have grown by half the margin. Not at every block whose count grew a
@@ -196,8 +170,7 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
     // run's time). Nor only once the springs outgrow the room: a block then grows it a slab at a
     // time, the old buffer beside its copy. (Room reserved is not resident until written.)
     const std::size_t hint = undo->springs_hint, room = hint + hint / 16, low = hint + hint / 32;
-    if (undo->spring_pair.capacity() < low) undo->spring_pair.reserve(room);
-    if (undo->spring_values.capacity() < 3 * low) undo->spring_values.reserve(3 * room);
+    if (undo->springs.capacity() < low) undo->springs.reserve(room);
     size_copies(undo->wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z},
                 wall_contacts_.size());
     undo->wall_offsets.resize(walls_.size());
@@ -209,7 +182,7 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
     undo->all_finite = all_finite_, undo->last_step_in_block = last_step_in_block_, undo->valid = true;
   }
   run_block(levels, levels == steps ? end : StepEnd::next_drifted, undo);
-  if (undo) undo->springs_hint = undo->spring_pair.size();
+  if (undo) undo->springs_hint = undo->springs.size();
   return levels;
 }
 
@@ -260,7 +233,7 @@ void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
     const std::size_t p0 = slabs_.pebble_start[slab], p1 = slabs_.pebble_start[slab + 1];
     if (undo) {
       save_range(undo->pebbles, {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz}, p0, p1);
-      save_springs(*undo, pairs_, first_start[p0], first_start[p1]);
+      undo->springs.save(pairs_, first_start[p0], first_start[p1]);
       const std::size_t w0 = wall_contacts_.gather_start[p0], w1 = wall_contacts_.gather_start[p1];
       save_range(undo->wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z}, w0, w1);
     }

@@ -262,17 +262,16 @@ TEST(TimeBlocks, TheUndoTakesRoomForTheLastBlocksSpringsAtOnce) {
   blocked.advance(20, StepEnd::settled);
   dem::BlockUndo undo;
   ASSERT_GE(blocked.advance_block(8, StepEnd::settled, &undo), 2u);
-  const std::size_t springs = undo.spring_pair.size();
+  const std::size_t springs = undo.springs.size();
   ASSERT_GT(springs, 100u);  // the strip's pebbles touch
   EXPECT_EQ(undo.springs_hint, springs);
   blocked.release_step_scratch();  // frees the undo's buffers, keeps the count
-  EXPECT_EQ(undo.spring_pair.capacity(), 0u);
+  EXPECT_EQ(undo.springs.capacity(), 0u);
   EXPECT_EQ(undo.springs_hint, springs);
   ASSERT_GE(blocked.advance_block(8, StepEnd::settled, &undo), 2u);
   const std::size_t room = springs + springs / 16;
-  ASSERT_LE(undo.spring_pair.size(), room);  // the bed's contacts barely change in 8 steps
-  EXPECT_EQ(undo.spring_pair.capacity(), room);
-  EXPECT_EQ(undo.spring_values.capacity(), 3 * room);
+  ASSERT_LE(undo.springs.size(), room);  // the bed's contacts barely change in 8 steps
+  EXPECT_EQ(undo.springs.capacity(), room);
   blocked.forget_block_undo();
 }
 
