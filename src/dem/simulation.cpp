@@ -10,6 +10,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "common/heap_pages.h"
 #include "dem/integrator.h"
 #include "dem/pair_orientation.h"
 #include "dem/wall_load_sum.h"
@@ -75,6 +76,9 @@ void BlockUndo::release() {
 }
 
 void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
+  // First, so that it runs last: the build's scratch freed, its pages go back to the system
+  // rather than sit resident under the steps until the next build (common/heap_pages.h).
+  const GiveBackFreeHeapPagesAtExit give_back_scratch_pages;
   const double start = omp_get_wtime();
   // The kinematics copy, refilled after the build, and the last block's undo, dead once its
   // block was kept, go first rather than sit under the build's scratch: a list build is the
