@@ -7,7 +7,8 @@
 // (docs/performance.md, "A run's memory, session 29").
 namespace pebbledem {
 
-// glibc's malloc_trim(0) (every arena, free pages anywhere in the heap); nothing elsewhere.
+// glibc's malloc_trim(0) (every arena, free pages anywhere in the heap); nothing elsewhere, nor
+// under a sanitizer, whose allocator is its own.
 // Results cannot depend on it: it moves no live block.
 void give_back_free_heap_pages();
 
