@@ -6,8 +6,10 @@
 // schedule's order, not necessarily the list's; restore walks them in the order they were saved.
 //
 // Why bits rather than a pair index beside each value: 24 B a set spring instead of 28, and a bit
-// for every listed pair. At the paper's 6 MPa some 3.6 springs a pebble are set, so 14 B a pebble
-// of a run's peak (docs/performance.md, "A run's memory, session 29").
+// for every listed pair. At the paper's 6 MPa some 3.6 springs a pebble are set, so up to 14 B a
+// pebble less in a block; the 512,000-pebble run to 6 MPa measured 4 B less at its peak (976 ->
+// 972 B), and smaller beds no change beyond the run-to-run noise (docs/performance.md, "A run's
+// memory, session 29").
 #include <cstddef>
 #include <cstdint>
 #include <vector>
