@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A run's peak memory (docs/performance.md, "A run's memory"): bed A.1 tiled along y through
 # `pebbledem run` to a low stress and back on one thread, as shipped and with one part of the
-# programme changed at a time, each run's peak RSS (the child's getrusage maximum) in MB and in bytes a pebble; then
+# programme changed at a time, each run's peak RSS (its summary.json's peak_rss_bytes, the process's own
+# VmHWM) in MB and in bytes a pebble; then
 # `pebbledem bench` on the same bed, whose figure is the engine's alone (the issue's 1 KB target).
 #
 #   bench/run_memory.sh [BUILD_DIR] [TILES] [MAX_STRESS_MPA]
@@ -35,13 +36,15 @@ $edit
 open(sys.argv[2], 'w').write(t)" "$tmp/bed.toml" "$tmp/variant.toml"
   rm -rf "$tmp/out"
   python3 - "$name" "$n" "$build/pebbledem" run "$tmp/variant.toml" --packing "$tmp/packing.csv" --threads 1 --out "$tmp/out" -q <<'PY'
-import resource, subprocess, sys, time
+import json, subprocess, sys, time
 name, pebbles, command = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
 start = time.monotonic()
 subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
 wall = time.monotonic() - start
-kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss  # KiB on Linux
-print(f"{name:<30} {kb / 1024:10.1f} {kb * 1024 / pebbles:10.0f} {wall:8.1f}")
+# The run's own peak: this Python's getrusage(RUSAGE_CHILDREN) would also count the Python itself,
+# which Linux carries across the child's exec (session 30).
+peak = json.load(open(command[command.index("--out") + 1] + "/summary.json"))["peak_rss_bytes"]
+print(f"{name:<30} {peak / 2**20:10.1f} {peak / pebbles:10.0f} {wall:8.1f}")
 PY
 done
 echo "pebbledem bench on the same bed (the engine alone, 300 steps):"

@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <csignal>
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
+#include <fstream>
+#include <string>
 #include <string_view>
 
 #include <fmt/format.h>
@@ -142,7 +145,14 @@ double process_cpu_s() {
 }
 
 double peak_rss_bytes() {
-  rusage usage{};
+  // This process image's high-water mark (VmHWM), not getrusage's ru_maxrss: Linux carries
+  // ru_maxrss across exec, so a run started straight from a large process (Python's subprocess,
+  // posix_spawn) reported that process's peak: 314 MiB for a 300-pebble run started from a Python
+  // holding 300 MiB.
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) * 1024.0;  // "VmHWM:  1234 kB"
+  rusage usage{};  // no /proc: the best there is
   getrusage(RUSAGE_SELF, &usage);
   return static_cast<double>(usage.ru_maxrss) * 1024.0;  // Linux: KiB
 }

@@ -63,7 +63,8 @@ class StopSignalScope {
 // (a signal reaches them at different steps; rank 0's clock decides).
 inline constexpr std::uint64_t kAgreeEvery = 64;
 
-// CPU time of the whole process [s] and its peak resident memory so far [bytes].
+// CPU time of the whole process [s] and its peak resident memory so far [bytes] (its own since
+// exec, not the peak of the process that started it).
 double process_cpu_s();
 double peak_rss_bytes();
 

@@ -3,9 +3,15 @@
 // state, bit for bit (the checksum of every pebble's position, velocity, spin and force in id
 // order; for the ranks, of the state gathered from them). Tolerance: none. A split that lost one
 // pair across its face, or summed a pebble's forces in another order, would change the checksum.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -97,6 +103,48 @@ TEST(BenchCli, ScaleOnThreadRanksEndsInTheSerialStateAndTimesMessagesOnlyWhenAsk
   ASSERT_TRUE(timed["work_cpu_measured"].get<bool>());
   for (int r = 0; r < 2; ++r)
     EXPECT_LT(timed["rank_work_cpu_seconds_per_step"][r].get<double>(), timed["rank_cpu_seconds_per_step"][r].get<double>()) << r;
+  fs::remove_all(dir);
+}
+
+// The peak memory a run reports is its own, whatever started it. Linux carries getrusage's
+// ru_maxrss across exec, so a run started straight (posix_spawn, as Python's subprocess does) from
+// a process holding 256 MiB reported at least 256 MiB. The same bench is started from this process
+// before and after it touches a 256 MiB ballast; the two peaks must agree within 64 MiB (a 300-pebble
+// bench holds some 8 MB; tolerance for what a sanitizer's allocator adds). With ru_maxrss the second
+// is the ballast's and the test fails.
+TEST(BenchCli, ThePeakMemoryReportedIsTheRunsOwnNotThatOfTheProcessThatStartedIt) {
+  const fs::path dir = fs::temp_directory_path() / "pebbledem_bench_cli_peak_rss";
+  write_small_bed(dir);
+  const fs::path packing = shipped_packing();
+  const auto peak_rss = [&](const std::string& name) {
+    const fs::path json = dir / (name + ".json");
+    const std::string args[] = {PEBBLEDEM_BINARY, "bench", (dir / "bed.toml").string(), "--packing", packing.string(), "--cache",
+                                (dir / "cache").string(), "--preload-Pa", "0", "--threads", "1", "--steps", "20", "--warmup", "0",
+                                "--repeats", "1", "--quiet", "--json", json.string()};
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t files;
+    posix_spawn_file_actions_init(&files);
+    posix_spawn_file_actions_addopen(&files, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&files, 2, "/dev/null", O_WRONLY, 0);
+    pid_t pid = 0;
+    const int spawned = posix_spawn(&pid, PEBBLEDEM_BINARY, &files, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&files);
+    EXPECT_EQ(spawned, 0);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+    return nlohmann::json::parse(slurp(json))["peak_rss_bytes"].get<double>();
+  };
+  const double before = peak_rss("before");
+  constexpr std::size_t kBallast = std::size_t{256} << 20;
+  std::vector<char> ballast(kBallast);
+  for (std::size_t k = 0; k < kBallast; k += 4096) ballast[k] = static_cast<char>(k >> 12);
+  const double after = peak_rss("after");
+  EXPECT_GT(before, 4e6);
+  EXPECT_NEAR(after, before, 64.0 * (1 << 20)) << "ballast " << kBallast << " B";
+  EXPECT_NE(ballast[kBallast - 4096], 7);  // the ballast stays live (and touched) until here
   fs::remove_all(dir);
 }
 
