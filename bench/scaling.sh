@@ -27,7 +27,7 @@ IFS=';' read -r -a sizes <<< "${SIZES:-1,1 2000;1,8 400;1,64 100;2,4 300;8,8 60}
 for spec in "${sizes[@]}"; do
   set -- $spec
   tag=$(echo "$1" | tr , x)
-  # One process per size, so that ru_maxrss is this size's peak.
+  # One process per size, so that the peak RSS it reports is this size's.
   (cd "$here" && "$build/pebbledem" bench ${config:+"$config"} --tile "$1" --steps "$2" --warmup 10 --repeats 3 --threads "$threads" --time-blocks "${BLOCKS:-0}" -q \
      --json "results/scaling_$tag.json" > /dev/null)
   python3 - "$here/results/scaling_$tag.json" "$1" <<'PY'

@@ -223,7 +223,7 @@ print(f"pebbledem  {ours / 1e6:8.3f} M particle-steps/s wall ({ours_cpu / 1e6:.3
 print(f"LIGGGHTS   {lig / 1e6:8.3f} M particle-steps/s wall ({lig_cpu / 1e6:.3f} per CPU-s, setup CPU {setup_cpu:.2f} s subtracted)   runs: {' '.join(f'{x / 1e6:.3f}' for x in rates)}")
 print(f"ratio pebbledem / LIGGGHTS: {ours / lig:.2f} (wall), {ours_cpu / lig_cpu:.2f} (CPU)")
 # Peak memory of one run each: LIGGGHTS's from GNU time (%M, KiB; with MPI that of mpirun's
-# largest child), ours from getrusage in `pebbledem bench` (the median over the rounds of both).
+# largest child), ours from `pebbledem bench` (its own VmHWM; the median over the rounds of both).
 lig_rss = statistics.median(float(open(f"{out}/time.{r}").read().split()[2]) * 1024 for r in range(1, repeats + 1))
 ours_rss = statistics.median(json.load(open(f"{out}/pebbledem.{r}.json"))["peak_rss_bytes"] for r in range(1, repeats + 1))
 n = b["pebbles"]
