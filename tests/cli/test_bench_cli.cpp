@@ -140,11 +140,11 @@ TEST(BenchCli, ThePeakMemoryReportedIsTheRunsOwnNotThatOfTheProcessThatStartedIt
   const double before = peak_rss("before");
   constexpr std::size_t kBallast = std::size_t{256} << 20;
   std::vector<char> ballast(kBallast);
-  for (std::size_t k = 0; k < kBallast; k += 4096) ballast[k] = static_cast<char>(k >> 12);
+  volatile char* page = ballast.data();  // written through volatile: every page resident, none optimised away
+  for (std::size_t k = 0; k < kBallast; k += 4096) page[k] = 1;
   const double after = peak_rss("after");
   EXPECT_GT(before, 4e6);
   EXPECT_NEAR(after, before, 64.0 * (1 << 20)) << "ballast " << kBallast << " B";
-  EXPECT_NE(ballast[kBallast - 4096], 7);  // the ballast stays live (and touched) until here
   fs::remove_all(dir);
 }
 
