@@ -15,7 +15,8 @@ void PackedSprings::start(std::size_t pairs) {
   values_.clear();
 }
 
-void PackedSprings::save(const PairContacts& pairs, std::size_t begin, std::size_t end) {
+template <class Contacts>
+void PackedSprings::save(const Contacts& pairs, std::size_t begin, std::size_t end) {
   if (end < begin || end > pairs.size() || pairs.size() != pairs_)
     throw std::logic_error("PackedSprings::save: a range outside the list it was started for");
   const double *sx = pairs.shear_x.data(), *sy = pairs.shear_y.data(), *sz = pairs.shear_z.data();
@@ -35,7 +36,8 @@ void PackedSprings::save(const PairContacts& pairs, std::size_t begin, std::size
   runs_.push_back(static_cast<std::uint32_t>(begin)), runs_.push_back(static_cast<std::uint32_t>(end));
 }
 
-void PackedSprings::restore(PairContacts& pairs) const {
+template <class Contacts>
+void PackedSprings::restore(Contacts& pairs) const {
   if (pairs.size() != pairs_) throw std::logic_error("PackedSprings::restore: not the list saved");
   for (auto* v : {&pairs.shear_x, &pairs.shear_y, &pairs.shear_z}) std::fill(v->begin(), v->end(), 0.0);
   const double* value = values_.data();
@@ -45,6 +47,11 @@ void PackedSprings::restore(PairContacts& pairs) const {
       pairs.shear_x[k] = value[0], pairs.shear_y[k] = value[1], pairs.shear_z[k] = value[2], value += 3;
     }
 }
+
+template void PackedSprings::save(const PairContacts&, std::size_t, std::size_t);
+template void PackedSprings::save(const WallContacts&, std::size_t, std::size_t);
+template void PackedSprings::restore(PairContacts&) const;
+template void PackedSprings::restore(WallContacts&) const;
 
 void PackedSprings::release() {
   std::vector<std::uint64_t>().swap(set_);

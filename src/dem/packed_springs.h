@@ -1,6 +1,7 @@
 #pragma once
 // The tangential springs of a time block's start, as its undo keeps them (dem/simulation.h,
-// BlockUndo): one bit a pair for whether its spring was set (not zero in any bit: -0.0 counts),
+// BlockUndo), for the pairs and for the wall contacts alike: one bit a contact for whether its
+// spring was set (not zero in any bit: -0.0 counts),
 // and the set springs' values packed in the order their ranges of the list were saved. A block
 // saves a slab's pairs as the wavefront first reaches the slab, so the ranges come in the
 // schedule's order, not necessarily the list's; restore walks them in the order they were saved.
@@ -25,11 +26,14 @@ class PackedSprings {
   void start(std::size_t pairs);
   // Room for `springs` set springs' values, taken at once (nothing is copied while none is saved).
   void reserve(std::size_t springs) { values_.reserve(3 * springs); }
-  // Saves the springs of pairs [begin, end) of `pairs`: a range not saved since start().
-  void save(const PairContacts& pairs, std::size_t begin, std::size_t end);
-  // Every spring of `pairs` back as saved: those of the saved ranges' set pairs as they were, all
-  // others zero.
-  void restore(PairContacts& pairs) const;
+  // Saves the springs of contacts [begin, end) of `contacts` (PairContacts or WallContacts): a
+  // range not saved since start().
+  template <class Contacts>
+  void save(const Contacts& contacts, std::size_t begin, std::size_t end);
+  // Every spring of `contacts` back as saved: those of the saved ranges' set contacts as they
+  // were, all others zero.
+  template <class Contacts>
+  void restore(Contacts& contacts) const;
   // The set springs saved, and the room for them.
   std::size_t size() const { return values_.size() / 3; }
   std::size_t capacity() const { return values_.capacity() / 3; }

@@ -53,14 +53,16 @@ struct SimulationState;  // dem/simulation_state.h
 
 // What a time block changes, saved before it (Simulation::advance_block) so that the block can be
 // taken back (Simulation::undo_block): the pebbles' positions, velocities and spins, the springs,
-// the walls and the clock. The pair springs are kept only where they are not zero (a list holds
-// one and a half to three candidates a contact), as their three values and a bit for every pair
-// (dem/packed_springs.h): some 130-160 B a pebble in all (0.1 to 6 MPa), against 240 for every
+// the walls and the clock. The springs (the pairs' and the wall contacts') are kept only where
+// they are not zero (a list holds one and a half to three candidates a contact), as their three
+// values and a bit for every listed contact (dem/packed_springs.h): some 130-160 B a pebble in all (0.1 to 6 MPa), against 240 for every
 // pair's. Reused between blocks (no allocation in the time loop once the buffers have grown to
 // the bed's contacts).
 struct BlockUndo {
-  std::vector<std::vector<double>> pebbles, wall_springs;
-  PackedSprings springs;  // the pairs' springs: a bit a pair for whether it was set, the set ones' values
+  std::vector<std::vector<double>> pebbles;
+  // The pairs' and the wall contacts' springs: a bit a contact for whether it was set, the set
+  // ones' values.
+  PackedSprings springs, wall_springs;
   std::vector<double> wall_offsets;
   std::vector<WallLoad> wall_loads;
   double time = 0, max_displacement2 = 0, block_accel2 = 0, block_speed2 = 0;

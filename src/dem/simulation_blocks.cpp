@@ -118,7 +118,7 @@ void Simulation::undo_block(BlockUndo& u) {
   ParticleStore& s = particles_;
   restore_from(u.pebbles, {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz});
   u.springs.restore(pairs_);
-  restore_from(u.wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z});
+  u.wall_springs.restore(wall_contacts_);
   for (std::size_t w = 0; w < walls_.size(); ++w) walls_[w].offset = u.wall_offsets[w];
   wall_loads_ = u.wall_loads;
   time_ = u.time, max_displacement2_ = u.max_displacement2, block_accel2_ = u.block_accel2, block_speed2_ = u.block_speed2;
@@ -171,8 +171,7 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
     // time, the old buffer beside its copy. (Room reserved is not resident until written.)
     const std::size_t hint = undo->springs_hint, room = hint + hint / 16, low = hint + hint / 32;
     if (undo->springs.capacity() < low) undo->springs.reserve(room);
-    size_copies(undo->wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z},
-                wall_contacts_.size());
+    undo->wall_springs.start(wall_contacts_.size());
     undo->wall_offsets.resize(walls_.size());
     for (std::size_t w = 0; w < walls_.size(); ++w) undo->wall_offsets[w] = walls_[w].offset;
     undo->wall_loads = wall_loads_;
@@ -235,7 +234,7 @@ void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
       save_range(undo->pebbles, {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz}, p0, p1);
       undo->springs.save(pairs_, first_start[p0], first_start[p1]);
       const std::size_t w0 = wall_contacts_.gather_start[p0], w1 = wall_contacts_.gather_start[p1];
-      save_range(undo->wall_springs, {&wall_contacts_.shear_x, &wall_contacts_.shear_y, &wall_contacts_.shear_z}, w0, w1);
+      undo->wall_springs.save(wall_contacts_, w0, w1);
     }
     copy_slab(slab, p0, p1);
   };

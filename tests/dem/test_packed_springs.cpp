@@ -76,5 +76,26 @@ TEST(PackedSprings, StartingAgainForgetsTheLastBlockAndAWrongListIsRefused) {
   EXPECT_EQ(packed.capacity(), 0u);
 }
 
+// The wall contacts' springs go through the same packing (BlockUndo::wall_springs): saved in two
+// ranges out of order, they come back to the bit and the unset ones zero.
+TEST(PackedSprings, WallContactsSpringsComeBackToTheBit) {
+  dem::WallContacts saved;
+  saved.resize(100, false);
+  for (std::size_t k = 0; k < saved.size(); k += 2) saved.shear_x[k] = 1e-7 * static_cast<double>(k + 1), saved.shear_z[k] = -3e-9;
+  dem::PackedSprings packed;
+  packed.start(saved.size());
+  packed.save(saved, 40, 100);
+  packed.save(saved, 0, 40);
+  EXPECT_EQ(packed.size(), 50u);
+  dem::WallContacts later = saved;
+  for (std::size_t k = 0; k < later.size(); ++k) later.shear_x[k] = 2.0, later.shear_y[k] = -1.0;
+  packed.restore(later);
+  for (std::size_t k = 0; k < saved.size(); ++k) {
+    EXPECT_EQ(std::memcmp(&later.shear_x[k], &saved.shear_x[k], sizeof(double)), 0) << k;
+    EXPECT_EQ(later.shear_y[k], 0.0) << k;
+    EXPECT_EQ(std::memcmp(&later.shear_z[k], &saved.shear_z[k], sizeof(double)), 0) << k;
+  }
+}
+
 }  // namespace dem_packed_springs_test
 }  // namespace
