@@ -8,18 +8,18 @@
 
 namespace pebbledem::dem {
 
-void PackedSprings::start(std::size_t pairs) {
-  pairs_ = pairs;
-  set_.assign((pairs + 63) / 64, 0);
+void PackedSprings::start(std::size_t contacts) {
+  contacts_ = contacts;
+  set_.assign((contacts + 63) / 64, 0);
   runs_.clear();
   values_.clear();
 }
 
 template <class Contacts>
-void PackedSprings::save(const Contacts& pairs, std::size_t begin, std::size_t end) {
-  if (end < begin || end > pairs.size() || pairs.size() != pairs_)
+void PackedSprings::save(const Contacts& contacts, std::size_t begin, std::size_t end) {
+  if (end < begin || end > contacts.size() || contacts.size() != contacts_)
     throw std::logic_error("PackedSprings::save: a range outside the list it was started for");
-  const double *sx = pairs.shear_x.data(), *sy = pairs.shear_y.data(), *sz = pairs.shear_z.data();
+  const double *sx = contacts.shear_x.data(), *sy = contacts.shear_y.data(), *sz = contacts.shear_z.data();
   const auto set = [&](std::size_t k) {
     return (std::bit_cast<std::uint64_t>(sx[k]) | std::bit_cast<std::uint64_t>(sy[k]) | std::bit_cast<std::uint64_t>(sz[k])) != 0;
   };
@@ -37,14 +37,14 @@ void PackedSprings::save(const Contacts& pairs, std::size_t begin, std::size_t e
 }
 
 template <class Contacts>
-void PackedSprings::restore(Contacts& pairs) const {
-  if (pairs.size() != pairs_) throw std::logic_error("PackedSprings::restore: not the list saved");
-  for (auto* v : {&pairs.shear_x, &pairs.shear_y, &pairs.shear_z}) std::fill(v->begin(), v->end(), 0.0);
+void PackedSprings::restore(Contacts& contacts) const {
+  if (contacts.size() != contacts_) throw std::logic_error("PackedSprings::restore: not the list saved");
+  for (auto* v : {&contacts.shear_x, &contacts.shear_y, &contacts.shear_z}) std::fill(v->begin(), v->end(), 0.0);
   const double* value = values_.data();
   for (std::size_t r = 0; r < runs_.size(); r += 2)
     for (std::size_t k = runs_[r]; k < runs_[r + 1]; ++k) {
       if (!((set_[k / 64] >> (k % 64)) & 1)) continue;
-      pairs.shear_x[k] = value[0], pairs.shear_y[k] = value[1], pairs.shear_z[k] = value[2], value += 3;
+      contacts.shear_x[k] = value[0], contacts.shear_y[k] = value[1], contacts.shear_z[k] = value[2], value += 3;
     }
 }
 
@@ -57,7 +57,7 @@ void PackedSprings::release() {
   std::vector<std::uint64_t>().swap(set_);
   std::vector<std::uint32_t>().swap(runs_);
   std::vector<double>().swap(values_);
-  pairs_ = 0;
+  contacts_ = 0;
 }
 
 }  // namespace pebbledem::dem

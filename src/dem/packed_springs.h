@@ -1,10 +1,10 @@
 #pragma once
 // The tangential springs of a time block's start, as its undo keeps them (dem/simulation.h,
 // BlockUndo), for the pairs and for the wall contacts alike: one bit a contact for whether its
-// spring was set (not zero in any bit: -0.0 counts),
-// and the set springs' values packed in the order their ranges of the list were saved. A block
-// saves a slab's pairs as the wavefront first reaches the slab, so the ranges come in the
-// schedule's order, not necessarily the list's; restore walks them in the order they were saved.
+// spring was set (not zero in any bit: -0.0 counts), and the set springs' values packed in the
+// order their ranges of the list were saved. A block saves a slab's contacts as the wavefront
+// first reaches the slab, so the ranges come in the schedule's order, not necessarily the list's;
+// restore walks them in the order they were saved.
 //
 // Why bits rather than a pair index beside each value: 24 B a set spring instead of 28, and a bit
 // for every listed pair. At the paper's 6 MPa some 3.6 springs a pebble are set, so up to 14 B a
@@ -21,9 +21,9 @@ namespace pebbledem::dem {
 
 class PackedSprings {
  public:
-  // Starts a block's copy of a list of `pairs` pairs: no range saved, every bit clear, the
+  // Starts a block's copy of a list of `contacts` contacts: no range saved, every bit clear, the
   // values' room kept.
-  void start(std::size_t pairs);
+  void start(std::size_t contacts);
   // Room for `springs` set springs' values, taken at once (nothing is copied while none is saved).
   void reserve(std::size_t springs) { values_.reserve(3 * springs); }
   // Saves the springs of contacts [begin, end) of `contacts` (PairContacts or WallContacts): a
@@ -41,8 +41,8 @@ class PackedSprings {
   void release();
 
  private:
-  std::size_t pairs_ = 0;            // the list's length at start()
-  std::vector<std::uint64_t> set_;   // bit k of word k / 64: pair k's spring was set
+  std::size_t contacts_ = 0;         // the list's length at start()
+  std::vector<std::uint64_t> set_;   // bit k of word k / 64: contact k's spring was set
   std::vector<std::uint32_t> runs_;  // the saved ranges, begin and end, in the order saved
   std::vector<double> values_;       // the set springs, x y z side by side, range by range
 };

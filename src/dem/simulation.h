@@ -55,9 +55,9 @@ struct SimulationState;  // dem/simulation_state.h
 // taken back (Simulation::undo_block): the pebbles' positions, velocities and spins, the springs,
 // the walls and the clock. The springs (the pairs' and the wall contacts') are kept only where
 // they are not zero (a list holds one and a half to three candidates a contact), as their three
-// values and a bit for every listed contact (dem/packed_springs.h): some 130-160 B a pebble in all (0.1 to 6 MPa), against 240 for every
-// pair's. Reused between blocks (no allocation in the time loop once the buffers have grown to
-// the bed's contacts).
+// values and a bit for every listed contact (dem/packed_springs.h): some 130-160 B a pebble in
+// all (0.1 to 6 MPa), against 240 for every pair's. Reused between blocks (no allocation in the
+// time loop once the buffers have grown to the bed's contacts).
 struct BlockUndo {
   std::vector<std::vector<double>> pebbles;
   // The pairs' and the wall contacts' springs: a bit a contact for whether it was set, the set

@@ -111,7 +111,8 @@ TEST(BenchCli, ScaleOnThreadRanksEndsInTheSerialStateAndTimesMessagesOnlyWhenAsk
 // a process holding 256 MiB reported at least 256 MiB. The same bench is started from this process
 // before and after it touches a 256 MiB ballast; the two peaks must agree within 64 MiB (a 300-pebble
 // bench holds some 8 MB; tolerance for what a sanitizer's allocator adds). With ru_maxrss the second
-// is the ballast's and the test fails.
+// is the ballast's and the test fails. Spawned directly, not through run_pebbledem: its shell
+// forks a fresh process for the command, which carries only the shell's own peak and hides the bug.
 TEST(BenchCli, ThePeakMemoryReportedIsTheRunsOwnNotThatOfTheProcessThatStartedIt) {
   const fs::path dir = fs::temp_directory_path() / "pebbledem_bench_cli_peak_rss";
   write_small_bed(dir);
