@@ -31,8 +31,9 @@ namespace {
 // and lane: the compiler emulates the gathers); StagedInput reads a block of them that
 // stage_kinematics has laid out contiguously (from the interleaved copy, four values of a pebble per
 // load and a transpose). Both give the kernel the same values, so the same bits.
+// In the copy's order (KinematicsCopy), with each pebble's compliances for E* and G*.
 struct Kin {
-  double x, y, z, r, vx, vy, vz, wx, wy, wz;
+  double x, y, z, r, vx, vy, vz, elastic_compliance, wx, wy, wz, shear_compliance;
 };
 struct SoAInput {
   const double* __restrict x;
@@ -45,15 +46,18 @@ struct SoAInput {
   const double* __restrict wx;
   const double* __restrict wy;
   const double* __restrict wz;
+  const double* __restrict elastic;
+  const double* __restrict shear;
   const std::uint32_t* __restrict first;
   const std::uint32_t* __restrict second;
   explicit SoAInput(const ParticleStore& s, const PairContacts& c)
       : x(s.x.data()), y(s.y.data()), z(s.z.data()), radius(s.radius.data()), vx(s.vx.data()), vy(s.vy.data()),
-        vz(s.vz.data()), wx(s.wx.data()), wy(s.wy.data()), wz(s.wz.data()), first(c.first.data()), second(c.second.data()) {}
+        vz(s.vz.data()), wx(s.wx.data()), wy(s.wy.data()), wz(s.wz.data()), elastic(s.elastic_compliance.data()),
+        shear(s.shear_compliance.data()), first(c.first.data()), second(c.second.data()) {}
   PEBBLEDEM_ALWAYS_INLINE std::size_t index_i(std::size_t k) const { return first[k]; }
   PEBBLEDEM_ALWAYS_INLINE std::size_t index_j(std::size_t k) const { return second[k]; }
   PEBBLEDEM_ALWAYS_INLINE Kin at(std::size_t p) const {
-    return {x[p], y[p], z[p], radius[p], vx[p], vy[p], vz[p], wx[p], wy[p], wz[p]};
+    return {x[p], y[p], z[p], radius[p], vx[p], vy[p], vz[p], elastic[p], wx[p], wy[p], wz[p], shear[p]};
   }
   PEBBLEDEM_ALWAYS_INLINE Kin i(std::size_t k) const { return at(first[k]); }
   PEBBLEDEM_ALWAYS_INLINE Kin j(std::size_t k) const { return at(second[k]); }
@@ -64,36 +68,38 @@ struct SoAInput {
 // 64,000 fill 6.1 MB); inside L2 it would only cost instructions.
 constexpr std::size_t kPrefetchStageAboveBytes = std::size_t{2} << 20;
 struct StagedInput {
-  const double* __restrict in;  // 20 * kStage
+  const double* __restrict in;  // 2 * kStagedValues * kStage
   std::size_t base;             // pair index of the block's first pair
   PEBBLEDEM_ALWAYS_INLINE std::size_t index_i(std::size_t) const { return 0; }
   PEBBLEDEM_ALWAYS_INLINE std::size_t index_j(std::size_t) const { return 0; }
   PEBBLEDEM_ALWAYS_INLINE Kin side(std::size_t k, std::size_t offset) const {
     const double* __restrict a = in + offset * kStage + (k - base);
-    return {a[0], a[kStage], a[2 * kStage], a[3 * kStage], a[4 * kStage], a[5 * kStage], a[6 * kStage], a[7 * kStage],
-            a[8 * kStage], a[9 * kStage]};
+    return {a[0],          a[kStage],     a[2 * kStage], a[3 * kStage], a[4 * kStage],  a[5 * kStage],
+            a[6 * kStage], a[7 * kStage], a[8 * kStage], a[9 * kStage], a[10 * kStage], a[11 * kStage]};
   }
   PEBBLEDEM_ALWAYS_INLINE Kin i(std::size_t k) const { return side(k, 0); }
-  PEBBLEDEM_ALWAYS_INLINE Kin j(std::size_t k) const { return side(k, 10); }
+  PEBBLEDEM_ALWAYS_INLINE Kin j(std::size_t k) const { return side(k, kStagedValues); }
 };
 
-// Material terms of pair k: mixed from the pebbles (the same expressions as PairConstants), or
-// taken from PairConstants with R* from the two radii.
+// Material terms of pair k. E* and G* are mixed from the two pebbles' compliances, which come with
+// their kinematics (16 B a pair less to store and to stream than precomputed values, for two
+// divisions); R* from the radii; sqrt(m*) mixed from the masses, or taken from PairConstants.
+PEBBLEDEM_ALWAYS_INLINE double reduced_mass_root(double mi, double mj) { return std::sqrt(mi * mj / (mi + mj)); }
+PEBBLEDEM_ALWAYS_INLINE ContactPair mix_pair(const Kin& a, const Kin& b, double sqrt_m_star) {
+  return {1.0 / (a.elastic_compliance + b.elastic_compliance), 1.0 / (a.shear_compliance + b.shear_compliance),
+          a.r * b.r / (a.r + b.r), sqrt_m_star};
+}
 struct MixOnTheFly {
-  const double* __restrict elastic;
-  const double* __restrict shear;
   const double* __restrict mass;
-  PEBBLEDEM_ALWAYS_INLINE ContactPair operator()(std::size_t /*k*/, std::size_t i, std::size_t j, double ri, double rj) const {
-    return {1.0 / (elastic[i] + elastic[j]), 1.0 / (shear[i] + shear[j]), ri * rj / (ri + rj),
-            std::sqrt(mass[i] * mass[j] / (mass[i] + mass[j]))};
+  PEBBLEDEM_ALWAYS_INLINE ContactPair operator()(std::size_t /*k*/, std::size_t i, std::size_t j, const Kin& a,
+                                                 const Kin& b) const {
+    return mix_pair(a, b, reduced_mass_root(mass[i], mass[j]));
   }
 };
 struct Precomputed {
-  const double* __restrict E_star;
-  const double* __restrict G_star;
   const double* __restrict sqrt_m_star;
-  PEBBLEDEM_ALWAYS_INLINE ContactPair operator()(std::size_t k, std::size_t, std::size_t, double ri, double rj) const {
-    return {E_star[k], G_star[k], ri * rj / (ri + rj), sqrt_m_star[k]};
+  PEBBLEDEM_ALWAYS_INLINE ContactPair operator()(std::size_t k, std::size_t, std::size_t, const Kin& a, const Kin& b) const {
+    return mix_pair(a, b, sqrt_m_star[k]);
   }
 };
 
@@ -125,7 +131,7 @@ PEBBLEDEM_ALWAYS_INLINE void pair_kernel_body(std::size_t begin, std::size_t end
     g.vx = a.vx - b.vx + (g.ny * arm_z - g.nz * arm_y);
     g.vy = a.vy - b.vy + (g.nz * arm_x - g.nx * arm_z);
     g.vz = a.vz - b.vz + (g.nx * arm_y - g.ny * arm_x);
-    const ContactPair pair = mix(k, in.index_i(k), in.index_j(k), a.r, b.r);
+    const ContactPair pair = mix(k, in.index_i(k), in.index_j(k), a, b);
     TangentialHistory xi{out.sx[k], out.sy[k], out.sz[k]};
     const auto f = physics::evaluate_hertz_mindlin(g, pair, law, xi, dt);
     out.store(k, touching, g, xi, f);
@@ -135,21 +141,19 @@ PEBBLEDEM_ALWAYS_INLINE void pair_kernel_body(std::size_t begin, std::size_t end
 PEBBLEDEM_SIMD_CLONES
 void pair_kernel(std::size_t begin, std::size_t end, const ParticleStore& s, const ContactLaw law, double dt,
                  PairContacts& c) {
-  pair_kernel_body(begin, end, SoAInput(s, c), law, dt, c,
-                   MixOnTheFly{s.elastic_compliance.data(), s.shear_compliance.data(), s.mass.data()});
+  pair_kernel_body(begin, end, SoAInput(s, c), law, dt, c, MixOnTheFly{s.mass.data()});
 }
 
 PEBBLEDEM_SIMD_CLONES
 void pair_kernel_staged(std::size_t begin, std::size_t end, const double* staged, const ContactLaw law, double dt,
                         PairContacts& c, const PairConstants& m) {
-  pair_kernel_body(begin, end, StagedInput{staged, begin}, law, dt, c,
-                   Precomputed{m.E_star.data(), m.G_star.data(), m.sqrt_m_star.data()});
+  pair_kernel_body(begin, end, StagedInput{staged, begin}, law, dt, c, Precomputed{m.sqrt_m_star.data()});
 }
 
 // The engine's kernel on pairs [begin, end): blocks of kStage pairs staged, then computed.
 void pair_kernel(std::size_t begin, std::size_t end, const double* kin, const ContactLaw law, double dt, PairContacts& c,
                  const PairConstants& m, std::size_t prefetch_limit) {
-  alignas(64) double staged[20 * kStage];
+  alignas(64) double staged[2 * kStagedValues * kStage];
   for (std::size_t b = begin; b < end; b += kStage) {
     const std::size_t e = std::min(end, b + kStage);
     stage_pairs(kin, c.first.data(), c.second.data(), b, e, staged, prefetch_limit);
@@ -165,15 +169,12 @@ void first_runs(const PairContacts& pairs, std::size_t n, std::vector<std::uint3
 
 void PairConstants::compute(const ParticleStore& s, const PairContacts& pairs) {
   const std::size_t count = pairs.size();
-  for (auto* v : {&E_star, &G_star, &sqrt_m_star}) resize_with_headroom(*v, count);
-  const MixOnTheFly mix{s.elastic_compliance.data(), s.shear_compliance.data(), s.mass.data()};
+  resize_with_headroom(sqrt_m_star, count);
   const auto n = static_cast<std::ptrdiff_t>(count);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
     const auto k = static_cast<std::size_t>(kk);
-    const std::size_t i = pairs.first[k], j = pairs.second[k];
-    const ContactPair p = mix(k, i, j, s.radius[i], s.radius[j]);
-    E_star[k] = p.E_star, G_star[k] = p.G_star, sqrt_m_star[k] = p.sqrt_m_star;
+    sqrt_m_star[k] = reduced_mass_root(s.mass[pairs.first[k]], s.mass[pairs.second[k]]);
   }
   first_runs(pairs, s.size(), first_start);
 }

@@ -30,14 +30,15 @@ struct ForceSettings {
   double local_damping = 0.0;
 };
 
-// Per-pair material terms of the current Verlet list: E* = 1/(C_i + C_j), G* and sqrt(m*), mixed
-// from the two pebbles' own values once per list build instead of at every step (three divisions
-// and a square root less per contact, and 6 fewer per-pebble values read; R* is left to the kernel,
-// which has both radii at hand: one division for 8 bytes a pair). Derived data, not state: rebuilt
-// whenever the list or the pebbles' properties change (after changing a pebble's E, nu, radius or
-// density: ParticleStore::refresh_derived, then Simulation::invalidate_neighbors).
+// Per-pair terms of the current Verlet list: sqrt(m*), mixed from the two pebbles' masses once
+// per list build instead of at every step (a division and a square root less per contact). E* and
+// G* are mixed in the kernel from the compliances in the kinematics copy (two divisions, where
+// precomputed they cost 16 B a pair to hold and to stream at every step), and R* from the radii.
+// Derived data, not state: rebuilt whenever the list or the pebbles' properties change (after
+// changing a pebble's E, nu, radius or density: ParticleStore::refresh_derived, then
+// Simulation::invalidate_neighbors).
 struct PairConstants {
-  std::vector<double> E_star, G_star, sqrt_m_star;
+  std::vector<double> sqrt_m_star;
   // The pairs of owned pebble p as `first`: [first_start[p], first_start[p + 1]) (the list is
   // sorted by first), for the ordered sums per pebble.
   std::vector<std::uint32_t> first_start;
@@ -45,13 +46,15 @@ struct PairConstants {
   // terms (dem/wall_forces.h).
   std::vector<double> kinematics, wall_terms;
   void compute(const ParticleStore& store, const PairContacts& pairs);
-  std::size_t size() const { return E_star.size(); }
+  std::size_t size() const { return sqrt_m_star.size(); }
 };
 
 // The kernel's copy of every pebble's (owned and ghost) kinematics, interleaved: pebble p at 12 p,
-// [x y z r] [vx vy vz 0] [wx wy wz 0], each group 32-byte aligned, so that one 256-bit load brings
-// four of a pebble's values where the store's separate arrays need four scalar loads (the kernel's
-// gathers: docs/performance.md). 96 bytes a pebble, refreshed at every force evaluation.
+// [x y z r] [vx vy vz Ce] [wx wy wz Cs], each group 32-byte aligned, so that one 256-bit load
+// brings four of a pebble's values where the store's separate arrays need four scalar loads (the
+// kernel's gathers: docs/performance.md). Ce and Cs are the pebble's elastic and shear compliances
+// (ParticleStore), in what were padding slots. 96 bytes a pebble, refreshed at every force
+// evaluation.
 struct KinematicsCopy {
   // The 64-byte aligned start of `storage`, resized for `pebbles`.
   static double* aligned(std::vector<double>& storage, std::size_t pebbles);

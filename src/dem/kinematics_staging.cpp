@@ -13,8 +13,9 @@
 #define PEBBLEDEM_STAGE_AVX512 1
 #endif
 
-// Pebble p (owned or ghost) at kin + 12 p: [x y z r] [vx vy vz 0] [wx wy wz 0], each group 32-byte
-// aligned, so that one 256-bit load brings a group.
+// Pebble p (owned or ghost) at kin + 12 p: [x y z r] [vx vy vz Ce] [wx wy wz Cs], each group
+// 32-byte aligned, so that one 256-bit load brings a group (Ce, Cs: the pebble's elastic and shear
+// compliances, from which the kernel mixes E* and G*).
 
 namespace pebbledem::dem {
 
@@ -23,8 +24,8 @@ void fill_kinematics_scalar(const ParticleStore& s, std::size_t begin, std::size
   for (std::size_t p = begin; p < end; ++p) {
     double* q = kin + 12 * p;
     q[0] = s.x[p], q[1] = s.y[p], q[2] = s.z[p], q[3] = s.radius[p];
-    q[4] = s.vx[p], q[5] = s.vy[p], q[6] = s.vz[p], q[7] = 0.0;
-    q[8] = s.wx[p], q[9] = s.wy[p], q[10] = s.wz[p], q[11] = 0.0;
+    q[4] = s.vx[p], q[5] = s.vy[p], q[6] = s.vz[p], q[7] = s.elastic_compliance[p];
+    q[8] = s.wx[p], q[9] = s.wy[p], q[10] = s.wz[p], q[11] = s.shear_compliance[p];
   }
 }
 namespace {
@@ -36,13 +37,12 @@ constexpr std::size_t kPrefetchStage = 64;  // pairs
 
 void stage_scalar(const double* __restrict kin, const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
                   std::size_t from, std::size_t to, std::size_t base, double* __restrict out) {
-  static constexpr int kOffset[10] = {0, 1, 2, 3, 4, 5, 6, 8, 9, 10};  // Kin order in a pebble's 12 values
   for (std::size_t k = from; k < to; ++k) {
     const double* a = kin + 12 * static_cast<std::size_t>(first[k]);
     const double* b = kin + 12 * static_cast<std::size_t>(second[k]);
-    for (int v = 0; v < 10; ++v) {
-      out[v * kStage + (k - base)] = a[kOffset[v]];
-      out[(10 + v) * kStage + (k - base)] = b[kOffset[v]];
+    for (std::size_t v = 0; v < kStagedValues; ++v) {
+      out[v * kStage + (k - base)] = a[v];
+      out[(kStagedValues + v) * kStage + (k - base)] = b[v];
     }
   }
 }
@@ -74,7 +74,7 @@ __attribute__((target("avx512f"))) inline void transpose_rows(const double* cons
   _mm512_store_pd(o0, _mm512_permutex2var_pd(u0, lo, u2));
   _mm512_store_pd(o1, _mm512_permutex2var_pd(u1, lo, u3));
   _mm512_store_pd(o2, _mm512_permutex2var_pd(u0, hi, u2));
-  if (o3) _mm512_store_pd(o3, _mm512_permutex2var_pd(u1, hi, u3));
+  _mm512_store_pd(o3, _mm512_permutex2var_pd(u1, hi, u3));
 }
 
 // With prefetch_limit > 0: the copies of the seconds kPrefetchStage pairs ahead (up to that pair)
@@ -94,10 +94,11 @@ __attribute__((target("avx512f"))) void stage_avx512(const double* kin, const st
       const std::uint32_t* idx = (side ? second : first) + k;
       const double* rows[8];
       for (int l = 0; l < 8; ++l) rows[l] = kin + 12 * static_cast<std::size_t>(idx[l]);
-      double* o = out + 10 * side * kStage + q;
-      transpose_rows(rows, 0, o, o + kStage, o + 2 * kStage, o + 3 * kStage);
-      transpose_rows(rows, 1, o + 4 * kStage, o + 5 * kStage, o + 6 * kStage, nullptr);
-      transpose_rows(rows, 2, o + 7 * kStage, o + 8 * kStage, o + 9 * kStage, nullptr);
+      double* o = out + kStagedValues * side * kStage + q;
+      for (int group = 0; group < 3; ++group) {
+        double* g = o + 4 * group * kStage;
+        transpose_rows(rows, group, g, g + kStage, g + 2 * kStage, g + 3 * kStage);
+      }
     }
   }
   stage_scalar(kin, first, second, k, end, begin, out);
@@ -129,12 +130,13 @@ __attribute__((target("avx512f"))) inline void transpose_columns(__m512d a, __m5
 __attribute__((target("avx512f"))) void fill_kinematics_avx512(const ParticleStore& s, std::size_t begin, std::size_t end,
                                                                 double* kin) {
   std::size_t p = begin;
-  const __m512d zero = _mm512_setzero_pd();
   for (; p + 8 <= end; p += 8) {
     transpose_columns(_mm512_loadu_pd(&s.x[p]), _mm512_loadu_pd(&s.y[p]), _mm512_loadu_pd(&s.z[p]), _mm512_loadu_pd(&s.radius[p]),
                       kin, p, 0);
-    transpose_columns(_mm512_loadu_pd(&s.vx[p]), _mm512_loadu_pd(&s.vy[p]), _mm512_loadu_pd(&s.vz[p]), zero, kin, p, 1);
-    transpose_columns(_mm512_loadu_pd(&s.wx[p]), _mm512_loadu_pd(&s.wy[p]), _mm512_loadu_pd(&s.wz[p]), zero, kin, p, 2);
+    transpose_columns(_mm512_loadu_pd(&s.vx[p]), _mm512_loadu_pd(&s.vy[p]), _mm512_loadu_pd(&s.vz[p]),
+                      _mm512_loadu_pd(&s.elastic_compliance[p]), kin, p, 1);
+    transpose_columns(_mm512_loadu_pd(&s.wx[p]), _mm512_loadu_pd(&s.wy[p]), _mm512_loadu_pd(&s.wz[p]),
+                      _mm512_loadu_pd(&s.shear_compliance[p]), kin, p, 2);
   }
   fill_kinematics_scalar(s, p, end, kin);
 }
