@@ -12,7 +12,7 @@ double OedometerFrame::side_area_m2(double height) const { return side_length_m 
 
 namespace {
 double kinetic_term(const dem::ParticleStore& s, std::size_t i) {
-  const double inertia = 1.0 / s.inv_inertia[i];
+  const double inertia = 1.0 / dem::inverse_inertia(s.mass[i], s.radius[i]);
   return 0.5 * s.mass[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i]) +
          0.5 * inertia * (s.wx[i] * s.wx[i] + s.wy[i] * s.wy[i] + s.wz[i] * s.wz[i]);
 }

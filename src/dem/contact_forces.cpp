@@ -313,7 +313,7 @@ PEBBLEDEM_ALWAYS_INLINE void gather_one(std::size_t p, ParticleStore& s, const P
   to.fx[slot] = fx, to.fy[slot] = fy, to.fz[slot] = fz;
   to.tx[slot] = tx, to.ty[slot] = ty, to.tz[slot] = tz;
   if (half > 0.0) {
-    const double im = s.inv_mass[p], ii = s.inv_inertia[p];
+    const double im = inverse_mass(s.mass[p]), ii = inverse_inertia(s.mass[p], s.radius[p]);
     s.vx[p] += half * fx * im, s.vy[p] += half * fy * im, s.vz[p] += half * fz * im;
     s.wx[p] += half * tx * ii, s.wy[p] += half * ty * ii, s.wz[p] += half * tz * ii;
   }
@@ -370,7 +370,7 @@ double sum_forces_range(std::size_t p0, std::size_t p1, ParticleStore& s, const 
     if (!max_accel2) return;
     double a2 = *max_accel2;
     for (std::size_t p = from; p < to; ++p) {
-      const double im = s.inv_mass[p];
+      const double im = inverse_mass(s.mass[p]);
       const std::size_t q = p - at;
       a2 = std::max(a2, (f.fx[q] * f.fx[q] + f.fy[q] * f.fy[q] + f.fz[q] * f.fz[q]) * (im * im));
     }

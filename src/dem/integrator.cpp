@@ -34,11 +34,11 @@ double kick_drift_range(std::size_t begin, std::size_t end, ParticleStore& s, do
   const double* __restrict tx = s.tx.data();
   const double* __restrict ty = s.ty.data();
   const double* __restrict tz = s.tz.data();
-  const double* __restrict inv_mass = s.inv_mass.data();
-  const double* __restrict inv_inertia = s.inv_inertia.data();
+  const double* __restrict mass = s.mass.data();
+  const double* __restrict radius = s.radius.data();
 #pragma omp simd reduction(max : max_d2)
   for (std::size_t p = begin; p < end; ++p) {
-    const double im = inv_mass[p], ii = inv_inertia[p];
+    const double im = inverse_mass(mass[p]), ii = inverse_inertia(mass[p], radius[p]);
     const double ux = vx[p] + half * fx[p] * im, uy = vy[p] + half * fy[p] * im, uz = vz[p] + half * fz[p] * im;
     vx[p] = ux, vy[p] = uy, vz[p] = uz;
     wx[p] += half * tx[p] * ii, wy[p] += half * ty[p] * ii, wz[p] += half * tz[p] * ii;
@@ -65,11 +65,11 @@ void kick_range(std::size_t begin, std::size_t end, ParticleStore& s, double dt)
   const double* __restrict tx = s.tx.data();
   const double* __restrict ty = s.ty.data();
   const double* __restrict tz = s.tz.data();
-  const double* __restrict inv_mass = s.inv_mass.data();
-  const double* __restrict inv_inertia = s.inv_inertia.data();
+  const double* __restrict mass = s.mass.data();
+  const double* __restrict radius = s.radius.data();
 #pragma omp simd
   for (std::size_t p = begin; p < end; ++p) {
-    const double im = inv_mass[p], ii = inv_inertia[p];
+    const double im = inverse_mass(mass[p]), ii = inverse_inertia(mass[p], radius[p]);
     vx[p] += half * fx[p] * im, vy[p] += half * fy[p] * im, vz[p] += half * fz[p] * im;
     wx[p] += half * tx[p] * ii, wy[p] += half * ty[p] * ii, wz[p] += half * tz[p] * ii;
   }
@@ -97,8 +97,8 @@ double kick_then_kick_drift_range(std::size_t begin, std::size_t end, ParticleSt
   const double* __restrict tx = loads.tx;
   const double* __restrict ty = loads.ty;
   const double* __restrict tz = loads.tz;
-  const double* __restrict inv_mass = s.inv_mass.data() + begin;
-  const double* __restrict inv_inertia = s.inv_inertia.data() + begin;
+  const double* __restrict mass = s.mass.data() + begin;
+  const double* __restrict radius = s.radius.data() + begin;
   const double* __restrict x0 = x0_all + begin;
   const double* __restrict y0 = y0_all + begin;
   const double* __restrict z0 = z0_all + begin;
@@ -106,7 +106,7 @@ double kick_then_kick_drift_range(std::size_t begin, std::size_t end, ParticleSt
   double check = 0;
 #pragma omp simd reduction(max : max_d2) reduction(+ : check)
   for (std::size_t p = 0; p < n; ++p) {
-    const double im = inv_mass[p], ii = inv_inertia[p];
+    const double im = inverse_mass(mass[p]), ii = inverse_inertia(mass[p], radius[p]);
     // This step's second half kick (kick_range) ...
     const double vx1 = vx[p] + kick_half_dt * fx[p] * im, vy1 = vy[p] + kick_half_dt * fy[p] * im;
     const double vz1 = vz[p] + kick_half_dt * fz[p] * im;

@@ -357,8 +357,8 @@ NetworkStability estimate_network_stability(const ParticleStore& s, const PairCo
   const std::size_t n = s.size();
   work.inv_sqrt_mass.resize(n), work.inv_sqrt_inertia.resize(n);
   for (std::size_t b = 0; b < n; ++b)
-    work.inv_sqrt_mass[b] = static_cast<float>(std::sqrt(s.inv_mass[b])),
-    work.inv_sqrt_inertia[b] = static_cast<float>(std::sqrt(s.inv_inertia[b]));
+    work.inv_sqrt_mass[b] = static_cast<float>(std::sqrt(inverse_mass(s.mass[b]))),
+    work.inv_sqrt_inertia[b] = static_cast<float>(std::sqrt(inverse_inertia(s.mass[b], s.radius[b])));
   const double omega2 = largest_eigenvalue(s, iterations, exchange, work);
   double damping = 0.0;
   if (settings.damping_factor > 0.0) {

@@ -26,7 +26,6 @@ std::size_t ParticleStore::add(const Vec3& p, double radius_m, double density_kg
   youngs_modulus.push_back(E_Pa);
   poisson_ratio.push_back(nu);
   crush_energy.push_back(crush_energy_J);
-  inv_mass.push_back(0), inv_inertia.push_back(0);
   refresh_derived(i);
   return i;
 }
@@ -36,8 +35,6 @@ void ParticleStore::refresh_derived(std::size_t i) {
   const double m = density[i] * (4.0 / 3.0) * std::numbers::pi * r * r * r;
   const double E = youngs_modulus[i], nu = poisson_ratio[i];
   mass[i] = m;
-  inv_mass[i] = 1.0 / m;
-  inv_inertia[i] = 1.0 / (0.4 * m * r * r);
   elastic_compliance[i] = (1.0 - nu * nu) / E;
   shear_compliance[i] = 2.0 * (2.0 - nu) * (1.0 + nu) / E;
 }
@@ -62,8 +59,7 @@ constexpr DoubleArray kOwnedMotion[] = {&ParticleStore::fx, &ParticleStore::fy, 
 constexpr DoubleArray kExtendedConstants[] = {&ParticleStore::radius, &ParticleStore::elastic_compliance,
                                               &ParticleStore::shear_compliance, &ParticleStore::mass};
 constexpr DoubleArray kOwnedConstants[] = {&ParticleStore::density,      &ParticleStore::youngs_modulus,
-                                           &ParticleStore::poisson_ratio, &ParticleStore::crush_energy,
-                                           &ParticleStore::inv_mass,      &ParticleStore::inv_inertia};
+                                           &ParticleStore::poisson_ratio, &ParticleStore::crush_energy};
 }  // namespace
 
 void ParticleStore::assign_owned(const ParticleStore& from, OwnedArrays arrays) {
@@ -85,7 +81,7 @@ void ParticleStore::assign_owned(const ParticleStore& from, OwnedArrays arrays) 
 
 bool ParticleStore::has_constants() const {
   const std::size_t n = size();
-  return mass.size() == x.size() && inv_inertia.size() == n && owner.size() == x.size();
+  return mass.size() == x.size() && crush_energy.size() == n && owner.size() == x.size();
 }
 
 void ParticleStore::complete_constants(const ParticleStore& from) {
@@ -168,8 +164,7 @@ void ParticleStore::permute(const std::vector<std::uint32_t>& order) {
   assert(extended_size() == size());
   std::vector<double> scratch;
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &elastic_compliance, &shear_compliance, &mass,
-                  &fx, &fy, &fz, &tx, &ty, &tz, &density, &youngs_modulus, &poisson_ratio, &crush_energy, &inv_mass,
-                  &inv_inertia})
+                  &fx, &fy, &fz, &tx, &ty, &tz, &density, &youngs_modulus, &poisson_ratio, &crush_energy})
     apply_order(*v, order, scratch);
   std::vector<std::uint32_t> scratch_u;
   apply_order(id, order, scratch_u);
@@ -180,8 +175,7 @@ void ParticleStore::permute(const std::vector<std::uint32_t>& order) {
 
 void ParticleStore::reserve(std::size_t n) {
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &elastic_compliance, &shear_compliance, &mass,
-                  &fx, &fy, &fz, &tx, &ty, &tz, &density, &youngs_modulus, &poisson_ratio, &crush_energy, &inv_mass,
-                  &inv_inertia})
+                  &fx, &fy, &fz, &tx, &ty, &tz, &density, &youngs_modulus, &poisson_ratio, &crush_energy})
     v->reserve(n);
   owner.reserve(n);
   id.reserve(n);

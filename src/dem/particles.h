@@ -42,8 +42,7 @@ struct ParticleStore {
   std::vector<double> youngs_modulus;  // [Pa]
   std::vector<double> poisson_ratio;
   std::vector<double> crush_energy;    // lab strain energy at crush W [J] (0 if not assigned)
-  std::vector<double> inv_mass;        // [1/kg]
-  std::vector<double> inv_inertia;     // 1/(2/5 m r^2) [1/(kg m2)]
+  // (The inverse mass and moment of inertia are not stored: inverse_mass, inverse_inertia.)
 
   std::size_t size() const { return id.size(); }
   std::size_t extended_size() const { return x.size(); }
@@ -87,6 +86,12 @@ struct ParticleStore {
   void permute(const std::vector<std::uint32_t>& order);
   void reserve(std::size_t n);
 };
+
+// A pebble's 1/m [1/kg] and 1/I [1/(kg m2)] (a solid sphere: I = 2/5 m r^2), from its mass and
+// radius where the integrator needs them: two divisions a pebble a step, where stored they took
+// 16 B a pebble to hold and to stream. Every user calls these, so every user gets the same bits.
+inline double inverse_mass(double mass_kg) { return 1.0 / mass_kg; }
+inline double inverse_inertia(double mass_kg, double radius_m) { return 1.0 / (0.4 * mass_kg * radius_m * radius_m); }
 
 // Reorders one per-pebble array as ParticleStore::permute does the store's (new position k holds
 // old order[k]), for arrays kept beside the store (a rebuild's reference positions).

@@ -408,7 +408,7 @@ std::size_t Simulation::memory_bytes() const {
   std::size_t b = 0;
   for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz, &s.radius, &s.elastic_compliance,
                         &s.shear_compliance, &s.mass, &s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz, &s.density,
-                        &s.youngs_modulus, &s.poisson_ratio, &s.crush_energy, &s.inv_mass, &s.inv_inertia, &x0_, &y0_, &z0_,
+                        &s.youngs_modulus, &s.poisson_ratio, &s.crush_energy, &x0_, &y0_, &z0_,
                         &pair_constants_.sqrt_m_star})
     b += bytes_of(*v);
   b += bytes_of(s.owner) + bytes_of(s.id) + bytes_of(ghost_offsets_);

@@ -32,7 +32,7 @@ double max_speed2(const ParticleStore& s, std::size_t begin, std::size_t end) {
 double max_accel2(const ParticleStore& s) {
   double a2 = 0;
   for (std::size_t p = 0; p < s.size(); ++p) {
-    const double im = s.inv_mass[p];
+    const double im = inverse_mass(s.mass[p]);
     a2 = std::max(a2, (s.fx[p] * s.fx[p] + s.fy[p] * s.fy[p] + s.fz[p] * s.fz[p]) * (im * im));
   }
   return a2;

@@ -166,7 +166,7 @@ std::string check_particles(const ParticleStore& p, std::size_t id_limit) {
     if (v->size() != m || !all_finite(*v)) return "pebble arrays (owned and ghosts) disagree in size or hold non-finite values";
   if (p.owner.size() != m) return "ghost owner array has the wrong size";
   for (const auto* v : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz, &p.density, &p.youngs_modulus, &p.poisson_ratio,
-                        &p.crush_energy, &p.inv_mass, &p.inv_inertia})
+                        &p.crush_energy})
     if (v->size() != n || !all_finite(*v)) return "per-pebble arrays disagree in size or hold non-finite values";
   for (std::size_t i = 0; i < m; ++i) {
     if (i < n ? p.owner[i] != i : p.owner[i] >= n) return fmt::format("entry {} has owner {}", i, p.owner[i]);

@@ -22,7 +22,7 @@ template <class A>
 void serialize(A& a, dem::ParticleStore& p) {
   for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.radius, &p.elastic_compliance,
                   &p.shear_compliance, &p.mass, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz, &p.density, &p.youngs_modulus,
-                  &p.poisson_ratio, &p.crush_energy, &p.inv_mass, &p.inv_inertia})
+                  &p.poisson_ratio, &p.crush_energy})
     serialize(a, *v);
   serialize(a, p.owner);
   serialize(a, p.id);

@@ -10,8 +10,8 @@ void pack_pebble(const dem::ParticleStore& s, std::size_t i, const std::vector<d
   const double r[kPebbleRecord] = {
       static_cast<double>(s.id[i]), s.x[i], s.y[i], s.z[i], s.vx[i], s.vy[i], s.vz[i], s.wx[i], s.wy[i], s.wz[i],
       s.radius[i], s.elastic_compliance[i], s.shear_compliance[i], s.mass[i], s.fx[i], s.fy[i], s.fz[i], s.tx[i],
-      s.ty[i], s.tz[i], s.density[i], s.youngs_modulus[i], s.poisson_ratio[i], s.crush_energy[i], s.inv_mass[i],
-      s.inv_inertia[i], x0 ? (*x0)[i] : 0.0, y0 ? (*y0)[i] : 0.0, z0 ? (*z0)[i] : 0.0};
+      s.ty[i], s.tz[i], s.density[i], s.youngs_modulus[i], s.poisson_ratio[i], s.crush_energy[i],
+      x0 ? (*x0)[i] : 0.0, y0 ? (*y0)[i] : 0.0, z0 ? (*z0)[i] : 0.0};
   out.insert(out.end(), r, r + kPebbleRecord);
 }
 
@@ -26,8 +26,7 @@ void unpack_pebble(const double* r, dem::ParticleStore& s, std::vector<double>* 
   s.elastic_compliance[i] = r[11], s.shear_compliance[i] = r[12], s.mass[i] = r[13];
   s.fx[i] = r[14], s.fy[i] = r[15], s.fz[i] = r[16];
   s.tx[i] = r[17], s.ty[i] = r[18], s.tz[i] = r[19];
-  s.inv_mass[i] = r[24], s.inv_inertia[i] = r[25];
-  if (x0) x0->push_back(r[26]), y0->push_back(r[27]), z0->push_back(r[28]);
+  if (x0) x0->push_back(r[24]), y0->push_back(r[25]), z0->push_back(r[26]);
 }
 
 void append_entries(const dem::HistorySnapshot& h, HistoryEntries& out) {

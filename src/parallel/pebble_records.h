@@ -10,7 +10,7 @@
 
 namespace pebbledem::parallel {
 
-inline constexpr std::size_t kPebbleRecord = 29;   // doubles per pebble
+inline constexpr std::size_t kPebbleRecord = 27;   // doubles per pebble
 inline constexpr std::size_t kHistoryRecord = 5;   // doubles per history entry: key, other, spring x y z
 
 // Appends owned pebble i; x0/y0/z0 (the rebuild reference, may be null) are indexed like the store.

@@ -129,8 +129,7 @@ void expect_same_pebbles(const dem::ParticleStore& a, const dem::ParticleStore& 
                       &dem::ParticleStore::shear_compliance, &dem::ParticleStore::mass, &dem::ParticleStore::fx,
                       &dem::ParticleStore::fy, &dem::ParticleStore::fz, &dem::ParticleStore::tx, &dem::ParticleStore::ty,
                       &dem::ParticleStore::tz, &dem::ParticleStore::density, &dem::ParticleStore::youngs_modulus,
-                      &dem::ParticleStore::poisson_ratio, &dem::ParticleStore::crush_energy, &dem::ParticleStore::inv_mass,
-                      &dem::ParticleStore::inv_inertia}) {
+                      &dem::ParticleStore::poisson_ratio, &dem::ParticleStore::crush_energy}) {
     ASSERT_EQ((a.*member).size(), (b.*member).size());
     EXPECT_EQ(differing_bits(a.*member, b.*member), 0u);
   }
@@ -196,7 +195,7 @@ TEST(StateRestore, AMotionOnlySaveCompletedLaterFromTheBedIsTheWholeSave) {
   original.save_list_free_state(motion, dem::ParticleStore::OwnedArrays::motion);
   EXPECT_TRUE(whole.particles.has_constants());
   EXPECT_FALSE(motion.particles.has_constants());
-  EXPECT_EQ(motion.particles.mass.capacity() + motion.particles.inv_inertia.capacity() + motion.particles.owner.capacity(), 0u);
+  EXPECT_EQ(motion.particles.mass.capacity() + motion.particles.crush_energy.capacity() + motion.particles.owner.capacity(), 0u);
   EXPECT_THROW(dem::Simulation{dem::SimulationState(motion)}, std::logic_error);
   const std::vector<std::uint32_t> order_then = original.particles().id;
   for (int k = 0; k < 400; ++k) original.step();

@@ -75,7 +75,7 @@ inline double kinetic_energy(const dem::ParticleStore& s) {
   double e = 0;
   for (std::size_t i = 0; i < s.size(); ++i) {
     e += 0.5 * s.mass[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i]);
-    e += 0.5 / s.inv_inertia[i] * (s.wx[i] * s.wx[i] + s.wy[i] * s.wy[i] + s.wz[i] * s.wz[i]);
+    e += 0.5 / pebbledem::dem::inverse_inertia(s.mass[i], s.radius[i]) * (s.wx[i] * s.wx[i] + s.wy[i] * s.wy[i] + s.wz[i] * s.wz[i]);
   }
   return e;
 }
@@ -117,7 +117,7 @@ inline dem::Vec3 linear_momentum(const dem::ParticleStore& s) {
 inline dem::Vec3 angular_momentum(const dem::ParticleStore& s, dem::Vec3 origin) {
   dem::Vec3 l;
   for (std::size_t i = 0; i < s.size(); ++i)
-    l = l + s.mass[i] * cross(position(s, i) - origin, velocity(s, i)) + (1.0 / s.inv_inertia[i]) * spin(s, i);
+    l = l + s.mass[i] * cross(position(s, i) - origin, velocity(s, i)) + (1.0 / pebbledem::dem::inverse_inertia(s.mass[i], s.radius[i])) * spin(s, i);
   return l;
 }
 

@@ -50,7 +50,7 @@ struct Modes {
 Modes rocking_mode() {
   dem::ParticleStore p;
   p.add({0, 0, 0}, kRadius, 2400, 90e9, 0.24);
-  const double m = p.mass[0], I = 1.0 / p.inv_inertia[0];
+  const double m = p.mass[0], I = 1.0 / pebbledem::dem::inverse_inertia(p.mass[0], p.radius[0]);
   const dem::PlaneWall steel{"w", {0, 0, 1}, 0, 0, 220e9, 0.3, 0.2, true};
   const double G_star = 1.0 / (p.shear_compliance[0] + steel.shear_compliance());
   const double S_t = 8.0 * G_star * std::sqrt(kRadius * kOverlap);
