@@ -19,6 +19,7 @@
 #include "dem/integrator.h"
 #include "dem/neighbor_search.h"
 #include "dem/network_stability.h"
+#include "dem/pair_normal_force.h"
 #include "dem/periodic_images.h"
 #include "dem/simulation.h"
 #include "io/packing_csv.h"
@@ -55,7 +56,7 @@ dem::Simulation& scene() {
 void add_scene_counters(benchmark::State& state, const dem::Simulation& sim) {
   const auto& pairs = sim.pair_contacts();
   std::size_t touching = 0;
-  for (std::size_t k = 0; k < pairs.size(); ++k) touching += pairs.normal_force[k] != 0.0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) touching += dem::pair_touching(pairs, k);
   const double n = static_cast<double>(sim.particles().size());
   state.counters["pebbles"] = n;
   state.counters["pairs_per_pebble"] = static_cast<double>(pairs.size()) / n;

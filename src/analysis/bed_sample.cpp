@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "common/exact_sum.h"
+#include "dem/pair_normal_force.h"
 
 namespace pebbledem::analysis {
 
@@ -72,14 +73,14 @@ BedSample sample_bed(const dem::Simulation& sim, const OedometerFrame& frame) {
   double force_max = 0;
   std::uint64_t count[2] = {0, s.size()};  // touching pairs, pebbles
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (pairs.normal_force[k] == 0.0) continue;
+    if (!dem::pair_touching(pairs, k)) continue;
     const std::size_t i = pairs.first[k], j = pairs.second[k];
     if (!pair_counted_here(s, i, j)) continue;
     add(pairs.force_x[k], pairs.force_y[k], pairs.force_z[k], s.x[i] - s.x[j], s.y[i] - s.y[j], s.z[i] - s.z[j]);
-    if (pairs.normal_force[k] > 0) {
+    if (const double fn = dem::pair_normal_force(s, pairs, k); fn > 0) {
       ++count[0];
-      sum[6].add(pairs.normal_force[k]);
-      force_max = std::max(force_max, pairs.normal_force[k]);
+      sum[6].add(fn);
+      force_max = std::max(force_max, fn);
     }
   }
   const auto& wc = sim.wall_contacts();
@@ -121,16 +122,17 @@ std::vector<ContactRecord> contact_records(const dem::Simulation& sim, Take&& ta
   // size while the last growth copied them, the largest peak of a run's memory at the stress
   // peak (docs/performance.md, "A run's memory").
   std::size_t count = 0;
-  for (std::size_t k = 0; k < pairs.size(); ++k) count += pairs.normal_force[k] > 0.0 && take(pairs.first[k], pairs.second[k]);
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    count += dem::pair_normal_force(s, pairs, k) > 0.0 && take(pairs.first[k], pairs.second[k]);
   for (std::size_t k = 0; k < wc.size(); ++k) count += wc.normal_force[k] > 0.0 && take_wall(wc.pebble[k]);
   std::vector<ContactRecord> out;
   out.reserve(count);
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!(pairs.normal_force[k] > 0.0)) continue;
+    const double fn = dem::pair_normal_force(s, pairs, k);
+    if (!(fn > 0.0)) continue;
     const std::size_t i = pairs.first[k], j = pairs.second[k];
     if (!take(i, j)) continue;
     const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], dz = s.z[i] - s.z[j];
-    const double fn = pairs.normal_force[k];
     const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double ftx = pairs.force_x[k] - fn * dx / d, fty = pairs.force_y[k] - fn * dy / d, ftz = pairs.force_z[k] - fn * dz / d;
     ContactRecord r;

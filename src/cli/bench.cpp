@@ -28,6 +28,7 @@
 #include "cli/command_registry.h"
 #include "cli/run_support.h"
 #include "common/error.h"
+#include "dem/pair_normal_force.h"
 #include "io/atomic_file.h"
 #include "io/checkpoint.h"
 #include "io/config_reader.h"
@@ -275,7 +276,7 @@ RunResult run_once(const scenario::RunConfig& config, dem::ParticleStore packing
   r.block_steps = sim.block_step_count() - block_steps_before, r.blocks = sim.block_count() - blocks_before;
   r.particle_steps_per_s = static_cast<double>(bench_options.steps) * static_cast<double>(pebbles) / r.wall_s;
   r.pair_candidates = sim.pair_contacts().size();
-  for (std::size_t c = 0; c < sim.pair_contacts().size(); ++c) r.touching_pairs += sim.pair_contacts().normal_force[c] != 0.0;
+  for (std::size_t c = 0; c < sim.pair_contacts().size(); ++c) r.touching_pairs += dem::pair_touching(sim.pair_contacts(), c);
   r.wall_candidates = sim.wall_contacts().size();
   r.platen_stress_Pa = sim.wall_loads()[static_cast<std::size_t>(frame.platen)].normal / frame.area_m2;
   r.engine_bytes = static_cast<double>(sim.memory_bytes());

@@ -10,6 +10,7 @@
 
 #include "common/vector_capacity.h"
 #include "dem/contact_results.h"
+#include "dem/pair_normal_force.h"
 #include "dem/integrator.h"
 #include "dem/kinematics_staging.h"
 #include "dem/simd.h"
@@ -106,7 +107,7 @@ struct Precomputed {
 template <class In, class Mix>
 PEBBLEDEM_ALWAYS_INLINE void pair_kernel_body(std::size_t begin, std::size_t end, const In in, const ContactLaw law, double dt,
                                               PairContacts& c, const Mix mix) {
-  const ContactResults out = ContactResults::of(c);
+  const PairResults out = PairResults::of(c);
 #pragma omp simd
   for (std::size_t k = begin; k < end; ++k) {
     const Kin a = in.i(k), b = in.j(k);
@@ -218,18 +219,19 @@ void compute_pair_forces(const ParticleStore& s, const ForceSettings& settings, 
 
 namespace {
 // Rolling resistance (off by default) from the normal forces just computed for pairs
-// [begin, end); apart pairs have F_n = 0 and so no torque.
+// [begin, end) (F . n at the positions they were computed at: pair_normal_force); apart pairs
+// have F_n = 0 and so no torque.
 void rolling_torques(std::size_t begin, std::size_t end, const ParticleStore& s, const ForceSettings& settings,
                      PairContacts& c) {
   if (!(settings.rolling_friction > 0.0) || c.roll_x.empty()) return;
   for (std::size_t k = begin; k < end; ++k) {
     const std::size_t i = c.first[k], j = c.second[k];
-    if (c.normal_force[k] == 0.0 && c.overlap[k] == 0.0) {
+    if (!pair_touching(c, k)) {
       c.roll_x[k] = c.roll_y[k] = c.roll_z[k] = 0.0;
       continue;
     }
     const double R_star = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
-    const auto m = physics::rolling_resistance_torque(settings.rolling_friction, R_star, c.normal_force[k], s.wx[i] - s.wx[j],
+    const auto m = physics::rolling_resistance_torque(settings.rolling_friction, R_star, pair_normal_force(s, c, k), s.wx[i] - s.wx[j],
                                                       s.wy[i] - s.wy[j], s.wz[i] - s.wz[j]);
     c.roll_x[k] = m.x, c.roll_y[k] = m.y, c.roll_z[k] = m.z;
   }

@@ -18,7 +18,7 @@ struct PairContacts {
   std::vector<double> shear_x, shear_y, shear_z;  // tangential spring xi [m], 0 when not touching
   // Results of the last force evaluation, on `first` (the opposite acts on second's owner):
   std::vector<double> force_x, force_y, force_z;  // total contact force [N]
-  std::vector<double> normal_force;               // signed normal part [N], 0 when not touching
+  // (No normal force: pair_normal_force, dem/pair_normal_force.h, takes it from F and the positions.)
   std::vector<double> overlap;                    // delta [m], 0 when not touching
   // n x F_t: the torque on a pebble is -(r - delta/2) (n x F_t), lever arm to the middle of the
   // overlap as LIGGGHTS' cri/crj (surface_model_default.h), so that both pebbles' tangential
@@ -40,7 +40,7 @@ struct WallContacts {
   std::vector<std::uint32_t> pebble, wall;
   std::vector<double> shear_x, shear_y, shear_z;
   std::vector<double> force_x, force_y, force_z;  // on the pebble [N]
-  std::vector<double> normal_force;
+  std::vector<double> normal_force;  // signed normal part [N], 0 when not touching (the wall loads' sums)
   std::vector<double> overlap;  // delta [m]; lever arm r - delta/2 as for pairs (LIGGGHTS' cr)
   std::vector<double> arm_x, arm_y, arm_z;
   std::vector<double> roll_x, roll_y, roll_z;

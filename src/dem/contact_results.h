@@ -1,8 +1,14 @@
 #pragma once
 // Where a contact kernel (pebble-pebble or pebble-wall) writes contact k's evaluation: its spring,
-// normal force, overlap, total force and n x F_t, each masked to an exact zero when the candidate
-// is apart (LIGGGHTS resets the history when a contact opens). One definition for both kernels,
-// so that they keep the same layout and the same masking. Branch-free: inlined in `omp simd` loops.
+// overlap, total force and n x F_t, and for a wall contact its normal force, each masked to an
+// exact zero when the candidate is apart (LIGGGHTS resets the history when a contact opens). One
+// definition for both kernels, so that they keep the same layout and the same masking.
+// Branch-free: inlined in `omp simd` loops.
+//
+// A pair's normal force is not stored: nothing in a step reads it, and the outputs take it as
+// F . n from the settled positions (dem/pair_normal_force.h), 8 B a pair less to hold and to write
+// at every step. The wall contacts, a few in a hundred of the candidates, keep theirs for the wall
+// loads' sums.
 #include <cstddef>
 
 #include "dem/simd.h"
@@ -10,24 +16,26 @@
 
 namespace pebbledem::dem {
 
-struct ContactResults {
+template <bool kStoresNormalForce>
+struct ContactResultsOf {
   double* __restrict sx;
   double* __restrict sy;
   double* __restrict sz;
   double* __restrict fx;
   double* __restrict fy;
   double* __restrict fz;
-  double* __restrict fn;
+  double* __restrict fn;  // null for pairs
   double* __restrict ov;
   double* __restrict ax;
   double* __restrict ay;
   double* __restrict az;
 
-  // PairContacts and WallContacts alike (the same per-contact arrays).
   template <class Contacts>
-  static ContactResults of(Contacts& c) {
-    return {c.shear_x.data(),      c.shear_y.data(), c.shear_z.data(), c.force_x.data(), c.force_y.data(), c.force_z.data(),
-            c.normal_force.data(), c.overlap.data(), c.arm_x.data(),   c.arm_y.data(),   c.arm_z.data()};
+  static ContactResultsOf of(Contacts& c) {
+    double* normal = nullptr;
+    if constexpr (kStoresNormalForce) normal = c.normal_force.data();
+    return {c.shear_x.data(), c.shear_y.data(), c.shear_z.data(), c.force_x.data(), c.force_y.data(), c.force_z.data(),
+            normal,           c.overlap.data(), c.arm_x.data(),   c.arm_y.data(),   c.arm_z.data()};
   }
 
   PEBBLEDEM_ALWAYS_INLINE void store(std::size_t k, bool touching, const physics::ContactGeometry& g,
@@ -35,7 +43,7 @@ struct ContactResults {
     sx[k] = touching ? xi.x : 0.0;
     sy[k] = touching ? xi.y : 0.0;
     sz[k] = touching ? xi.z : 0.0;
-    fn[k] = touching ? f.normal : 0.0;
+    if constexpr (kStoresNormalForce) fn[k] = touching ? f.normal : 0.0;
     ov[k] = g.overlap;
     fx[k] = touching ? f.normal * g.nx + f.tx : 0.0;
     fy[k] = touching ? f.normal * g.ny + f.ty : 0.0;
@@ -45,5 +53,7 @@ struct ContactResults {
     az[k] = touching ? g.nx * f.ty - g.ny * f.tx : 0.0;
   }
 };
+using PairResults = ContactResultsOf<false>;
+using WallResults = ContactResultsOf<true>;
 
 }  // namespace pebbledem::dem

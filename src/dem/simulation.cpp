@@ -8,6 +8,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "common/error.h"
 #include "common/heap_pages.h"
@@ -291,6 +292,8 @@ void Simulation::require_settled(const char* what) const {
 }
 
 void Simulation::step(StepEnd end) {
+  // A block's undo is dead after the next step, which writes the forces that hold part of it.
+  if (held_undo_.undo) held_undo_.undo->valid = false;
   if (begun_) begun_ = false;  // undo_block left this step begun
   else begin_step();
   finish_step(end);
@@ -396,9 +399,10 @@ std::size_t bytes_of(const std::vector<T>& v) {
 template <class C>
 std::size_t contact_bytes(const C& c) {
   std::size_t b = 0;
-  for (const auto* v : {&c.shear_x, &c.shear_y, &c.shear_z, &c.force_x, &c.force_y, &c.force_z, &c.normal_force, &c.overlap,
-                        &c.arm_x, &c.arm_y, &c.arm_z, &c.roll_x, &c.roll_y, &c.roll_z})
+  for (const auto* v : {&c.shear_x, &c.shear_y, &c.shear_z, &c.force_x, &c.force_y, &c.force_z, &c.overlap, &c.arm_x,
+                        &c.arm_y, &c.arm_z, &c.roll_x, &c.roll_y, &c.roll_z})
     b += bytes_of(*v);
+  if constexpr (std::is_same_v<C, WallContacts>) b += bytes_of(c.normal_force);
   return b + bytes_of(c.gather_start) + bytes_of(c.gather_index);
 }
 }  // namespace

@@ -55,11 +55,22 @@ struct SimulationState;  // dem/simulation_state.h
 // taken back (Simulation::undo_block): the pebbles' positions, velocities and spins, the springs,
 // the walls and the clock. The springs (the pairs' and the wall contacts') are kept only where
 // they are not zero (a list holds one and a half to three candidates a contact), as their three
-// values and a bit for every listed contact (dem/packed_springs.h): some 130-160 B a pebble in
+// values and a bit for every listed contact (dem/packed_springs.h): some 90-160 B a pebble in
 // all (0.1 to 6 MPa), against 240 for every pair's. Reused between blocks (no allocation in the
 // time loop once the buffers have grown to the bed's contacts).
+//
+// Only the positions have copies here. The velocities and spins go where nothing is read during
+// a block: the store's forces and torques, which the block's sums keep in their own block and the
+// step after a block rewrites before anything reads them (Simulation::step). A block that ends
+// settled writes those forces in its last step, so there each slab's velocities and spins move
+// first into its entries of the kinematics copy, which nothing reads after the slab's last kernel
+// (motion_in_kinematics). 48 B a pebble less than copies of their own, at the highest moment of a
+// run to 6 MPa (docs/performance.md, "A run's memory, session 32"). So the undo holds only until
+// the next step or block, and with the kinematics copy (Simulation::release_step_scratch frees
+// both).
 struct BlockUndo {
-  std::vector<std::vector<double>> pebbles;
+  std::vector<std::vector<double>> positions;  // x, y, z of the owned pebbles
+  bool motion_in_kinematics = false;          // else in the store's forces and torques
   // The pairs' and the wall contacts' springs: a bit a contact for whether it was set, the set
   // ones' values.
   PackedSprings springs, wall_springs;
@@ -132,7 +143,8 @@ class Simulation {
   // until forget_block_undo(): its owner calls that before `undo` goes.
   std::uint64_t advance_block(std::uint64_t steps, StepEnd end, BlockUndo* undo = nullptr);
   void forget_block_undo() { held_undo_.undo = nullptr; }
-  // Takes back the block advance_block just took with `undo`: the simulation is again at the
+  // Takes back the block advance_block just took with `undo` (before any step or release of the
+  // step scratch: the undo holds only until then, BlockUndo): the simulation is again at the
   // start of its first step, whose first half (kick and drift, the walls' travel, a list build)
   // is done; the next step() does its second half, and the steps go on as plain steps would.
   // Until that step(), whatever needs the settled state throws std::logic_error (as after a

@@ -111,12 +111,46 @@ void restore_from(const std::vector<std::vector<T>>& from, std::initializer_list
   std::size_t k = 0;
   for (auto* v : into) std::copy(from[k].begin(), from[k].end(), v->begin()), ++k;
 }
+
+// The undo's velocities and spins (BlockUndo): in the store's forces and torques during a block,
+// in slots 0-5 of the kinematics copy's entries for a block that ended settled.
+constexpr std::size_t kKinSlots = 12;  // doubles a pebble in the kinematics copy
+void motion_into_loads(ParticleStore& s, std::size_t p0, std::size_t p1) {
+  const std::vector<double>* from[] = {&s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz};
+  std::vector<double>* into[] = {&s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz};
+  for (std::size_t a = 0; a < 6; ++a)
+    std::copy(from[a]->begin() + static_cast<std::ptrdiff_t>(p0), from[a]->begin() + static_cast<std::ptrdiff_t>(p1),
+              into[a]->begin() + static_cast<std::ptrdiff_t>(p0));
+}
+void motion_loads_into_kinematics(const ParticleStore& s, std::size_t p0, std::size_t p1, double* kin) {
+  for (std::size_t p = p0; p < p1; ++p) {
+    double* e = kin + kKinSlots * p;
+    e[0] = s.fx[p], e[1] = s.fy[p], e[2] = s.fz[p], e[3] = s.tx[p], e[4] = s.ty[p], e[5] = s.tz[p];
+  }
+}
+void motion_from_kinematics(ParticleStore& s, const double* kin) {
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const double* e = kin + kKinSlots * p;
+    s.vx[p] = e[0], s.vy[p] = e[1], s.vz[p] = e[2], s.wx[p] = e[3], s.wy[p] = e[4], s.wz[p] = e[5];
+  }
+}
+void motion_from_loads(ParticleStore& s) {
+  const std::vector<double>* from[] = {&s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz};
+  std::vector<double>* into[] = {&s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz};
+  for (std::size_t a = 0; a < 6; ++a) std::copy(from[a]->begin(), from[a]->begin() + static_cast<std::ptrdiff_t>(s.size()), into[a]->begin());
+}
 }  // namespace
 
 void Simulation::undo_block(BlockUndo& u) {
   if (!u.valid) throw std::logic_error("Simulation::undo_block without a block to take back");
   ParticleStore& s = particles_;
-  restore_from(u.pebbles, {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz});
+  restore_from(u.positions, {&s.x, &s.y, &s.z});
+  if (u.motion_in_kinematics) {
+    if (pair_constants_.kinematics.empty()) throw std::logic_error("Simulation::undo_block after the kinematics copy was freed");
+    motion_from_kinematics(s, KinematicsCopy::aligned(pair_constants_.kinematics, s.extended_size()));
+  } else {
+    motion_from_loads(s);  // the forces and torques, now stale, are rewritten by the next step()
+  }
   u.springs.restore(pairs_);
   u.wall_springs.restore(wall_contacts_);
   for (std::size_t w = 0; w < walls_.size(); ++w) walls_[w].offset = u.wall_offsets[w];
@@ -161,7 +195,8 @@ std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo*
     // The start of the block's first step, its first half done: what undo_block goes back to. The
     // pebbles and springs are copied slab by slab as the block reaches them (run_block).
     ParticleStore& p = particles_;
-    size_copies(undo->pebbles, {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}, p.size());
+    size_copies(undo->positions, {&p.x, &p.y, &p.z}, p.size());
+    undo->motion_in_kinematics = levels == steps && end == StepEnd::settled;  // run_block's end
     undo->springs.start(pairs_.size());
     // Room for the last block's springs and a sixteenth more, taken while the buffers are empty
     // (no copy), where they hold less than those and a thirty-second: after they were freed, or
@@ -209,10 +244,11 @@ void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
   // reads a copy just written, in cache (docs/performance-levers.md):
   // - the kernel's copy of the slab's entries and images (refreshed first, as evaluate_forces
   //   does; right after a list build they are already current, the same values);
-  // - the undo's copy of its pebbles (not the forces and torques: the step's second half
-  //   overwrites them before anything reads them, its first half, done, has used them, and after
-  //   a look-ahead step nothing may), of the springs of its pairs as first and of its wall
-  //   contacts' springs (the lists are in slab order: SlabLayout::index).
+  // - the undo's copy of its pebbles' positions, their velocities and spins put in the store's
+  //   forces and torques (BlockUndo: the step's second half overwrites those before anything
+  //   reads them, its first half, done, has used them, and after a look-ahead step nothing may),
+  //   the springs of its pairs as first and its wall contacts' springs (the lists are in slab
+  //   order: SlabLayout::index).
   // A slab's kernel comes before its own sums can drift it on or its own kernel change its
   // springs, so each copy is of the block's start.
   double* kin = KinematicsCopy::aligned(pair_constants_.kinematics, m);
@@ -231,7 +267,8 @@ void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
     slab_staged_[slab] = 1;
     const std::size_t p0 = slabs_.pebble_start[slab], p1 = slabs_.pebble_start[slab + 1];
     if (undo) {
-      save_range(undo->pebbles, {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz}, p0, p1);
+      save_range(undo->positions, {&s.x, &s.y, &s.z}, p0, p1);
+      motion_into_loads(s, p0, p1);
       undo->springs.save(pairs_, first_start[p0], first_start[p1]);
       const std::size_t w0 = wall_contacts_.gather_start[p0], w1 = wall_contacts_.gather_start[p1];
       undo->wall_springs.save(wall_contacts_, w0, w1);
@@ -258,6 +295,10 @@ void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
   const auto sums = [&](std::size_t slab, std::size_t k) {
     const std::size_t p0 = slabs_.pebble_start[slab], p1 = slabs_.pebble_start[slab + 1];
     const bool drift = k + 1 < levels || end == StepEnd::next_drifted;
+    // These sums write the store's forces: the undo's velocities and spins there move out first,
+    // into the slab's own entries of the copy (its kernels of this step, and the slab below's,
+    // which read them, are done: BlockSchedule::can_sum).
+    if (!drift && undo) motion_loads_into_kinematics(s, p0, p1, kin);
     double check = 0;
     const double max_d2 = sum_forces_range(p0, p1, s, pairs_, wall_contacts_, pair_constants_, forces, dt,
                                            drift ? &next : nullptr, false, check, &accel2);

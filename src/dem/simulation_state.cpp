@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -186,9 +187,12 @@ std::string check_particles(const ParticleStore& p, std::size_t id_limit) {
 
 template <class Contacts>
 std::string check_contact_arrays(const Contacts& c, std::size_t count, const char* what) {
-  for (const auto* v : {&c.shear_x, &c.shear_y, &c.shear_z, &c.force_x, &c.force_y, &c.force_z, &c.normal_force,
-                        &c.overlap, &c.arm_x, &c.arm_y, &c.arm_z})
+  for (const auto* v : {&c.shear_x, &c.shear_y, &c.shear_z, &c.force_x, &c.force_y, &c.force_z, &c.overlap, &c.arm_x,
+                        &c.arm_y, &c.arm_z})
     if (v->size() != count || !all_finite(*v)) return fmt::format("{} arrays disagree in size or hold non-finite values", what);
+  if constexpr (std::is_same_v<Contacts, WallContacts>)
+    if (c.normal_force.size() != count || !all_finite(c.normal_force))
+      return fmt::format("{} arrays disagree in size or hold non-finite values", what);
   for (const auto* v : {&c.roll_x, &c.roll_y, &c.roll_z})
     if ((v->size() != count && !v->empty()) || !all_finite(*v)) return fmt::format("{} rolling arrays have the wrong size", what);
   return {};

@@ -94,7 +94,7 @@ void wall_kernel(std::size_t begin, std::size_t end, const ParticleStore& s, con
   const double* __restrict elastic = s.elastic_compliance.data();
   const double* __restrict shear = s.shear_compliance.data();
   const double* __restrict mass = s.mass.data();
-  const ContactResults out = ContactResults::of(c);
+  const WallResults out = WallResults::of(c);
 #pragma omp simd
   for (std::size_t k = begin; k < end; ++k) {
     const std::size_t i = pebble[k], w = wall[k];

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <string_view>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -56,9 +57,10 @@ void serialize(A& a, dem::SimulationSettings& s) {
 
 template <class A, class C>
 void serialize_contact_arrays(A& a, C& c) {
-  for (auto* v : {&c.shear_x, &c.shear_y, &c.shear_z, &c.force_x, &c.force_y, &c.force_z, &c.normal_force, &c.overlap,
-                  &c.arm_x, &c.arm_y, &c.arm_z, &c.roll_x, &c.roll_y, &c.roll_z})
+  for (auto* v : {&c.shear_x, &c.shear_y, &c.shear_z, &c.force_x, &c.force_y, &c.force_z, &c.overlap, &c.arm_x, &c.arm_y,
+                  &c.arm_z, &c.roll_x, &c.roll_y, &c.roll_z})
     serialize(a, *v);
+  if constexpr (std::is_same_v<C, dem::WallContacts>) serialize(a, c.normal_force);  // pairs keep none
   serialize(a, c.gather_start), serialize(a, c.gather_index);
 }
 

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "common/error.h"
+#include "dem/pair_normal_force.h"
 #include "io/atomic_file.h"
 #include "io/gnuplot.h"
 #include "io/packing_csv.h"
@@ -121,7 +122,7 @@ void max_contact_force_per_pebble(const dem::Simulation& sim, std::vector<double
   fmax.assign(s.size(), 0.0);
   const auto& pairs = sim.pair_contacts();
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const double f = pairs.normal_force[k];
+    const double f = dem::pair_normal_force(s, pairs, k);
     if (f <= 0) continue;
     // Only this rank's pebbles (in a decomposed run a side may be a halo copy of another's).
     if (const std::size_t first = pairs.first[k]; first < s.size()) fmax[first] = std::max(fmax[first], f);

@@ -171,8 +171,9 @@ std::vector<double> state_of(const dem::Simulation& sim) {
   const auto& c = sim.pair_contacts();
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<double>> springs;
   for (std::size_t k = 0; k < c.size(); ++k)
-    if (c.shear_x[k] != 0 || c.shear_y[k] != 0 || c.shear_z[k] != 0 || c.normal_force[k] != 0)
-      springs[{s.pebble_id(c.first[k]), s.pebble_id(c.second[k])}] = {c.shear_x[k], c.shear_y[k], c.shear_z[k], c.normal_force[k]};
+    if (c.shear_x[k] != 0 || c.shear_y[k] != 0 || c.shear_z[k] != 0 || c.overlap[k] != 0)
+      springs[{s.pebble_id(c.first[k]), s.pebble_id(c.second[k])}] = {c.shear_x[k], c.shear_y[k], c.shear_z[k], c.overlap[k],
+                                                                      c.force_x[k], c.force_y[k], c.force_z[k]};
   for (const auto& [key, values] : springs) v.insert(v.end(), values.begin(), values.end());
   for (const auto& load : sim.wall_loads()) v.push_back(load.normal), v.push_back(static_cast<double>(load.contacts));
   for (const auto& w : sim.walls()) v.push_back(w.offset);
@@ -234,23 +235,48 @@ TEST(TimeBlocks, EveryStepsWallLoadsOfABlockAreThoseOfItsPlainStep) {
 
 TEST(TimeBlocks, ABlockTakenBackLeavesThePlainStepsPath) {
   // CompressionRun::advance takes a block back when a step inside it called for a row: after
-  // undo_block, plain steps from the block's start give the plain run's bits.
+  // undo_block, plain steps from the block's start give the plain run's bits. Both ends: a block
+  // that ends drifted ahead keeps the undo's velocities and spins in the store's forces and
+  // torques, one that ends settled (its last sums write those) in the kinematics copy (BlockUndo).
   const Bed bed = strip(4, 30, 3, 0.3);
   const std::uint64_t steps = 60;
-  dem::Simulation plain = make(bed, 1), blocked = make(bed, 8);
+  dem::Simulation plain = make(bed, 1);
   for (std::uint64_t k = 0; k < steps; ++k) plain.step(k + 1 < steps ? StepEnd::next_drifted : StepEnd::settled);
-  blocked.advance(20, StepEnd::settled);  // settled: the next block looks ahead from its forces
+  for (const StepEnd end : {StepEnd::next_drifted, StepEnd::settled}) {
+    SCOPED_TRACE(end == StepEnd::settled ? "a block that ends settled" : "a block that ends drifted ahead");
+    dem::Simulation blocked = make(bed, 8);
+    blocked.advance(20, StepEnd::settled);  // settled: the next block looks ahead from its forces
+    dem::BlockUndo undo;
+    const std::uint64_t before = blocked.step_count();
+    // 3 steps, which this bed's look-ahead allows at once (8 it cuts to 3): the whole block, so
+    // that it ends as asked.
+    const std::uint64_t taken = blocked.advance_block(3, end, &undo);
+    ASSERT_EQ(taken, 3u);
+    ASSERT_TRUE(undo.valid);
+    EXPECT_EQ(undo.motion_in_kinematics, end == StepEnd::settled);
+    blocked.undo_block(undo);
+    EXPECT_EQ(blocked.step_count(), before);
+    EXPECT_THROW(blocked.undo_block(undo), std::logic_error);   // once only
+    EXPECT_THROW(blocked.recompute_forces(), std::logic_error);  // the step is half done: only step()
+    for (std::uint64_t k = before; k < steps; ++k) blocked.step(k + 1 < steps ? StepEnd::next_drifted : StepEnd::settled);
+    EXPECT_EQ(differing_bits(state_of(blocked), state_of(plain)), 0u);
+    blocked.forget_block_undo();
+  }
+}
+
+TEST(TimeBlocks, AnUndoIsDeadAfterTheNextStep) {
+  // The step after a block rewrites the forces that hold the undo's velocities: undo_block then
+  // refuses rather than restore them.
+  const Bed bed = strip(4, 30, 3, 0.3);
+  dem::Simulation blocked = make(bed, 8);
+  blocked.advance(20, StepEnd::settled);
   dem::BlockUndo undo;
-  const std::uint64_t before = blocked.step_count();
-  const std::uint64_t taken = blocked.advance_block(8, StepEnd::next_drifted, &undo);
-  ASSERT_GE(taken, 2u);
+  ASSERT_GE(blocked.advance_block(8, StepEnd::settled, &undo), 2u);
   ASSERT_TRUE(undo.valid);
-  blocked.undo_block(undo);
-  EXPECT_EQ(blocked.step_count(), before);
-  EXPECT_THROW(blocked.undo_block(undo), std::logic_error);   // once only
-  EXPECT_THROW(blocked.recompute_forces(), std::logic_error);  // the step is half done: only step()
-  for (std::uint64_t k = before; k < steps; ++k) blocked.step(k + 1 < steps ? StepEnd::next_drifted : StepEnd::settled);
-  EXPECT_EQ(differing_bits(state_of(blocked), state_of(plain)), 0u);
+  blocked.step();
+  EXPECT_FALSE(undo.valid);
+  EXPECT_THROW(blocked.undo_block(undo), std::logic_error);
+  blocked.forget_block_undo();
 }
 
 TEST(TimeBlocks, TheUndoTakesRoomForTheLastBlocksSpringsAtOnce) {

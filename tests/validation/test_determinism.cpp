@@ -79,7 +79,7 @@ State run(int threads, double rolling_friction, bool look_ahead = false) {
     out.drifted += sim.drifted_ahead();
     if (k % 10 == 0) {  // the contacts of the step just taken: readable after a look-ahead too
       std::size_t touching = 0;
-      for (double fn : sim.pair_contacts().normal_force) touching += fn != 0.0;
+      for (double overlap : sim.pair_contacts().overlap) touching += overlap > 0.0;
       out.max_touching = std::max(out.max_touching, touching);
     }
   }

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "dem/pair_normal_force.h"
 #include "dem_test_scenes.h"
 #include "stats/random_stream.h"
 
@@ -86,7 +87,7 @@ TEST(EnergyConservation, PeriodicGasConservesEnergyOver100kSteps) {
       worst = std::max(worst, std::fabs(e - e0) / e0);
       worst_momentum = std::max(worst_momentum, norm(linear_momentum(s) - p0) / momentum_scale);
       const auto& pc = sim.pair_contacts();
-      for (std::size_t k = 0; k < pc.size(); ++k) contact_steps += pc.normal_force[k] > 0.0;
+      for (std::size_t k = 0; k < pc.size(); ++k) contact_steps += dem::pair_normal_force(s, pc, k) > 0.0;
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

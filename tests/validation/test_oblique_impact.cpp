@@ -30,6 +30,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "dem/pair_normal_force.h"
 #include "dem_test_scenes.h"
 #include "physics/hertz.h"
 
@@ -232,7 +233,7 @@ namespace {
 struct PairImpact {
   Rebound rebound;
   double angular_momentum_drift = 0;  // |L_after - L_before| / |L_before|
-  double max_tangent_normal_component = 0;  // max over steps of |xi.n|/|xi| and |F_t.n|/|F|
+  double max_tangent_normal_component = 0;  // max over steps of |xi.n|/|xi|
   int touching_steps = 0;
 };
 
@@ -259,16 +260,16 @@ PairImpact engine_pair_impact(const Material& mat, double theta, double mu, doub
       ADD_FAILURE() << "expected one candidate pair, got " << pc.size();
       break;
     }
-    if (pc.normal_force[0] != 0.0) {
+    if (dem::pair_touching(pc, 0)) {
       touched = true;
       ++out.touching_steps;
       const std::size_t i = pc.first[0], j = pc.second[0];
       const Vec3 n = unit(scenes::position(s, i) - scenes::position(s, j));
       const Vec3 xi{pc.shear_x[0], pc.shear_y[0], pc.shear_z[0]};
-      const Vec3 F{pc.force_x[0], pc.force_y[0], pc.force_z[0]};
       const double xi_n = std::fabs(dot(xi, n)) / std::max(scenes::norm(xi), 1e-300);
-      const double Ft_n = std::fabs(dot(F, n) - pc.normal_force[0]) / scenes::norm(F);
-      out.max_tangent_normal_component = std::max({out.max_tangent_normal_component, xi_n, Ft_n});
+      // (F_t's own normal part is tested on the contact law itself, tests/physics/test_hertz_mindlin.cpp:
+      // the engine keeps no normal force to tell it from F . n.)
+      out.max_tangent_normal_component = std::max(out.max_tangent_normal_component, xi_n);
     } else if (touched) {
       break;
     }

@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "dem/pair_normal_force.h"
 #include "dem_test_scenes.h"
 
 // A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
@@ -64,10 +65,10 @@ Snapshot snapshot(const dem::Simulation& sim, const std::array<bool, 3>& periodi
   out.separation = d;
   const auto& pc = sim.pair_contacts();
   for (std::size_t k = 0; k < pc.size(); ++k) {
-    if (pc.normal_force[k] == 0.0) continue;
+    if (!dem::pair_touching(pc, k)) continue;
     const double sign = s.id[pc.first[k]] == 0 ? 1.0 : -1.0;
     out.shear = sign * Vec3{pc.shear_x[k], pc.shear_y[k], pc.shear_z[k]};
-    out.normal = pc.normal_force[k];
+    out.normal = dem::pair_normal_force(s, pc, k);
   }
   return out;
 }
