@@ -33,13 +33,17 @@ std::string one_line(const char* what) {
 int main(int argc, char** argv) {
   using namespace pebbledem;
 #if defined(M_MMAP_THRESHOLD)
-  // Allocations of 1 MiB and more (a large bed's lists and the list build's scratch) map their own
-  // pages and give them back when freed. glibc's default raises that bound to the largest block
-  // freed so far, after which the build's scratch is cut from the heap wherever it fits, and the
-  // peak memory of a run depends on the history of its allocations: the 512,000-pebble
-  // benchmark peaked at 965 to 1,020 B a pebble from one build to the next, and at 943 B in
-  // every build with the bound fixed (docs/performance.md, "Memory").
-  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+  // Allocations of 128 KiB and more (a bed's per-pebble arrays from 16,000 pebbles, its lists,
+  // the list build's scratch) map their own pages and give them back when freed. glibc's default
+  // raises that bound to the largest block freed so far, after which the build's scratch is cut
+  // from the heap wherever it fits, and the peak memory of a run depends on the history of its
+  // allocations: the 512,000-pebble benchmark peaked at 965 to 1,020 B a pebble from one build to
+  // the next, and at 943 B in every build with the bound fixed at 1 MiB (docs/performance.md,
+  // "Memory"). At 1 MiB a 64,000-pebble bed's 512 KB arrays still came from the heap, where the
+  // holes that each list build's re-sort and each network check left grew to 9 MB by 5 MPa, some
+  // 5 MB of it resident: 128 KiB took its run to 6 MPa from 1,064 to 948 B a pebble, the same
+  // bytes out (docs/performance.md, "A run's memory, session 32").
+  mallopt(M_MMAP_THRESHOLD, 128 << 10);
 #endif
   // MPI only when mpirun (or srun) started the process: otherwise the same binary runs serially.
   parallel::MpiSession mpi(argc, argv);
