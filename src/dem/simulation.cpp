@@ -208,6 +208,7 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
 }
 
 void Simulation::compute_forces(double kick_dt, NextDrift* next) {
+  held_undo_.expire();
   // A step that drifted ahead in a split run refreshed this step's halo and agreed on the
   // displacement at its end.
   bool refreshed = halo_refreshed_ahead_;
@@ -292,8 +293,7 @@ void Simulation::require_settled(const char* what) const {
 }
 
 void Simulation::step(StepEnd end) {
-  // A block's undo is dead after the next step, which writes the forces that hold part of it.
-  if (held_undo_.undo) held_undo_.undo->valid = false;
+  held_undo_.expire();
   if (begun_) begun_ = false;  // undo_block left this step begun
   else begin_step();
   finish_step(end);

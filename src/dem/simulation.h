@@ -304,6 +304,11 @@ class Simulation {
   // does not hold it (its owner forgets only the original).
   struct HeldUndo {
     BlockUndo* undo = nullptr;
+    // The held undo can no longer be taken: whatever comes next (a step, a force evaluation,
+    // another block) writes the forces or the kinematics copy that hold part of it (BlockUndo).
+    void expire() const {
+      if (undo) undo->valid = false;
+    }
     HeldUndo() = default;
     HeldUndo(const HeldUndo&) {}
     HeldUndo& operator=(const HeldUndo&) {

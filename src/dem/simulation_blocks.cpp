@@ -53,6 +53,7 @@ std::size_t Simulation::block_length() const {
 bool Simulation::blocks_wanted() const { return block_length() > 1; }
 
 void Simulation::advance(std::uint64_t steps, StepEnd end) {
+  held_undo_.expire();
   while (steps > 0) {
     const StepEnd last = steps == 1 ? end : StepEnd::next_drifted;
     const std::uint64_t want = std::min<std::uint64_t>(steps, block_length());
@@ -82,6 +83,7 @@ std::size_t Simulation::affordable_levels(std::size_t want, double speed2, doubl
 }
 
 std::uint64_t Simulation::advance_block(std::uint64_t steps, StepEnd end, BlockUndo* undo) {
+  held_undo_.expire();
   if (undo) undo->valid = false, held_undo_.undo = undo;
   const std::uint64_t want = std::min<std::uint64_t>(steps, block_length());
   if (want < 2 || begun_) {

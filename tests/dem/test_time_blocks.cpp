@@ -265,18 +265,25 @@ TEST(TimeBlocks, ABlockTakenBackLeavesThePlainStepsPath) {
 }
 
 TEST(TimeBlocks, AnUndoIsDeadAfterTheNextStep) {
-  // The step after a block rewrites the forces that hold the undo's velocities: undo_block then
-  // refuses rather than restore them.
+  // Whatever follows a block (a step, a force evaluation, more steps or blocks) rewrites the
+  // forces or the kinematics copy that hold the undo's velocities: undo_block then refuses
+  // rather than restore them.
   const Bed bed = strip(4, 30, 3, 0.3);
-  dem::Simulation blocked = make(bed, 8);
-  blocked.advance(20, StepEnd::settled);
-  dem::BlockUndo undo;
-  ASSERT_GE(blocked.advance_block(8, StepEnd::settled, &undo), 2u);
-  ASSERT_TRUE(undo.valid);
-  blocked.step();
-  EXPECT_FALSE(undo.valid);
-  EXPECT_THROW(blocked.undo_block(undo), std::logic_error);
-  blocked.forget_block_undo();
+  for (int next = 0; next < 4; ++next) {
+    SCOPED_TRACE(::testing::Message() << "next action " << next);
+    dem::Simulation blocked = make(bed, 8);
+    blocked.advance(20, StepEnd::settled);
+    dem::BlockUndo undo;
+    ASSERT_EQ(blocked.advance_block(3, StepEnd::settled, &undo), 3u);
+    ASSERT_TRUE(undo.valid);
+    if (next == 0) blocked.step();
+    if (next == 1) blocked.recompute_forces();
+    if (next == 2) blocked.advance(4, StepEnd::settled);
+    if (next == 3) blocked.advance_block(3, StepEnd::settled);  // another block, without an undo
+    EXPECT_FALSE(undo.valid);
+    EXPECT_THROW(blocked.undo_block(undo), std::logic_error);
+    blocked.forget_block_undo();
+  }
 }
 
 TEST(TimeBlocks, TheUndoTakesRoomForTheLastBlocksSpringsAtOnce) {
