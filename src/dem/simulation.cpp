@@ -208,7 +208,7 @@ void Simulation::rebuild_neighbors(bool keep_reference, bool replicated) {
 }
 
 void Simulation::compute_forces(double kick_dt, NextDrift* next) {
-  held_undo_.expire();
+  held_undo_.expire();  // the forces it writes hold part of the last block's undo (BlockUndo)
   // A step that drifted ahead in a split run refreshed this step's halo and agreed on the
   // displacement at its end.
   bool refreshed = halo_refreshed_ahead_;
@@ -293,7 +293,6 @@ void Simulation::require_settled(const char* what) const {
 }
 
 void Simulation::step(StepEnd end) {
-  held_undo_.expire();
   if (begun_) begun_ = false;  // undo_block left this step begun
   else begin_step();
   finish_step(end);

@@ -304,8 +304,9 @@ class Simulation {
   // does not hold it (its owner forgets only the original).
   struct HeldUndo {
     BlockUndo* undo = nullptr;
-    // The held undo can no longer be taken: whatever comes next (a step, a force evaluation,
-    // another block) writes the forces or the kinematics copy that hold part of it (BlockUndo).
+    // The held undo can no longer be taken: a force evaluation (every step has one) or another
+    // block writes the forces or the kinematics copy that hold part of it (BlockUndo). Called by
+    // compute_forces, try_block and advance_block.
     void expire() const {
       if (undo) undo->valid = false;
     }

@@ -9,6 +9,7 @@
 
 #include "common/error.h"
 #include "dem/integrator.h"
+#include "dem/kinematics_staging.h"
 #include "dem/simulation.h"
 #include "dem/wall_forces.h"
 #include "dem/wall_load_sum.h"
@@ -53,7 +54,6 @@ std::size_t Simulation::block_length() const {
 bool Simulation::blocks_wanted() const { return block_length() > 1; }
 
 void Simulation::advance(std::uint64_t steps, StepEnd end) {
-  held_undo_.expire();
   while (steps > 0) {
     const StepEnd last = steps == 1 ? end : StepEnd::next_drifted;
     const std::uint64_t want = std::min<std::uint64_t>(steps, block_length());
@@ -83,7 +83,7 @@ std::size_t Simulation::affordable_levels(std::size_t want, double speed2, doubl
 }
 
 std::uint64_t Simulation::advance_block(std::uint64_t steps, StepEnd end, BlockUndo* undo) {
-  held_undo_.expire();
+  held_undo_.expire();  // (the one held before, if another)
   if (undo) undo->valid = false, held_undo_.undo = undo;
   const std::uint64_t want = std::min<std::uint64_t>(steps, block_length());
   if (want < 2 || begun_) {
@@ -115,31 +115,29 @@ void restore_from(const std::vector<std::vector<T>>& from, std::initializer_list
 }
 
 // The undo's velocities and spins (BlockUndo): in the store's forces and torques during a block,
-// in slots 0-5 of the kinematics copy's entries for a block that ended settled.
-constexpr std::size_t kKinSlots = 12;  // doubles a pebble in the kinematics copy
-void motion_into_loads(ParticleStore& s, std::size_t p0, std::size_t p1) {
-  const std::vector<double>* from[] = {&s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz};
-  std::vector<double>* into[] = {&s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz};
-  for (std::size_t a = 0; a < 6; ++a)
-    std::copy(from[a]->begin() + static_cast<std::ptrdiff_t>(p0), from[a]->begin() + static_cast<std::ptrdiff_t>(p1),
-              into[a]->begin() + static_cast<std::ptrdiff_t>(p0));
+// in slots 0-5 of the kinematics copy's entries (kStagedValues a pebble) for a block that ended
+// settled.
+void copy_motion(ParticleStore& s, std::size_t p0, std::size_t p1, bool into_loads) {
+  std::vector<double>* motion[] = {&s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz};
+  std::vector<double>* loads[] = {&s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz};
+  for (std::size_t a = 0; a < 6; ++a) {
+    const std::vector<double>& from = into_loads ? *motion[a] : *loads[a];
+    std::vector<double>& into = into_loads ? *loads[a] : *motion[a];
+    std::copy(from.begin() + static_cast<std::ptrdiff_t>(p0), from.begin() + static_cast<std::ptrdiff_t>(p1),
+              into.begin() + static_cast<std::ptrdiff_t>(p0));
+  }
 }
 void motion_loads_into_kinematics(const ParticleStore& s, std::size_t p0, std::size_t p1, double* kin) {
   for (std::size_t p = p0; p < p1; ++p) {
-    double* e = kin + kKinSlots * p;
+    double* e = kin + kStagedValues * p;
     e[0] = s.fx[p], e[1] = s.fy[p], e[2] = s.fz[p], e[3] = s.tx[p], e[4] = s.ty[p], e[5] = s.tz[p];
   }
 }
 void motion_from_kinematics(ParticleStore& s, const double* kin) {
   for (std::size_t p = 0; p < s.size(); ++p) {
-    const double* e = kin + kKinSlots * p;
+    const double* e = kin + kStagedValues * p;
     s.vx[p] = e[0], s.vy[p] = e[1], s.vz[p] = e[2], s.wx[p] = e[3], s.wy[p] = e[4], s.wz[p] = e[5];
   }
-}
-void motion_from_loads(ParticleStore& s) {
-  const std::vector<double>* from[] = {&s.fx, &s.fy, &s.fz, &s.tx, &s.ty, &s.tz};
-  std::vector<double>* into[] = {&s.vx, &s.vy, &s.vz, &s.wx, &s.wy, &s.wz};
-  for (std::size_t a = 0; a < 6; ++a) std::copy(from[a]->begin(), from[a]->begin() + static_cast<std::ptrdiff_t>(s.size()), into[a]->begin());
 }
 }  // namespace
 
@@ -151,7 +149,7 @@ void Simulation::undo_block(BlockUndo& u) {
     if (pair_constants_.kinematics.empty()) throw std::logic_error("Simulation::undo_block after the kinematics copy was freed");
     motion_from_kinematics(s, KinematicsCopy::aligned(pair_constants_.kinematics, s.extended_size()));
   } else {
-    motion_from_loads(s);  // the forces and torques, now stale, are rewritten by the next step()
+    copy_motion(s, 0, s.size(), false);  // the forces and torques, now stale, are rewritten by the next step()
   }
   u.springs.restore(pairs_);
   u.wall_springs.restore(wall_contacts_);
@@ -164,6 +162,7 @@ void Simulation::undo_block(BlockUndo& u) {
 }
 
 std::uint64_t Simulation::try_block(std::uint64_t steps, StepEnd end, BlockUndo* undo) {
+  held_undo_.expire();  // a block rewrites the forces and the kinematics copy
   // The acceleration to look ahead with: the store's forces after a settled step, the last
   // block's own after one that drifted ahead; after a plain step that drifted ahead, none (that
   // step's forces were not kept), and a settled step first.
@@ -270,7 +269,7 @@ void Simulation::run_block(std::size_t levels, StepEnd end, BlockUndo* undo) {
     const std::size_t p0 = slabs_.pebble_start[slab], p1 = slabs_.pebble_start[slab + 1];
     if (undo) {
       save_range(undo->positions, {&s.x, &s.y, &s.z}, p0, p1);
-      motion_into_loads(s, p0, p1);
+      copy_motion(s, p0, p1, true);
       undo->springs.save(pairs_, first_start[p0], first_start[p1]);
       const std::size_t w0 = wall_contacts_.gather_start[p0], w1 = wall_contacts_.gather_start[p1];
       undo->wall_springs.save(wall_contacts_, w0, w1);
