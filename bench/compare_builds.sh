@@ -8,6 +8,8 @@
 # WARMUP=N runs N untimed steps before each timed run (default 0). A_EXTRA and B_EXTRA add options
 # to one side only (word-split), e.g. one build against itself with and without time blocks:
 #   B_EXTRA="--time-blocks 16" bench/compare_builds.sh build-perf build-perf 4 -- --tile 1,64 --steps 128
+# JSON=FILE also writes each side's rates by round, the medians, the ratio and each side's last
+# `pebbledem bench` summary (pebbles, peak and engine memory) there (bench/targets.sh reads it).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 a=$1 b=$2 rounds=${3:-5}
@@ -30,9 +32,9 @@ for r in $(seq 1 "$rounds"); do
   done
 done
 echo "load at end: $(uptime | sed 's/.*load average: //')"
-python3 - "$tmp" "$rounds" <<'PY'
+python3 - "$tmp" "$rounds" "${JSON:-}" <<'PY'
 import json, statistics, sys
-tmp, rounds = sys.argv[1], int(sys.argv[2])
+tmp, rounds, json_out = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 def load(side):
     runs = [json.load(open(f"{tmp}/{side}.{r}.json")) for r in range(1, rounds + 1)]
     out = {}
@@ -49,4 +51,16 @@ for t in A:
           f"B/A wall {statistics.median(wb)/statistics.median(wa):.3f}, CPU {statistics.median(cb)/statistics.median(ca):.3f}; "
           f"checksums {'equal' if set(ka) == set(kb) and len(set(ka)) == 1 else 'DIFFER: ' + ' '.join(sorted(set(ka + kb)))}")
     print(f"threads {t}: B/A by round (wall): " + " ".join(f"{b / a:.3f}" for a, b in zip(wa, wb)))
+if json_out:
+    def last(side):
+        j = json.load(open(f"{tmp}/{side}.{rounds}.json"))
+        return {k: v for k, v in j.items() if k != "runs"}
+    json.dump({"rounds": rounds,
+               "threads": {str(t): {"a_wall": A[t][0], "b_wall": B[t][0], "a_median": statistics.median(A[t][0]),
+                                    "b_median": statistics.median(B[t][0]),
+                                    "ratio_of_medians": statistics.median(B[t][0]) / statistics.median(A[t][0]),
+                                    "ratio_by_round": [b / a for a, b in zip(A[t][0], B[t][0])],
+                                    "checksums_equal": set(A[t][2]) == set(B[t][2]) and len(set(A[t][2])) == 1,
+                                    "a_checksums_agree": len(set(A[t][2])) == 1, "b_checksums_agree": len(set(B[t][2])) == 1} for t in A},
+               "a": last("a"), "b": last("b")}, open(json_out, "w"), indent=1)
 PY

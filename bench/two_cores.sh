@@ -13,6 +13,7 @@
 # ratios, since this machine's speed drifts between rounds).
 #
 #   bench/two_cores.sh [BUILD_DIR] [ROUNDS] [TILE] [STEPS]    (needs the bench cache: pebbledem bench once)
+# JSON=FILE also writes the medians, speed-ups and round trips there (bench/targets.sh reads it).
 # CONFIG=TOML is the bed the cache was made from (default examples/paper/A1.toml, as `pebbledem
 # bench` uses; until session 14 the script ran the built-in defaults, whose skin is 0.2 R against
 # the paper configs' 0.05 R: a longer pair list and a serial rate about 10 % lower).
@@ -44,7 +45,8 @@ round_trip() {
     sed -n 's/.*_median.*ns_per_round_trip=\([0-9.]*\)\(.*\)s.*/\1 \2s/p'
 }
 echo "== $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; $(basename "$config"), tile $tile, $steps steps, $rounds rounds; OMP_WAIT_POLICY=$OMP_WAIT_POLICY; load $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "== core-to-core round trip at the start: $(round_trip)"
+trip_start=$(round_trip)
+echo "== core-to-core round trip at the start: $trip_start"
 for r in $(seq 1 "$rounds"); do
   n=${#ways[@]}
   for k in $(seq 0 $((n - 1))); do
@@ -64,10 +66,11 @@ for r in $(seq 1 "$rounds"); do
     esac
   done
 done
-echo "load at the end $(cut -d' ' -f1-3 /proc/loadavg); core-to-core round trip at the end: $(round_trip)"
-python3 - "$tmp" "$rounds" "${ways[@]}" <<'PY'
+trip_end=$(round_trip)
+echo "load at the end $(cut -d' ' -f1-3 /proc/loadavg); core-to-core round trip at the end: $trip_end"
+python3 - "$tmp" "$rounds" "${JSON:-}" "$trip_start" "$trip_end" "${ways[@]}" <<'PY'
 import json, statistics, sys
-tmp, rounds, ways = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
+tmp, rounds, json_out, trip_start, trip_end, ways = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5], sys.argv[6:]
 rate = {w: [json.load(open(f"{tmp}/{w}.{r}.json"))["particle_steps_per_s_median"] for r in range(1, rounds + 1)] for w in ways}
 pebbles = json.load(open(f"{tmp}/serial.1.json"))["pebbles"]
 sums = {json.load(open(f"{tmp}/{w}.{r}.json")).get("checksum") for w in ways for r in range(1, rounds + 1)}
@@ -78,4 +81,12 @@ for w in ways:
     per_round = [a / s for a, s in zip(rate[w], rate["serial"])]
     print(f"{w:8} {m / 1e6:6.2f} ({min(rate[w]) / 1e6:.2f}-{max(rate[w]) / 1e6:.2f}){'':19} {m / statistics.median(rate['serial']):6.3f}{'':16} "
           f"{statistics.median(per_round):6.3f}{'':22} " + " ".join(f"{x:.2f}" for x in per_round))
+if json_out:
+    serial = statistics.median(rate["serial"])
+    json.dump({"pebbles": pebbles, "rounds": rounds, "bitwise_identical": len(sums) == 1,
+               "round_trip_start": trip_start, "round_trip_end": trip_end,
+               "ways": {w: {"median_particle_steps_per_s": statistics.median(rate[w]), "per_round_particle_steps_per_s": rate[w],
+                            "speedup_of_medians": statistics.median(rate[w]) / serial,
+                            "speedup_median_of_rounds": statistics.median(a / s for a, s in zip(rate[w], rate["serial"]))}
+                        for w in ways}}, open(json_out, "w"), indent=1)
 PY
