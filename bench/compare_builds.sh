@@ -12,6 +12,9 @@
 # `pebbledem bench` summary (pebbles, peak and engine memory) there (bench/targets.sh reads it).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/needs.sh
+source "$here/bench/needs.sh"
+bench_needs python3 python3
 a=$1 b=$2 rounds=${3:-5}
 shift $(( $# >= 3 ? 3 : $# ))
 [[ ${1:-} == -- ]] && shift

@@ -5,6 +5,9 @@
 # Usage: bench/fit_speed.sh [path/to/pebbledem] [runs]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=bench/needs.sh
+source bench/needs.sh
+bench_needs bc bc
 binary=${1:-build/pebbledem}
 runs=${2:-7}
 work=$(mktemp -d)

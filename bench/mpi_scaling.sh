@@ -10,6 +10,9 @@
 #   bench/mpi_scaling.sh [BUILD_DIR] [ROUNDS]     (needs the bench cache: pebbledem bench once)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/needs.sh
+source "$here/bench/needs.sh"
+bench_needs python3 python3
 build=${1:-$here/build}
 rounds=${2:-5}
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive OMPI_MCA_mpi_yield_when_idle=1

@@ -20,6 +20,9 @@
 # then writes its own piece of each snapshot. MODES= the modes to run (default all five).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/needs.sh
+source "$here/bench/needs.sh"
+bench_needs python3 python3
 build=${1:-$here/build-perf}
 rounds=${2:-3}
 threads=${3:-1}

@@ -9,6 +9,9 @@
 # e.g. bench/run_memory.sh build-perf 8 0.1: 64,000 pebbles to 0.1 MPa (about 70 s a run here).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/needs.sh
+source "$here/bench/needs.sh"
+bench_needs python3 python3
 build=${1:-$here/build-perf}
 tiles=${2:-8}
 stress=${3:-0.1}

@@ -15,6 +15,9 @@
 # auto, as a run: blocks of 16 steps from 40,000 pebbles on one thread; BLOCKS=1: none).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/needs.sh
+source "$here/bench/needs.sh"
+bench_needs python3 python3
 build=${1:-$here/build-perf}
 threads=${2:-1}
 config=${CONFIG-examples/paper/A1.toml}

@@ -25,6 +25,9 @@
 # figures need both cores. Needs the bench cache (made by the first `pebbledem bench`).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/needs.sh
+source "$here/bench/needs.sh"
+bench_needs python3 python3
 build=$here/build-perf
 out=$here/results/targets
 quick=0

@@ -8,6 +8,9 @@
 # e.g. bench/tiled_run.sh build-perf 8 0.5: 64,000 pebbles to 0.5 MPa and back.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/needs.sh
+source "$here/bench/needs.sh"
+bench_needs python3 python3
 build=${1:-$here/build-perf}
 tiles=${2:-8}
 stress=${3:-0.5}

@@ -19,6 +19,9 @@
 # the paper configs' 0.05 R: a longer pair list and a serial rate about 10 % lower).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/needs.sh
+source "$here/bench/needs.sh"
+bench_needs python3 python3
 build=${1:-$here/build}
 rounds=${2:-5}
 tile=${3:-1,1}

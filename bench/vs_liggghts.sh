@@ -30,6 +30,9 @@
 # ... primitive`), the platen as a two-triangle mesh moved by `fix move/mesh linear`.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/needs.sh
+source "$here/bench/needs.sh"
+bench_needs python3 python3
 build=$here/build-perf
 steps=20000
 repeats=3
@@ -67,11 +70,7 @@ if [[ -z $lig ]]; then
   lig=$(command -v liggghts || true)
 fi
 [[ -z $lig ]] && lig=$(compgen -c lmp_ | head -n1 || true)
-# GNU time measures LIGGGHTS's CPU time and peak memory; Debian's minimal images lack it.
-if [[ ! -x /usr/bin/time ]]; then
-  echo "installing Debian's time (GNU time)" >&2
-  if [[ $(id -u) -eq 0 ]]; then apt-get install -y time >&2; else sudo apt-get install -y time >&2; fi
-fi
+bench_needs /usr/bin/time time  # GNU time: LIGGGHTS's CPU time and peak memory
 [[ -z $lig ]] && { echo "no liggghts binary found" >&2; exit 3; }
 "$lig" -help 2>/dev/null | head -n 3 | grep -i liggghts >&2 || true
 

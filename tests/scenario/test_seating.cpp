@@ -1,0 +1,91 @@
+// The strain origin (scenario/seating.h): the last upward crossing of the seating stress before the
+// stress reaches confirm_factor times it. The sequences below are platen stresses step by step, as
+// bed A.1 gives them at 40 mm/s: an inertial transient over the seating stress, a fall back below
+// it, then the rise that carries the load.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "scenario/seating.h"
+
+// A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
+namespace {
+namespace scenario_seating_test {
+
+using pebbledem::scenario::seating_step;
+
+struct Origin {
+  double height_m = 0;         // 0: not fixed
+  int changes = 0;             // steps at which something changed (a call for a settled step)
+  std::vector<double> candidates;
+};
+
+// Runs the rule over (stress, height) steps as CompressionRun::step does, until the origin is fixed.
+Origin follow(const std::vector<std::pair<double, double>>& steps, double seating_Pa, double factor) {
+  Origin o;
+  double candidate = 0;
+  for (const auto& [stress, height] : steps) {
+    const auto s = seating_step(stress, height, candidate, seating_Pa, factor);
+    // A step that changes nothing must leave the candidate alone (the time blocks rely on it).
+    if (!s.changes) {
+      EXPECT_EQ(s.candidate_m, candidate) << "at " << stress << " Pa";
+    }
+    o.changes += s.changes;
+    candidate = s.candidate_m;
+    o.candidates.push_back(candidate);
+    if (s.fixed) {
+      o.height_m = candidate;
+      break;
+    }
+  }
+  return o;
+}
+
+// Stresses of bed A.1's first contacts at 40 mm/s (Pa), heights falling 0.56 um a step.
+const std::vector<std::pair<double, double>> kTransient = {
+    {1326, 11.1965e-3}, {2283, 11.1959e-3}, {4013, 11.1948e-3}, {5077, 11.1942e-3}, {5227, 11.1937e-3},
+    {4572, 11.1926e-3}, {3570, 11.1914e-3}, {3858, 11.1909e-3}, {5157, 11.1903e-3}, {7600, 11.1897e-3},
+    {9400, 11.1892e-3}, {12000, 11.1886e-3}, {30000, 11.1870e-3}};
+
+TEST(Seating, ATransientOverTheSeatingStressIsNotSeating) {
+  const Origin o = follow(kTransient, 5e3, 2.0);
+  // The crossing at 5,157 Pa (11.1903 mm), not the transient's at 5,077 Pa (11.1942 mm).
+  EXPECT_DOUBLE_EQ(o.height_m, 11.1903e-3);
+  // Calls: the transient's crossing, its fall back below, the real crossing, the origin fixed at 12 kPa.
+  EXPECT_EQ(o.changes, 4);
+  EXPECT_DOUBLE_EQ(o.candidates[3], 11.1942e-3);  // the transient was a candidate while it lasted
+  EXPECT_EQ(o.candidates[5], 0.0);
+}
+
+TEST(Seating, AConfirmFactorOfOneIsTheFirstCrossing) {
+  const Origin o = follow(kTransient, 5e3, 1.0);
+  EXPECT_DOUBLE_EQ(o.height_m, 11.1942e-3);
+  EXPECT_EQ(o.changes, 1);
+}
+
+TEST(Seating, ASmoothRiseIsSeatedAtItsCrossing) {
+  // At 20 mm/s the same bed rises without a transient: seating where it crosses 5 kPa.
+  const std::vector<std::pair<double, double>> rise = {
+      {1011, 11.1920e-3}, {1900, 11.1914e-3}, {4111, 11.1909e-3}, {8237, 11.1903e-3}, {14035, 11.1898e-3}};
+  EXPECT_DOUBLE_EQ(follow(rise, 5e3, 2.0).height_m, 11.1903e-3);
+  EXPECT_DOUBLE_EQ(follow(rise, 5e3, 1.0).height_m, 11.1903e-3);
+  // Confirmed at 14,035 Pa with a factor of 2.5: the same origin, one call later.
+  const Origin later = follow(rise, 5e3, 2.5);
+  EXPECT_DOUBLE_EQ(later.height_m, 11.1903e-3);
+  EXPECT_EQ(later.changes, 2);
+}
+
+TEST(Seating, NoSeatingStressSeatsAtTheFirstStep) {
+  const Origin o = follow({{0.0, 11.2e-3}, {10.0, 11.19e-3}}, 0.0, 2.0);
+  EXPECT_DOUBLE_EQ(o.height_m, 11.2e-3);
+}
+
+TEST(Seating, AStressThatNeverStaysUpNeverSeats) {
+  const Origin o = follow({{6e3, 1.0e-2}, {4e3, 0.99e-2}, {6e3, 0.98e-2}, {4e3, 0.97e-2}}, 5e3, 2.0);
+  EXPECT_EQ(o.height_m, 0.0);
+  EXPECT_EQ(o.changes, 4);
+  EXPECT_EQ(o.candidates.back(), 0.0);
+}
+
+}  // namespace scenario_seating_test
+}  // namespace
