@@ -138,7 +138,8 @@ void serialize(A& a, scenario::CompressionState& s) {
   serialize(a, s.start_steps), serialize(a, s.initial_pebbles), serialize(a, s.mean_diameter_m);
   serialize(a, s.mean_density_kg_m3), serialize(a, s.bottom_m), serialize(a, s.height_at_contact_m);
   serialize(a, s.sample_every), serialize(a, s.snapshot_every), serialize(a, s.max_steps), serialize(a, s.iteration);
-  serialize(a, s.phase, 32), serialize(a, s.height_at_seating_m), serialize(a, s.hold_started_s);
+  serialize(a, s.phase, 32), serialize(a, s.height_at_seating_m), serialize(a, s.seating_candidate_m);
+  serialize(a, s.hold_started_s);
   serialize(a, s.last_row_stress_Pa), serialize(a, s.last_row_z_m), serialize(a, s.before_seating);
   serialize(a, s.crushed_by_id), serialize(a, s.crushed_count), serialize(a, s.snapshot_times_s);
   serialize(a, s.wall_work_J), serialize(a, s.initial_energy_J), serialize(a, s.wall_time_s), serialize(a, s.finished);

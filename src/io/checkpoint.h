@@ -24,7 +24,7 @@
 
 namespace pebbledem::io {
 
-inline constexpr std::uint32_t kCheckpointFormat = 7;  // 2: the time-step state of the contact-network check; 3: no tangential wall loads; 4: local damping, packing checkpoints; 5: the events the stress called for a step before; 6: no stored inverse mass and inertia; 7: no stored pair normal forces
+inline constexpr std::uint32_t kCheckpointFormat = 8;  // 2: the time-step state of the contact-network check; 3: no tangential wall loads; 4: local damping, packing checkpoints; 5: the events the stress called for a step before; 6: no stored inverse mass and inertia; 7: no stored pair normal forces; 8: the seating candidate
 inline constexpr const char* kCheckpointName = "checkpoint.bin";
 
 struct Checkpoint {

@@ -179,6 +179,7 @@ std::vector<SectionSpec> build_schema() {
                    real("max_stress", D::stress, positive(), PEBBLEDEM_FIELD(load.max_stress_Pa)),
                    real("platen_velocity", D::velocity, positive(), PEBBLEDEM_FIELD(load.platen_velocity_m_s)),
                    real("seating_stress", D::stress, non_negative(), PEBBLEDEM_FIELD(load.seating_stress_Pa)),
+                   real("seating_confirm_factor", D::none, at_least(1.0), PEBBLEDEM_FIELD(load.seating_confirm_factor)),
                    real("servo_stress", D::stress, positive(), PEBBLEDEM_FIELD(load.servo_stress_Pa)),
                    real("servo_gain", D::velocity_per_stress, non_negative(), PEBBLEDEM_FIELD(load.servo_gain_m_s_Pa)),
                    real("hold_time", D::time, positive(), PEBBLEDEM_FIELD(load.hold_time_s)),

@@ -15,6 +15,7 @@
 #include "analysis/crush_prediction.h"
 #include "physics/damping.h"
 #include "scenario/bed_geometry.h"
+#include "scenario/seating.h"
 
 namespace pebbledem::scenario {
 
@@ -321,16 +322,21 @@ void CompressionRun::after_step(std::uint64_t k) {
     const double h = platen_z(*platen) - st.bottom_m;
     const StressCalls calls = stress_calls(stress, platen_z(*platen), sim_.wall_loads()[frame_.platen].contacts);
     if (calls.seating) {
-      // Seating reached: the strain origin. Flush the rows before it with their strain now known.
-      st.height_at_seating_m = h;
-      st.result.bed_height_at_seating_m = h;
-      for (auto& s : st.before_seating) {
-        const double hs = s.bed.platen_position_m - st.bottom_m;
-        s.strain = (h - hs) / h;
-        ++st.result.samples;
-        observer_.on_sample(s);
+      const SeatingStep seating = seating_step(stress, h, st.seating_candidate_m, load.seating_stress_Pa, load.seating_confirm_factor);
+      st.seating_candidate_m = seating.candidate_m;
+      if (seating.fixed) {
+        // The strain origin fixed. Flush the rows before it with their strain now known.
+        const double h0 = seating.candidate_m;
+        st.height_at_seating_m = h0;
+        st.result.bed_height_at_seating_m = h0;
+        for (auto& s : st.before_seating) {
+          const double hs = s.bed.platen_position_m - st.bottom_m;
+          s.strain = (h0 - hs) / h0;
+          ++st.result.samples;
+          observer_.on_sample(s);
+        }
+        st.before_seating.clear();
       }
-      st.before_seating.clear();
     }
     if (calls.over_travel)
       throw SimulationError(fmt::format("the platen travelled {:.3g} m (half the bed) without reaching {:.3g} Pa; "

@@ -107,7 +107,8 @@ struct CompressionState {
   // Progress.
   std::uint64_t iteration = 0;        // steps taken by the programme
   std::string phase;
-  double height_at_seating_m = 0;     // 0 until the seating stress is reached
+  double height_at_seating_m = 0;     // 0 until seating (seating.h) is fixed
+  double seating_candidate_m = 0;     // the bed height at the upward crossing that may become it (0: none)
   double hold_started_s = -1;
   double last_row_stress_Pa = 0, last_row_z_m = 0;
   std::vector<CompressionSample> before_seating;  // rows held back until their strain is known

@@ -98,6 +98,8 @@ struct LoadConfig {
   double max_stress_Pa = 6e6;
   double platen_velocity_m_s = 0.02;
   double seating_stress_Pa = 5e3;    // strain counts from this platen stress, as lab oedometers
+  // ... from its last upward crossing before the stress reaches this multiple of it (seating.h)
+  double seating_confirm_factor = 2.0;
   double servo_stress_Pa = 6e6;      // servo mode target
   double servo_gain_m_s_Pa = 0.0;    // 0: derived from the bed's stiffness estimate
   double hold_time_s = 1e-3;         // servo mode duration
