@@ -4,15 +4,20 @@
 // it, then the rise that carries the load.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <vector>
 
+#include "scenario/compression.h"
+#include "scenario/packing.h"
 #include "scenario/seating.h"
+#include "small_bed.h"
 
 // A namespace of its own: the folder's files share a unity translation unit (PEBBLEDEM_UNITY).
 namespace {
 namespace scenario_seating_test {
 
-using pebbledem::scenario::seating_step;
+using namespace pebbledem;
+using scenario::seating_step;
 
 struct Origin {
   double height_m = 0;         // 0: not fixed
@@ -85,6 +90,76 @@ TEST(Seating, AStressThatNeverStaysUpNeverSeats) {
   EXPECT_EQ(o.height_m, 0.0);
   EXPECT_EQ(o.changes, 4);
   EXPECT_EQ(o.candidates.back(), 0.0);
+}
+
+// Every row of a run that takes one a step: the platen stress and the bed height.
+struct Rows : scenario::CompressionObserver {
+  std::vector<double> stress_Pa, platen_z_m, time_s;
+  void on_sample(const scenario::CompressionSample& s) override {
+    if (s.phase != "loading") return;
+    stress_Pa.push_back(s.bed.platen_stress_Pa), platen_z_m.push_back(s.bed.platen_position_m), time_s.push_back(s.bed.time_s);
+  }
+};
+
+struct Seated {
+  Rows rows;
+  double height_m = 0, bottom_m = 0;
+  std::uint64_t steps = 0, block_steps = 0;
+};
+
+Seated compress(scenario::RunConfig config, const dem::ParticleStore& packing, double factor, std::size_t time_blocks) {
+  config.load.seating_confirm_factor = factor;
+  config.parallel.time_blocks = time_blocks;
+  scenario::ProgressReporter quiet("test", true);
+  auto setup = scenario::make_compression(config, packing);
+  Seated out;
+  scenario::CompressionRun run(setup, config, out.rows, quiet);
+  out.bottom_m = run.state().bottom_m;
+  while (!run.finished()) run.advance(UINT64_MAX, dem::Simulation::StepEnd::next_drifted);
+  const auto result = run.finish();
+  out.height_m = result.bed_height_at_seating_m, out.steps = result.steps;
+  out.block_steps = setup.simulation.block_step_count();
+  return out;
+}
+
+// The rule through CompressionRun, at every step, and in time blocks: the small bed's first
+// contacts at 50 mm/s cross 5 kPa, fall back below it, and cross it again 1.3 um lower before
+// the stress reaches 10 kPa. A run that does not pass each step's stress through the rule (a fall
+// back below not called for, a block not taken back at a crossing) seats at the first crossing
+// or a step off.
+TEST(Seating, ACompressionSeatsAtTheLastCrossingBeforeTheStressIsConfirmed) {
+  auto config = scenes::small_bed_config(300);
+  config.load.max_stress_Pa = 0.05e6;
+  config.output.stress_rows = 1'000'000;  // a row every step
+  scenario::ProgressReporter quiet("test", true);
+  const auto packed = scenario::pack_bed(config, quiet);
+  const double seating = config.load.seating_stress_Pa;
+
+  const Seated first = compress(config, packed.particles, 1.0, 1);
+  double gap_min = 1e300, gap_max = 0;
+  for (std::size_t k = 1; k < first.rows.time_s.size(); ++k) {
+    gap_min = std::min(gap_min, first.rows.time_s[k] - first.rows.time_s[k - 1]);
+    gap_max = std::max(gap_max, first.rows.time_s[k] - first.rows.time_s[k - 1]);
+  }
+  ASSERT_LT(gap_max, 1.5 * gap_min) << "not a row every step of the loading";
+  // The crossings in the rows, up to twice the seating stress.
+  std::vector<std::size_t> crossings;
+  const auto& s = first.rows.stress_Pa;
+  for (std::size_t k = 1; k < s.size() && s[k] < 2 * seating; ++k)
+    if (s[k] >= seating && s[k - 1] < seating) crossings.push_back(k);
+  ASSERT_GE(crossings.size(), 2u) << "this bed's first contacts no longer make a transient over the seating stress";
+  std::printf("[ measured ] %zu upward crossings of %.0f Pa before %.0f Pa, the first at %.6f mm, the last at %.6f mm\n",
+              crossings.size(), seating, 2 * seating, 1e3 * (first.rows.platen_z_m[crossings.front()] - first.bottom_m),
+              1e3 * (first.rows.platen_z_m[crossings.back()] - first.bottom_m));
+  EXPECT_DOUBLE_EQ(first.height_m, first.rows.platen_z_m[crossings.front()] - first.bottom_m);
+
+  const double last = first.rows.platen_z_m[crossings.back()] - first.bottom_m;
+  EXPECT_DOUBLE_EQ(compress(config, packed.particles, 2.0, 1).height_m, last);
+  // In time blocks, with rows far apart (a row every step ends every block).
+  config.output.stress_rows = 100;
+  const Seated blocked = compress(config, packed.particles, 2.0, 8);
+  EXPECT_DOUBLE_EQ(blocked.height_m, last) << "in time blocks of 8";
+  EXPECT_GT(blocked.block_steps, blocked.steps / 2);
 }
 
 }  // namespace scenario_seating_test
