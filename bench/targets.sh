@@ -19,7 +19,7 @@
 # Writes OUT (default results/targets): targets.md and targets.csv (target, threshold, measured,
 # met, command), scaling.png (ns a particle-step against pebbles, both codes), stress_vs_liggghts.png
 # (platen stress against strain, both codes, the 8,000 bed), and each script's own outputs in a
-# folder of its own. About 30 minutes on the 2-core VM; --quick (about 6 minutes) leaves out the
+# folder of its own. About 18 minutes on the 2-core VM; --quick (about 6 minutes) leaves out the
 # 512,000-pebble LIGGGHTS run, the 512,000 strip, the 40,000-pebble run, the study and the
 # quasi-static check, and says so in the table. Nothing else should run meanwhile: the two-core
 # figures need both cores. Needs the bench cache (made by the first `pebbledem bench`).
@@ -58,10 +58,10 @@ cd "$here"
 } > "$out/sitting.txt"
 cat "$out/sitting.txt" >&2
 
-say "1/6 against LIGGGHTS, 8,000 pebbles"
+say "1-2/6 against LIGGGHTS, 8,000 pebbles"
 "$here/bench/vs_liggghts.sh" --build "$build" --steps 3000 --repeats 3 --out "$out/vs_liggghts_8000" > "$out/vs_liggghts_8000.txt"
 if (( ! quick )); then
-  say "1/6 against LIGGGHTS, 512,000 pebbles"
+  say "1-2/6 against LIGGGHTS, 512,000 pebbles"
   "$here/bench/vs_liggghts.sh" --build "$build" --tile 1,64 --steps 300 --repeats 3 --trace-every 30 \
     --out "$out/vs_liggghts_512000" > "$out/vs_liggghts_512000.txt"
 fi
