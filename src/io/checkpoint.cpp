@@ -213,8 +213,9 @@ std::string validate_programme(const Checkpoint& c) {
     return "the crushed flags do not cover the pebbles";
   if (s.snapshot_times_s.size() != s.result.snapshots) return "snapshot count and times disagree";
   if (!finite_all({s.mean_diameter_m, s.mean_density_kg_m3, s.bottom_m, s.height_at_contact_m, s.height_at_seating_m,
-                   s.hold_started_s, s.last_row_stress_Pa, s.last_row_z_m, s.wall_work_J, s.initial_energy_J, s.wall_time_s, s.base_timestep_s}))
+                   s.seating_candidate_m, s.hold_started_s, s.last_row_stress_Pa, s.last_row_z_m, s.wall_work_J, s.initial_energy_J, s.wall_time_s, s.base_timestep_s}))
     return "non-finite programme values";
+  if (s.seating_candidate_m < 0 || s.height_at_seating_m < 0) return "a negative bed height at seating";
   for (const auto& sample : s.before_seating)
     if (!valid_phase(sample.phase)) return "a held-back row has an unknown phase";
   if (!valid_phase(s.result.peak.phase) && !s.result.peak.phase.empty()) return "the peak row has an unknown phase";

@@ -368,12 +368,24 @@ class ConfigParser {
     }
 
     const auto& load = config.load;
-    if (load.mode == scenario::LoadMode::cycle && !(load.seating_stress_Pa < load.max_stress_Pa)) {
+    // Seating is fixed once the stress reaches seating_confirm_factor x seating_stress
+    // (scenario/seating.h): the loading's top stress must lie above that, or the run never seats.
+    const bool loads = load.mode == scenario::LoadMode::cycle || load.mode == scenario::LoadMode::servo;
+    const bool cycle = load.mode == scenario::LoadMode::cycle;
+    const double top_Pa = cycle ? load.max_stress_Pa : load.servo_stress_Pa, factor = load.seating_confirm_factor;
+    const std::string top = cycle ? "max_stress" : "servo_stress";
+    if (loads && !(factor * load.seating_stress_Pa < top_Pa)) {
+      const std::string by = factor == 1.0 ? "" : fmt::format(" / seating_confirm_factor {}", factor);
       if (const Given* g = given("load", "seating_stress"))
-        fail_given(*g, "load", "less than max_stress = " + in_unit(*g, load.max_stress_Pa), load.seating_stress_Pa);
-      if (const Given* g = given("load", "max_stress"))
-        fail_given(*g, "load", "more than seating_stress = " + in_unit(*g, load.seating_stress_Pa), load.max_stress_Pa);
-      throw InputError(source_ + ": [load] seating_stress must be less than max_stress");
+        fail_given(*g, "load", "less than " + top + by + " = " + in_unit(*g, top_Pa / factor), load.seating_stress_Pa);
+      if (const Given* g = given("load", "seating_confirm_factor"); g && top_Pa > load.seating_stress_Pa)  // (a factor could mend it)
+        fail_given(*g, "load", fmt::format("less than {} / seating_stress = {}", top, top_Pa / load.seating_stress_Pa), factor);
+      if (const Given* g = given("load", top))
+        fail_given(*g, "load",
+                   "more than " + (factor == 1.0 ? std::string() : fmt::format("seating_confirm_factor {} x ", factor)) +
+                       "seating_stress = " + in_unit(*g, factor * load.seating_stress_Pa),
+                   top_Pa);
+      throw InputError(source_ + ": [load] seating_confirm_factor x seating_stress must be less than " + top);
     }
     if (load.mode == scenario::LoadMode::none && !(load.duration_s > 0.0)) {
       const Given* g = given("load", "duration");

@@ -332,6 +332,10 @@ void CompressionRun::after_step(std::uint64_t k) {
         for (auto& s : st.before_seating) {
           const double hs = s.bed.platen_position_m - st.bottom_m;
           s.strain = (h0 - hs) / h0;
+          // As emit() counts the rows after seating: those from the crossing on (a transient
+          // before it is not the loading branch above seating).
+          if (s.phase == "loading" && hs <= h0 && s.bed.platen_stress_Pa >= load.seating_stress_Pa)
+            st.result.max_inertial_number = std::max(st.result.max_inertial_number, s.inertial_number);
           ++st.result.samples;
           observer_.on_sample(s);
         }

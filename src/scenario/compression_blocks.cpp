@@ -101,7 +101,8 @@ std::uint64_t CompressionRun::advance(std::uint64_t max_steps, dem::Simulation::
   // none past the step where the stress is expected to call for something.
   const std::uint64_t blocks = (m + length - 1) / length;
   const double stress_before = platen_stress(sim_.wall_loads(), frame_);
-  std::uint64_t steps = std::min<std::uint64_t>((m + blocks - 1) / blocks, steps_before_stress_calls(stress_before) + 1);
+  const std::uint64_t quiet_steps = steps_before_stress_calls(stress_before);  // UINT64_MAX: the stress calls for nothing
+  std::uint64_t steps = std::min<std::uint64_t>((m + blocks - 1) / blocks, quiet_steps == UINT64_MAX ? quiet_steps : quiet_steps + 1);
   if (steps < 2) return plain();
   const bool reads = steps == m && reads_pebbles_after(k + m);
   const StepEnd end = reads ? StepEnd::settled : steps == max_steps ? next : StepEnd::next_drifted;

@@ -286,9 +286,17 @@ TEST(ConfigReader, InconsistentValuesAreErrors) {
   EXPECT_EQ(error_of("[modulus]\ndistribution = \"continuous\"\nweibull_mean_GPa = 0\n"),
             "cfg.toml:3: [modulus] a distributed modulus needs weibull_scale or weibull_mean > 0, or from_fit");
   EXPECT_EQ(error_of("[load]\nseating_stress_MPa = 7\n"),
-            "cfg.toml:2: [load] seating_stress_MPa: expected less than max_stress = 6, got 7");
+            "cfg.toml:2: [load] seating_stress_MPa: expected less than max_stress / seating_confirm_factor 2 = 3, got 7");
   EXPECT_EQ(error_of("[load]\nmax_stress_kPa = 4\n"),
+            "cfg.toml:2: [load] max_stress_kPa: expected more than seating_confirm_factor 2 x seating_stress = 10, got 4");
+  // Seating is fixed at seating_confirm_factor x seating_stress: a top stress below it never seats.
+  EXPECT_EQ(error_of("[load]\nmax_stress_kPa = 8\nseating_confirm_factor = 2\n"),
+            "cfg.toml:3: [load] seating_confirm_factor: expected less than max_stress / seating_stress = 1.6, got 2");
+  EXPECT_EQ(error_of("[load]\nmax_stress_kPa = 4\nseating_confirm_factor = 1\n"),
             "cfg.toml:2: [load] max_stress_kPa: expected more than seating_stress = 5, got 4");
+  EXPECT_EQ(error_of("[load]\nmode = \"servo\"\nservo_stress_kPa = 8\n"),
+            "cfg.toml:3: [load] servo_stress_kPa: expected more than seating_confirm_factor 2 x seating_stress = 10, got 8");
+  EXPECT_DOUBLE_EQ(parse("[load]\nmax_stress_kPa = 8\nseating_confirm_factor = 1.5\n").load.seating_confirm_factor, 1.5);
   EXPECT_EQ(error_of("[load]\nmode = \"none\"\n"),
             "cfg.toml:2: [load] mode \"none\" needs duration_s > 0 (the simulated time)");
   EXPECT_DOUBLE_EQ(parse("[load]\nmode = \"none\"\nduration_ms = 3\n").load.duration_s, 3e-3);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "io/checkpoint.h"
 #include "scenario/compression.h"
 #include "scenario/packing.h"
 #include "scenario/seating.h"
@@ -94,16 +95,17 @@ TEST(Seating, AStressThatNeverStaysUpNeverSeats) {
 
 // Every row of a run that takes one a step: the platen stress and the bed height.
 struct Rows : scenario::CompressionObserver {
-  std::vector<double> stress_Pa, platen_z_m, time_s;
+  std::vector<double> stress_Pa, platen_z_m, time_s, inertial_number;
   void on_sample(const scenario::CompressionSample& s) override {
     if (s.phase != "loading") return;
     stress_Pa.push_back(s.bed.platen_stress_Pa), platen_z_m.push_back(s.bed.platen_position_m), time_s.push_back(s.bed.time_s);
+    inertial_number.push_back(s.inertial_number);
   }
 };
 
 struct Seated {
   Rows rows;
-  double height_m = 0, bottom_m = 0;
+  double height_m = 0, bottom_m = 0, max_inertial_number = 0;
   std::uint64_t steps = 0, block_steps = 0;
 };
 
@@ -117,7 +119,7 @@ Seated compress(scenario::RunConfig config, const dem::ParticleStore& packing, d
   out.bottom_m = run.state().bottom_m;
   while (!run.finished()) run.advance(UINT64_MAX, dem::Simulation::StepEnd::next_drifted);
   const auto result = run.finish();
-  out.height_m = result.bed_height_at_seating_m, out.steps = result.steps;
+  out.height_m = result.bed_height_at_seating_m, out.steps = result.steps, out.max_inertial_number = result.max_inertial_number;
   out.block_steps = setup.simulation.block_step_count();
   return out;
 }
@@ -154,12 +156,55 @@ TEST(Seating, ACompressionSeatsAtTheLastCrossingBeforeTheStressIsConfirmed) {
   EXPECT_DOUBLE_EQ(first.height_m, first.rows.platen_z_m[crossings.front()] - first.bottom_m);
 
   const double last = first.rows.platen_z_m[crossings.back()] - first.bottom_m;
-  EXPECT_DOUBLE_EQ(compress(config, packed.particles, 2.0, 1).height_m, last);
+  const Seated confirmed = compress(config, packed.particles, 2.0, 1);
+  EXPECT_DOUBLE_EQ(confirmed.height_m, last);
+  // The largest inertial number on loading above the seating stress counts the rows from the
+  // seating crossing on, which the run held back until the origin was fixed (not the transient's).
+  double largest = 0;
+  for (std::size_t k = crossings.back(); k < s.size(); ++k)
+    if (s[k] >= seating) largest = std::max(largest, confirmed.rows.inertial_number[k]);
+  EXPECT_DOUBLE_EQ(confirmed.max_inertial_number, largest);
   // In time blocks, with rows far apart (a row every step ends every block).
   config.output.stress_rows = 100;
   const Seated blocked = compress(config, packed.particles, 2.0, 8);
   EXPECT_DOUBLE_EQ(blocked.height_m, last) << "in time blocks of 8";
   EXPECT_GT(blocked.block_steps, blocked.steps / 2);
+}
+
+// A checkpoint taken while a crossing waits for its confirmation keeps it: the run stopped at the
+// small bed's second (last) crossing and resumed from the checkpoint's bytes seats where the whole
+// run does. Left out of the checkpoint, the resumed run would take the next step's height.
+TEST(Seating, ARunResumedWithACrossingPendingSeatsWhereTheWholeRunDoes) {
+  auto config = scenes::small_bed_config(300);
+  config.load.max_stress_Pa = 0.05e6;
+  scenario::ProgressReporter quiet("test", true);
+  const auto packed = scenario::pack_bed(config, quiet);
+  const Seated whole = compress(config, packed.particles, 2.0, 1);
+
+  auto setup = scenario::make_compression(config, packed.particles);
+  Rows rows;
+  scenario::CompressionRun run(setup, config, rows, quiet);
+  int crossings = 0;
+  double candidate = 0;
+  while (!run.finished() && crossings < 2) {
+    run.step();
+    if (candidate <= 0 && run.state().seating_candidate_m > 0) ++crossings;
+    candidate = run.state().seating_candidate_m;
+  }
+  ASSERT_EQ(crossings, 2);
+  ASSERT_EQ(run.state().height_at_seating_m, 0.0) << "seated at the crossing itself";
+  io::Checkpoint c;
+  c.config_text = "[bed]\n", c.summary_json = "{}";
+  setup.simulation.save_state(c.simulation);
+  c.frame = setup.frame, c.timestep_description = setup.timestep_description, c.compression = run.state();
+  io::Checkpoint back = io::decode_checkpoint(io::encode_checkpoint(c), "seating-test");
+  EXPECT_EQ(back.compression.seating_candidate_m, candidate);
+
+  scenario::CompressionSetup resumed{dem::Simulation(std::move(back.simulation)), back.frame, back.timestep_description};
+  Rows later;
+  scenario::CompressionRun again(resumed, config, later, quiet, back.compression);
+  while (!again.finished()) again.step();
+  EXPECT_EQ(again.finish().bed_height_at_seating_m, whole.height_m);
 }
 
 }  // namespace scenario_seating_test

@@ -78,5 +78,27 @@ TEST(TimeBlocksRun, ALoadingCycleGivesThePlainStepsBits) {
   EXPECT_EQ(differing, 0u) << differing << " of " << blocked.values.v.size() << " values differ";
 }
 
+// Without loading (mode "none": the scene runs for its duration), the stress calls for nothing, and
+// the blocks run between the rows taken every so many steps. Until session 33 such a run never
+// stepped in blocks (the steps before the stress's next call, "never", plus one wrapped to 0).
+TEST(TimeBlocksRun, ARunWithoutLoadingGivesThePlainStepsBits) {
+  auto config = scenes::small_bed_config(300);
+  config.bed.half_width_x_m = 3 * config.bed.radius_m, config.bed.half_width_y_m = 11 * config.bed.radius_m;
+  scenario::ProgressReporter quiet("test", true);
+  const auto packed = scenario::pack_bed(config, quiet);
+  config.load.mode = scenario::LoadMode::none;
+  config.load.duration_s = 4000 * packed.timestep_s;
+  const Outcome plain = compress(config, packed.particles, 1);
+  const Outcome blocked = compress(config, packed.particles, 8);
+  std::printf("[ measured ] %llu steps, %llu in blocks, %zu rows\n", static_cast<unsigned long long>(blocked.steps),
+              static_cast<unsigned long long>(blocked.block_steps), blocked.rows);
+  EXPECT_EQ(plain.block_steps, 0u);
+  EXPECT_GT(blocked.block_steps, blocked.steps / 2);
+  EXPECT_EQ(blocked.steps, plain.steps);
+  EXPECT_EQ(blocked.rows, plain.rows);
+  ASSERT_EQ(blocked.values.v.size(), plain.values.v.size());
+  EXPECT_EQ(scenes::differing_bits(blocked.values.v, plain.values.v), 0u);
+}
+
 }  // namespace scenario_time_blocks_run_test
 }  // namespace
