@@ -19,7 +19,7 @@
 # Writes OUT (default results/targets): targets.md and targets.csv (target, threshold, measured,
 # met, command), scaling.png (ns a particle-step against pebbles, both codes), stress_vs_liggghts.png
 # (platen stress against strain, both codes, the 8,000 bed), and each script's own outputs in a
-# folder of its own. About 18 minutes on the 2-core VM; --quick (about 6 minutes) leaves out the
+# folder of its own. About 18 minutes on the 2-core VM; --quick (about 2 minutes) leaves out the
 # 512,000-pebble LIGGGHTS run, the 512,000 strip, the 40,000-pebble run, the study and the
 # quasi-static check, and says so in the table. Nothing else should run meanwhile: the two-core
 # figures need both cores. Needs the bench cache (made by the first `pebbledem bench`).
