@@ -63,15 +63,12 @@ mkdir -p "$out"
 out=$(cd "$out" && pwd)
 
 # --- LIGGGHTS: Debian's package; the binary is `liggghts` (older builds: lmp_*) ---
-lig=$(command -v liggghts || true)
+lig=$(command -v liggghts || compgen -c lmp_ | head -n1 || true)
 if [[ -z $lig ]]; then
-  echo "installing Debian's liggghts" >&2
-  if [[ $(id -u) -eq 0 ]]; then apt-get install -y liggghts >&2; else sudo apt-get install -y liggghts >&2; fi
-  lig=$(command -v liggghts || true)
+  bench_needs liggghts liggghts
+  lig=$(command -v liggghts)
 fi
-[[ -z $lig ]] && lig=$(compgen -c lmp_ | head -n1 || true)
 bench_needs /usr/bin/time time  # GNU time: LIGGGHTS's CPU time and peak memory
-[[ -z $lig ]] && { echo "no liggghts binary found" >&2; exit 3; }
 "$lig" -help 2>/dev/null | head -n 3 | grep -i liggghts >&2 || true
 
 echo "== machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load: $(uptime | sed 's/.*load average: //')"

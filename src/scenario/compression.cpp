@@ -15,7 +15,6 @@
 #include "analysis/crush_prediction.h"
 #include "physics/damping.h"
 #include "scenario/bed_geometry.h"
-#include "scenario/seating.h"
 
 namespace pebbledem::scenario {
 
@@ -322,7 +321,7 @@ void CompressionRun::after_step(std::uint64_t k) {
     const double h = platen_z(*platen) - st.bottom_m;
     const StressCalls calls = stress_calls(stress, platen_z(*platen), sim_.wall_loads()[frame_.platen].contacts);
     if (calls.seating) {
-      const SeatingStep seating = seating_step(stress, h, st.seating_candidate_m, load.seating_stress_Pa, load.seating_confirm_factor);
+      const SeatingStep& seating = calls.seating_step;
       st.seating_candidate_m = seating.candidate_m;
       if (seating.fixed) {
         // The strain origin fixed. Flush the rows before it with their strain now known.

@@ -19,6 +19,7 @@
 #include "scenario/config.h"
 #include "scenario/numerical_guards.h"
 #include "scenario/progress.h"
+#include "scenario/seating.h"
 
 namespace pebbledem::scenario {
 
@@ -232,6 +233,7 @@ class CompressionRun {
   // stress is expected to call for something.
   struct StressCalls {
     bool seating = false, over_travel = false, residual = false, peak = false, unloaded = false, row = false;
+    SeatingStep seating_step;  // what the stress does to the strain origin, while it is not fixed
     bool any() const { return seating || over_travel || residual || peak || unloaded || row; }
   };
   StressCalls stress_calls(double stress, double platen_z_m, std::size_t platen_contacts) const;

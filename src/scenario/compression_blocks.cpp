@@ -14,7 +14,6 @@
 
 #include "scenario/bed_geometry.h"
 #include "scenario/compression.h"
-#include "scenario/seating.h"
 
 namespace pebbledem::scenario {
 
@@ -24,8 +23,10 @@ CompressionRun::StressCalls CompressionRun::stress_calls(double stress, double p
   StressCalls calls;
   if (load.mode == LoadMode::none || frame_.platen < 0) return calls;
   const double h = platen_z_m - st.bottom_m;
-  calls.seating = st.height_at_seating_m <= 0 &&
-                  seating_step(stress, h, st.seating_candidate_m, load.seating_stress_Pa, load.seating_confirm_factor).changes;
+  if (st.height_at_seating_m <= 0) {
+    calls.seating_step = seating_step(stress, h, st.seating_candidate_m, load.seating_stress_Pa, load.seating_confirm_factor);
+    calls.seating = calls.seating_step.changes;
+  }
   calls.over_travel = st.height_at_contact_m - h > max_travel_;
   if (load.mode == LoadMode::cycle) {
     calls.residual = st.phase == "unloading" && !st.result.residual_recorded && stress <= load.seating_stress_Pa;
@@ -52,9 +53,10 @@ std::uint64_t CompressionRun::steps_before_stress_calls(double stress) const {
   // from step to step by more than it drifts over a block: the excursion, not the steps'
   // changes, is what reaches a threshold).
   double room = stress_quantum_ - std::fabs(stress - st.last_row_stress_Pa);
-  if (st.height_at_seating_m <= 0 && st.seating_candidate_m <= 0) room = std::min(room, load.seating_stress_Pa - stress);
-  if (st.height_at_seating_m <= 0 && st.seating_candidate_m > 0)  // back below, or fixed
-    room = std::min({room, stress - load.seating_stress_Pa, load.seating_confirm_factor * load.seating_stress_Pa - stress});
+  if (st.height_at_seating_m <= 0) {
+    if (st.seating_candidate_m <= 0) room = std::min(room, load.seating_stress_Pa - stress);  // a crossing
+    else room = std::min({room, stress - load.seating_stress_Pa, load.seating_confirm_factor * load.seating_stress_Pa - stress});  // back below, or fixed
+  }
   if (load.mode == LoadMode::cycle && st.phase == "loading") room = std::min(room, load.max_stress_Pa - stress);
   if (load.mode == LoadMode::cycle && st.phase == "unloading") {
     room = std::min(room, stress - 1e-4 * load.max_stress_Pa);
